@@ -1,0 +1,15 @@
+//! One analysis end to end: options → files → report. Shared by the CLI (`motorgear
+//! analyze`) and the service's analysis jobs; it does file I/O (reading CSVs) but nothing
+//! async, no SQL and no HTTP.
+
+pub mod error;
+pub mod history;
+pub mod options;
+pub mod record;
+pub mod report;
+
+pub use error::AnalysisError;
+pub use history::analyze_records;
+pub use options::{AnalysisOptions, AngleSource, EncoderKind, EncoderShaft, Target};
+pub use record::Outputs;
+pub use report::AnalysisReport;

@@ -1,0 +1,226 @@
+//! The JSON output contract of `motorgear analyze --json` (documented field by field in the
+//! README) and of the service's analysis results.
+
+use serde::ser::SerializeMap;
+use serde::{Serialize, Serializer};
+
+use crate::diagnostics::baseline::BaselineStats;
+use crate::diagnostics::indicators::Indicators;
+
+/// `{"records": [...], "baseline": {...}}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalysisReport {
+    /// One entry per (file, signal column), files in the order given (chronological).
+    pub records: Vec<RecordReport>,
+    /// The baseline used for IRatio.
+    pub baseline: BaselineReport,
+}
+
+/// The baseline: which records, and each indicator's mean/std over them, per channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BaselineReport {
+    /// Number of leading files marked as baseline.
+    pub records: usize,
+    /// Baseline files.
+    pub files: Vec<String>,
+    /// Per channel: indicator → {count, mean, std}.
+    pub channels: Vec<ChannelBaseline>,
+}
+
+/// Baseline statistics of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelBaseline {
+    /// Signal column.
+    pub channel: String,
+    /// Indicator key → statistics.
+    pub indicators: Keyed<BaselineStats>,
+}
+
+/// A map with keys in a fixed order (indicator keys in report order).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Keyed<T>(pub Vec<(&'static str, T)>);
+
+impl<T: Serialize> Serialize for Keyed<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<T> Keyed<T> {
+    /// The value under `key`.
+    pub fn get(&self, key: &str) -> Option<&T> {
+        self.0.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
+    }
+}
+
+/// The analysis of one signal column of one file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecordReport {
+    /// File label (path as given).
+    pub file: String,
+    /// Signal column.
+    pub channel: String,
+    /// Whether this record belongs to the baseline.
+    pub baseline: bool,
+    /// Data rows.
+    pub samples: usize,
+    /// Sample rate (Hz), null when unknown (no time column or fs).
+    pub fs_hz: Option<f64>,
+    /// Record duration (s), null when fs is unknown.
+    pub duration_s: Option<f64>,
+    /// The synchronous average.
+    pub asa: AsaReport,
+    /// Indicators (null where undefined).
+    pub indicators: Indicators,
+    /// IRatio (eq 14, percent) per indicator against the baseline mean; null where undefined.
+    pub iratio_percent: Keyed<Option<f64>>,
+    /// Why an IRatio is null, per indicator (only the null ones).
+    pub iratio_undefined: Keyed<String>,
+    /// Largest peaks of the amplitude spectrum (Hz) and of the ASA's order spectrum.
+    pub peaks: Vec<PeakReport>,
+    /// Remarks: suspected missing pulses, non-integer mesh order, undefined indicators.
+    pub warnings: Vec<String>,
+    /// Spectra, with `--spectra`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectra: Option<SpectraReport>,
+    /// ASA, difference and residual signals, with `--waveforms`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub waveforms: Option<Waveforms>,
+}
+
+/// How the synchronous average was formed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AsaReport {
+    /// Averaged shaft: sun, carrier or planet (spin relative to the carrier).
+    pub target: String,
+    /// Shaft the encoder or nominal speed refers to.
+    pub encoder_shaft: String,
+    /// Angle source: pulses, pulse-times, angle, speed, period-estimated, period-nominal.
+    pub source: String,
+    /// Target revolutions per encoder-shaft revolution.
+    pub ratio: f64,
+    /// Whole target revolutions averaged.
+    pub revolutions: usize,
+    /// Points per target revolution (N).
+    pub samples_per_rev: usize,
+    /// Mean target speed over the averaged revolutions (Hz); null without fs.
+    pub mean_speed_hz: Option<f64>,
+    /// Slowest and fastest single target revolution (Hz); null without fs.
+    pub min_speed_hz: Option<f64>,
+    /// See `min_speed_hz`.
+    pub max_speed_hz: Option<f64>,
+    /// Mean encoder-shaft speed (Hz); null without fs.
+    pub encoder_mean_speed_hz: Option<f64>,
+    /// Mean target revolution length in samples of the record.
+    pub mean_period_target_samples: f64,
+    /// Estimated period of the encoder shaft (samples), when there is no encoder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_samples: Option<f64>,
+    /// The nominal period searched around (samples), when there is no encoder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_nominal_samples: Option<f64>,
+    /// Normalised autocorrelation at the estimated period (1 = identical revolutions).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_correlation: Option<f64>,
+    /// Encoder pulses detected (pulse encoders).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pulses: Option<usize>,
+    /// Mesh events per target revolution.
+    pub mesh_order: f64,
+    /// Whether the mesh order is an integer order of the target (synchronous).
+    pub mesh_order_is_integer: bool,
+    /// Order bins removed from the difference signal (the regular signal).
+    pub regular_orders: usize,
+    /// Time (s) of the first and last averaged sample; null without fs.
+    pub start_s: Option<f64>,
+    /// See `start_s`.
+    pub end_s: Option<f64>,
+}
+
+/// One spectral peak.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeakReport {
+    /// `amplitude` (Hz spectrum of the raw signal) or `order` (order spectrum of the ASA).
+    pub spectrum: &'static str,
+    /// Peak frequency (Hz); for order peaks order × mean target speed; null without fs.
+    pub frequency_hz: Option<f64>,
+    /// Peak order of the target shaft; for Hz peaks f / mean target speed.
+    pub order: Option<f64>,
+    /// Peak amplitude (signal units, peak; Hann scalloping corrected).
+    pub amplitude: f64,
+    /// Nearest characteristic frequency or order within the resolution, e.g. `mesh_hz×2`.
+    pub label: Option<String>,
+    /// Peak minus the labelled value (Hz for amplitude peaks, orders for order peaks).
+    pub label_offset: Option<f64>,
+}
+
+/// Spectra of a record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpectraReport {
+    /// Amplitude spectrum of the raw signal; null without fs.
+    pub amplitude: Option<HzSpectrum>,
+    /// Welch PSD of the raw signal; null without fs.
+    pub psd: Option<PsdSpectrum>,
+    /// Order spectrum of the ASA.
+    pub order: OrderSpectrum,
+}
+
+/// Single-sided amplitude spectrum (Hann, amplitude-corrected: a sine of amplitude A reads A).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HzSpectrum {
+    /// Bin frequencies (Hz).
+    pub frequency_hz: Vec<f64>,
+    /// Peak amplitude per bin (signal units).
+    pub amplitude: Vec<f64>,
+    /// Bin spacing (Hz).
+    pub bin_width_hz: f64,
+    /// Segment length (samples).
+    pub segment_len: usize,
+    /// Segments averaged (50 % overlap, RMS averaging).
+    pub segments: usize,
+}
+
+/// Welch power spectral density (Hann, 50 % overlap, one-sided density).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PsdSpectrum {
+    /// Bin frequencies (Hz).
+    pub frequency_hz: Vec<f64>,
+    /// Density (signal units² / Hz).
+    pub psd_per_hz: Vec<f64>,
+    /// Bin spacing (Hz).
+    pub bin_width_hz: f64,
+    /// Segment length (samples).
+    pub segment_len: usize,
+    /// Segments averaged.
+    pub segments: usize,
+}
+
+/// Order spectrum of the ASA (no window, peak amplitude per integer order).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrderSpectrum {
+    /// Orders 0..N/2 of the target shaft.
+    pub order: Vec<f64>,
+    /// Peak amplitude (signal units).
+    pub amplitude: Vec<f64>,
+}
+
+/// Derived signals over one target revolution (N points; angle k·2π/N).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Waveforms {
+    /// Angle of each point (rad).
+    pub angle_rad: Vec<f64>,
+    /// Time axis at the mean speed (s), the paper's view; null without fs.
+    pub time_s: Option<Vec<f64>>,
+    /// Synchronous average.
+    pub asa: Vec<f64>,
+    /// Difference signal.
+    pub difference: Vec<f64>,
+    /// Residual signal.
+    pub residual: Vec<f64>,
+    /// Regular signal.
+    pub regular: Vec<f64>,
+}

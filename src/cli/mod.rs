@@ -1,0 +1,4 @@
+//! Subcommands of the binary.
+
+pub mod analyze;
+pub mod frequencies;

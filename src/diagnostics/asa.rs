@@ -1,0 +1,327 @@
+//! Angular-synchronous averaging (ASA): the signal resampled on a uniform grid of the target
+//! shaft's angle and averaged over whole target revolutions (paper section 2.2, end; DESIGN.md
+//! "ASA").
+//!
+//! The target's angle is the encoder shaft's angle times the kinematic ratio (target
+//! revolutions per encoder revolution, any positive real). Revolutions start where the target
+//! angle is a multiple of 2π from the encoder's zero. For every grid angle the fractional
+//! sample position is found by inverting the sampled angle linearly between neighbouring
+//! samples (the angle is smooth on a sample's scale), and the signal is read there with
+//! Catmull-Rom cubic interpolation.
+//!
+//! Aliasing: the grid is never coarser than the time sampling. Internally each revolution gets
+//! `N_hi` = the next power of two at or above the largest number of time samples in one target
+//! revolution (and at least the requested N). If the requested N is smaller, the average is
+//! then reduced to N points by truncating its order spectrum, an ideal low-pass at N/2 orders.
+
+use std::f64::consts::TAU;
+
+use super::encoder::AngleTrack;
+use super::fft;
+
+/// An angular-synchronous average of one or more channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynchronousAverage {
+    /// One average per channel, `samples_per_rev` points each, one target revolution.
+    pub averages: Vec<Vec<f64>>,
+    /// Points per target revolution (N).
+    pub samples_per_rev: usize,
+    /// Whole target revolutions averaged.
+    pub revolutions: usize,
+    /// Fractional sample position of the first averaged revolution's start.
+    pub start_sample: f64,
+    /// Fractional sample position of the last averaged revolution's end.
+    pub end_sample: f64,
+    /// Mean duration of one target revolution (samples).
+    pub mean_period_samples: f64,
+    /// Shortest target revolution (samples).
+    pub min_period_samples: f64,
+    /// Longest target revolution (samples).
+    pub max_period_samples: f64,
+}
+
+/// Why no average can be formed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AsaError {
+    /// The record spans fewer than two whole target revolutions.
+    #[error("the encoder's span holds only {revolutions:.2} revolutions of the target shaft; at least 2 whole revolutions are needed (record longer, or a faster target)")]
+    TooFewRevolutions {
+        /// Revolutions available (fractional).
+        revolutions: f64,
+    },
+    /// Invalid request.
+    #[error("{0}")]
+    BadParameter(String),
+    /// Cancelled by the caller.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Largest grid the average may use per revolution (2^22 points).
+pub const MAX_SAMPLES_PER_REV: usize = 1 << 22;
+
+/// Averages `channels` (all sampled with the track's record) over whole revolutions of the
+/// target shaft. `ratio` is target revolutions per encoder-shaft revolution; `samples_per_rev`
+/// (a power of two) fixes N, `None` picks the next power of two above the largest revolution
+/// length in samples. `cancelled` is polled once per revolution.
+pub fn synchronous_average(
+    channels: &[&[f64]],
+    track: &AngleTrack,
+    ratio: f64,
+    samples_per_rev: Option<usize>,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<SynchronousAverage, AsaError> {
+    if !(ratio.is_finite() && ratio > 0.0) {
+        return Err(AsaError::BadParameter(format!(
+            "the kinematic ratio must be positive, got {ratio}"
+        )));
+    }
+    if let Some(n) = samples_per_rev {
+        if !n.is_power_of_two() || !(8..=MAX_SAMPLES_PER_REV).contains(&n) {
+            return Err(AsaError::BadParameter(format!(
+                "samples_per_rev must be a power of two between 8 and {MAX_SAMPLES_PER_REV}, got {n}"
+            )));
+        }
+    }
+    let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+    let first = track.first;
+    let end = track.end().min(len);
+    if channels.is_empty() || end < first + 4 {
+        return Err(AsaError::TooFewRevolutions { revolutions: 0.0 });
+    }
+    let theta = |i: usize| ratio * track.angle[i - first];
+    let th_first = theta(first);
+    let th_last = theta(end - 1);
+    let phi0 = (th_first / TAU).ceil() * TAU;
+    let available = (th_last - th_first) / TAU;
+    let revs = ((th_last - phi0) / TAU).floor();
+    if revs.is_nan() || revs < 2.0 {
+        return Err(AsaError::TooFewRevolutions {
+            revolutions: available.max(0.0),
+        });
+    }
+    let revs = revs as usize;
+
+    // Sample positions of the revolution boundaries.
+    let mut cursor = first;
+    let mut locate = |phi: f64| -> f64 {
+        while cursor + 2 < end && theta(cursor + 1) <= phi {
+            cursor += 1;
+        }
+        let (a, b) = (theta(cursor), theta(cursor + 1));
+        if b > a {
+            cursor as f64 + ((phi - a) / (b - a)).clamp(0.0, 1.0)
+        } else {
+            cursor as f64
+        }
+    };
+    let bounds: Vec<f64> = (0..=revs).map(|r| locate(phi0 + TAU * r as f64)).collect();
+    let spans: Vec<f64> = bounds.windows(2).map(|w| w[1] - w[0]).collect();
+    let max_span = spans.iter().copied().fold(0.0, f64::max);
+    let min_span = spans.iter().copied().fold(f64::INFINITY, f64::min);
+    let mean_span = (bounds[revs] - bounds[0]) / revs as f64;
+    let native = (max_span.ceil() as usize).max(8).next_power_of_two();
+    if native > MAX_SAMPLES_PER_REV {
+        return Err(AsaError::BadParameter(format!(
+            "one target revolution lasts up to {max_span:.0} samples, more than the {MAX_SAMPLES_PER_REV}-point limit of the average; choose a faster target shaft"
+        )));
+    }
+    let n_out = samples_per_rev.unwrap_or(native);
+    let n_hi = native.max(n_out);
+
+    let mut sums = vec![vec![0.0; n_hi]; channels.len()];
+    let mut cursor = first;
+    for r in 0..revs {
+        if cancelled() {
+            return Err(AsaError::Cancelled);
+        }
+        let base = phi0 + TAU * r as f64;
+        for k in 0..n_hi {
+            let phi = base + TAU * k as f64 / n_hi as f64;
+            while cursor + 2 < end && theta(cursor + 1) <= phi {
+                cursor += 1;
+            }
+            let (a, b) = (theta(cursor), theta(cursor + 1));
+            let frac = if b > a {
+                ((phi - a) / (b - a)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            for (sum, x) in sums.iter_mut().zip(channels) {
+                sum[k] += catmull_rom(x, cursor, frac);
+            }
+        }
+    }
+    let scale = 1.0 / revs as f64;
+    let averages = sums
+        .into_iter()
+        .map(|mut s| {
+            s.iter_mut().for_each(|v| *v *= scale);
+            if n_out < n_hi {
+                reduce(&s, n_out)
+            } else {
+                s
+            }
+        })
+        .collect();
+    Ok(SynchronousAverage {
+        averages,
+        samples_per_rev: n_out,
+        revolutions: revs,
+        start_sample: bounds[0],
+        end_sample: bounds[revs],
+        mean_period_samples: mean_span,
+        min_period_samples: min_span,
+        max_period_samples: max_span,
+    })
+}
+
+/// Catmull-Rom cubic through x[i-1..=i+2] at i + frac (indices clamped at the ends).
+#[inline]
+fn catmull_rom(x: &[f64], i: usize, frac: f64) -> f64 {
+    let last = x.len() - 1;
+    let p0 = x[i.saturating_sub(1)];
+    let p1 = x[i.min(last)];
+    let p2 = x[(i + 1).min(last)];
+    let p3 = x[(i + 2).min(last)];
+    p1 + 0.5
+        * frac
+        * (p2 - p0
+            + frac * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + frac * (3.0 * (p1 - p2) + p3 - p0)))
+}
+
+/// Reduces a one-revolution signal to `n` points by keeping orders below n/2.
+fn reduce(x: &[f64], n: usize) -> Vec<f64> {
+    let bins = fft::forward(x);
+    let scale = n as f64 / x.len() as f64;
+    let mut out: Vec<_> = bins[..n / 2 + 1].iter().map(|c| c * scale).collect();
+    out[n / 2] = realfft::num_complex::Complex::new(0.0, 0.0);
+    fft::inverse(&out, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnostics::encoder::{angle_track, EncoderInput};
+
+    fn never() -> bool {
+        false
+    }
+
+    fn correlation(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len() as f64;
+        let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+        let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+        for (x, y) in a.iter().zip(b) {
+            ab += (x - ma) * (y - mb);
+            aa += (x - ma) * (x - ma);
+            bb += (y - mb) * (y - mb);
+        }
+        ab / (aa * bb).sqrt()
+    }
+
+    /// A waveform periodic in shaft angle: shaft orders and a mesh at order 24 with a
+    /// once-per-revolution impulse.
+    fn waveform(th: f64) -> f64 {
+        (th).sin()
+            + 0.7 * (24.0 * th).cos()
+            + 0.2 * (48.0 * th + 0.3).sin()
+            + 1.5 * (-((th.rem_euclid(TAU) - 2.0) / 0.05).powi(2)).exp()
+    }
+
+    #[test]
+    fn recovers_angle_periodic_waveform_under_speed_fluctuation_with_60_pulse_encoder() {
+        // Shaft at 10 Hz ± 10 % (1.3 Hz modulation), fs = 10 kHz, 60 pulses per revolution.
+        let fs = 10_000.0;
+        let n = 200_000;
+        let f0 = 10.0;
+        let angle =
+            |t: f64| TAU * f0 * t + TAU * f0 * 0.1 / (TAU * 1.3) * (1.0 - (TAU * 1.3 * t).cos());
+        let x: Vec<f64> = (0..n).map(|i| waveform(angle(i as f64 / fs))).collect();
+        let pulses: Vec<f64> = (0..n)
+            .map(|i| {
+                let a = angle(i as f64 / fs) / TAU * 60.0;
+                if a.fract() < 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let track = angle_track(
+            EncoderInput::PulseWaveform {
+                samples: &pulses,
+                ppr: 60,
+            },
+            n,
+        )
+        .unwrap();
+        let avg = synchronous_average(&[&x], &track, 1.0, Some(1024), &never).unwrap();
+        assert!(avg.revolutions >= 190, "{}", avg.revolutions);
+        // The encoder's zero is its first rising edge: the square wave starts high, so that
+        // is the second pulse, at shaft angle 2π/60.
+        let truth: Vec<f64> = (0..1024)
+            .map(|k| waveform(TAU * k as f64 / 1024.0 + TAU / 60.0))
+            .collect();
+        let c = correlation(&avg.averages[0], &truth);
+        assert!(c > 0.999, "correlation {c}");
+        // Without the encoder (constant nominal speed) the same record smears out.
+        let naive = angle_track(EncoderInput::Period(fs / f0), n).unwrap();
+        let smeared = synchronous_average(&[&x], &naive, 1.0, Some(1024), &never).unwrap();
+        assert!(correlation(&smeared.averages[0], &truth) < 0.9);
+        assert!(avg.min_period_samples < 950.0 && avg.max_period_samples > 1050.0);
+    }
+
+    #[test]
+    fn non_integer_ratio_and_order_reduction() {
+        // Encoder on the sun, target = carrier (13/75 rev per sun rev): a carrier-periodic
+        // signal sampled 64 times per sun revolution.
+        let ratio = 13.0 / 75.0;
+        let per_sun_rev = 64.0;
+        let n = 64 * 75 * 3 + 10;
+        let sun = |i: usize| TAU * i as f64 / per_sun_rev;
+        let x: Vec<f64> = (0..n)
+            .map(|i| (3.0 * ratio * sun(i)).cos() + 0.1 * (62.0 * ratio * sun(i)).sin())
+            .collect();
+        let track = angle_track(
+            EncoderInput::AngleSamples(&(0..n).map(sun).collect::<Vec<_>>()),
+            n,
+        )
+        .unwrap();
+        let avg = synchronous_average(&[&x], &track, ratio, Some(128), &never).unwrap();
+        assert_eq!(avg.revolutions, 39);
+        assert_eq!(avg.samples_per_rev, 128);
+        for (k, v) in avg.averages[0].iter().enumerate() {
+            let th = TAU * k as f64 / 128.0;
+            let expect = (3.0 * th).cos() + 0.1 * (62.0 * th).sin();
+            assert!((v - expect).abs() < 2e-3, "{k}: {v} vs {expect}");
+        }
+        // Reducing to 64 points drops order 62 (above 32) and keeps order 3 exactly.
+        let small = synchronous_average(&[&x], &track, ratio, Some(64), &never).unwrap();
+        for (k, v) in small.averages[0].iter().enumerate() {
+            let expect = (3.0 * TAU * k as f64 / 64.0).cos();
+            assert!((v - expect).abs() < 2e-3);
+        }
+    }
+
+    #[test]
+    fn too_short_and_bad_parameters() {
+        let x = vec![0.0; 180];
+        let track = angle_track(EncoderInput::Period(100.0), 180).unwrap();
+        assert!(matches!(
+            synchronous_average(&[&x], &track, 1.0, None, &never),
+            Err(AsaError::TooFewRevolutions { .. })
+        ));
+        let x = vec![0.0; 250];
+        let track = angle_track(EncoderInput::Period(100.0), 250).unwrap();
+        assert!(synchronous_average(&[&x], &track, 1.0, None, &never).is_ok());
+        assert!(synchronous_average(&[&x], &track, 1.0, Some(100), &never).is_err());
+        assert!(synchronous_average(&[&x], &track, -1.0, None, &never).is_err());
+        let x = vec![0.0; 1000];
+        let track = angle_track(EncoderInput::Period(100.0), 1000).unwrap();
+        assert_eq!(
+            synchronous_average(&[&x], &track, 1.0, None, &|| true),
+            Err(AsaError::Cancelled)
+        );
+    }
+}

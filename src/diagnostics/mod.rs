@@ -1,0 +1,20 @@
+//! Signal processing for gear diagnostics: pure functions, no I/O, no async, deterministic.
+//!
+//! Encoder → shaft angle ([`encoder`], [`spline`]) or an estimated period ([`period`]); target
+//! shaft from the stage's kinematics ([`kinematics`]); angular-synchronous average ([`asa`]);
+//! regular/residual/difference signals ([`residual`]); indicators ([`indicators`]); IRatio
+//! ([`baseline`]); spectra ([`spectrum`]) and labelled peaks ([`peaks`]) with the
+//! characteristic frequencies of paper eqs 8-12 ([`frequencies`]).
+
+pub mod asa;
+pub mod baseline;
+pub mod encoder;
+pub mod fft;
+pub mod frequencies;
+pub mod indicators;
+pub mod kinematics;
+pub mod peaks;
+pub mod period;
+pub mod residual;
+pub mod spectrum;
+pub mod spline;

@@ -1,0 +1,128 @@
+//! Decoding of one cell of a selected column into a finite `f64`.
+
+use super::error::IngestErrorKind;
+
+/// Longest cell text kept in an error message, in characters.
+const MAX_CELL_CHARS: usize = 40;
+
+/// Whether `b` is blank inside a cell (space or tab).
+#[inline]
+pub(crate) fn is_blank_byte(b: u8) -> bool {
+    b == b' ' || b == b'\t'
+}
+
+/// Whether a line (without its `\n`) holds only spaces, tabs and `\r`.
+pub(crate) fn is_blank_line(line: &[u8]) -> bool {
+    line.iter().all(|&b| is_blank_byte(b) || b == b'\r')
+}
+
+/// `s` without leading and trailing spaces and tabs.
+#[inline]
+pub(crate) fn trim_blanks(s: &str) -> &str {
+    let bytes = s.as_bytes();
+    let mut start = 0;
+    let mut end = bytes.len();
+    while start < end && bytes.get(start).is_some_and(|&b| is_blank_byte(b)) {
+        start += 1;
+    }
+    while end > start && bytes.get(end - 1).is_some_and(|&b| is_blank_byte(b)) {
+        end -= 1;
+    }
+    // Spaces and tabs are ASCII, so both ends are character boundaries.
+    s.get(start..end).unwrap_or(s)
+}
+
+/// Parses a cell (already trimmed, quotes removed) as a finite number.
+#[inline]
+pub(crate) fn parse_number(cell: &str) -> Result<f64, IngestErrorKind> {
+    match cell.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(IngestErrorKind::NonFinite {
+            cell: truncate_cell(cell),
+        }),
+        Err(_) => Err(IngestErrorKind::NonNumeric {
+            cell: truncate_cell(cell),
+        }),
+    }
+}
+
+/// Parses an unquoted cell: trims it, removes enclosing double quotes if any,
+/// and parses it as a finite number.
+#[inline]
+pub(crate) fn decode_cell(raw: &str) -> Result<f64, IngestErrorKind> {
+    let cell = trim_blanks(raw);
+    let inner = cell
+        .strip_prefix('"')
+        .and_then(|c| c.strip_suffix('"'))
+        .map(trim_blanks);
+    parse_number(inner.unwrap_or(cell))
+}
+
+/// The cell text to show in an error message: at most [`MAX_CELL_CHARS`]
+/// characters, with `…` when cut.
+pub(crate) fn truncate_cell(cell: &str) -> String {
+    match cell.char_indices().nth(MAX_CELL_CHARS) {
+        Some((cut, _)) => {
+            let mut s = cell.get(..cut).unwrap_or_default().to_string();
+            s.push('…');
+            s
+        }
+        None => cell.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_parse() {
+        assert_eq!(decode_cell("1.5"), Ok(1.5));
+        assert_eq!(decode_cell("  -2e-3\t"), Ok(-2e-3));
+        assert_eq!(decode_cell("\"0.25\""), Ok(0.25));
+        assert_eq!(decode_cell(" \" 7 \" "), Ok(7.0));
+        assert_eq!(decode_cell("+3"), Ok(3.0));
+        assert_eq!(decode_cell(".5"), Ok(0.5));
+    }
+
+    #[test]
+    fn bad_cells() {
+        assert_eq!(
+            decode_cell("abc"),
+            Err(IngestErrorKind::NonNumeric { cell: "abc".into() })
+        );
+        assert_eq!(
+            decode_cell("  "),
+            Err(IngestErrorKind::NonNumeric { cell: "".into() })
+        );
+        assert_eq!(
+            decode_cell("\"\""),
+            Err(IngestErrorKind::NonNumeric { cell: "".into() })
+        );
+        for s in ["NaN", "inf", "-infinity", "1e999"] {
+            assert_eq!(
+                decode_cell(s),
+                Err(IngestErrorKind::NonFinite { cell: s.into() }),
+                "{s}"
+            );
+        }
+    }
+
+    #[test]
+    fn long_cells_are_truncated() {
+        let long = "é".repeat(100);
+        let t = truncate_cell(&long);
+        assert_eq!(t.chars().count(), MAX_CELL_CHARS + 1);
+        assert!(t.ends_with('…'));
+        assert_eq!(truncate_cell("short"), "short");
+    }
+
+    #[test]
+    fn blank_lines() {
+        assert!(is_blank_line(b""));
+        assert!(is_blank_line(b" \t\r"));
+        assert!(!is_blank_line(b" ,"));
+        assert_eq!(trim_blanks(" \t a b \t"), "a b");
+        assert_eq!(trim_blanks("   "), "");
+    }
+}

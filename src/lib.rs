@@ -1,0 +1,15 @@
+//! motorgear: simulation and vibration diagnostics of an induction motor driving a planetary
+//! gearbox, after "Vibration feature evaluation of the motor-gear system with gear tooth crack
+//! and rotor bar error".
+//!
+//! Layers (dependencies point downward only):
+//! - [`diagnostics`]: pure signal processing (ASA, difference signal, indicators, IRatio,
+//!   spectra, characteristic frequencies);
+//! - [`ingest`]: streaming, parallel CSV reading with line/column errors;
+//! - [`analysis`]: one analysis of rig records end to end (options → report), shared by the
+//!   CLI and, later, the service's job workers.
+
+pub mod analysis;
+pub mod diagnostics;
+pub mod ingest;
+pub mod progress;
