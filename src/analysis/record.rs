@@ -555,7 +555,8 @@ fn peak_report(
 }
 
 /// Order labels for the ASA's order spectrum: mesh harmonics, shaft orders, then mesh ± shaft
-/// sidebands.
+/// sidebands. Sidebands are only named when the mesh order is an integer: a non-synchronous
+/// mesh has no sidebands on this shaft's order axis.
 fn order_candidates(mesh_order: f64, max_order: usize) -> Vec<Candidate> {
     let max = max_order as f64;
     let mut out = Vec::new();
@@ -571,7 +572,8 @@ fn order_candidates(mesh_order: f64, max_order: usize) -> Vec<Candidate> {
     for k in 1..=10u32 {
         push(format!("shaft_order×{k}"), f64::from(k));
     }
-    for h in 1..=harmonics {
+    let integer = (mesh_order - mesh_order.round()).abs() < 1e-6;
+    for h in (1..=harmonics).filter(|_| integer) {
         for s in 1..=3u32 {
             let c = mesh_order * f64::from(h);
             push(format!("mesh_order×{h}-{s}"), c - f64::from(s));

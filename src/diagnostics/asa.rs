@@ -6,8 +6,8 @@
 //! revolutions per encoder revolution, any positive real). Revolutions start where the target
 //! angle is a multiple of 2π from the encoder's zero. For every grid angle the fractional
 //! sample position is found by inverting the sampled angle linearly between neighbouring
-//! samples (the angle is smooth on a sample's scale), and the signal is read there with
-//! Catmull-Rom cubic interpolation.
+//! samples (the angle is smooth on a sample's scale), and the signal is read there with a
+//! band-limited (Kaiser-windowed sinc) interpolator, flat to 0.35 fs ([`super::interpolation`]).
 //!
 //! Aliasing: the grid is never coarser than the time sampling. Internally each revolution gets
 //! `N_hi` = the next power of two at or above the largest number of time samples in one target
@@ -18,6 +18,7 @@ use std::f64::consts::TAU;
 
 use super::encoder::AngleTrack;
 use super::fft;
+use super::interpolation::SincInterpolator;
 
 /// An angular-synchronous average of one or more channels.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,6 +130,7 @@ pub fn synchronous_average(
     let n_out = samples_per_rev.unwrap_or(native);
     let n_hi = native.max(n_out);
 
+    let interp = SincInterpolator::shared();
     let mut sums = vec![vec![0.0; n_hi]; channels.len()];
     let mut cursor = first;
     for r in 0..revs {
@@ -148,7 +150,7 @@ pub fn synchronous_average(
                 0.0
             };
             for (sum, x) in sums.iter_mut().zip(channels) {
-                sum[k] += catmull_rom(x, cursor, frac);
+                sum[k] += interp.at(x, cursor, frac);
             }
         }
     }
@@ -174,20 +176,6 @@ pub fn synchronous_average(
         min_period_samples: min_span,
         max_period_samples: max_span,
     })
-}
-
-/// Catmull-Rom cubic through x[i-1..=i+2] at i + frac (indices clamped at the ends).
-#[inline]
-fn catmull_rom(x: &[f64], i: usize, frac: f64) -> f64 {
-    let last = x.len() - 1;
-    let p0 = x[i.saturating_sub(1)];
-    let p1 = x[i.min(last)];
-    let p2 = x[(i + 1).min(last)];
-    let p3 = x[(i + 2).min(last)];
-    p1 + 0.5
-        * frac
-        * (p2 - p0
-            + frac * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + frac * (3.0 * (p1 - p2) + p3 - p0)))
 }
 
 /// Reduces a one-revolution signal to `n` points by keeping orders below n/2.

@@ -12,6 +12,7 @@ pub mod encoder;
 pub mod fft;
 pub mod frequencies;
 pub mod indicators;
+pub mod interpolation;
 pub mod kinematics;
 pub mod peaks;
 pub mod period;

@@ -633,19 +633,4 @@ mod tests {
         assert_eq!(s.value.len(), 2);
         assert!((s.value[0] - 2.0).abs() < 1e-12);
     }
-
-    /// Timing of the 10-million-sample case; prints, never asserts time.
-    /// Run with `cargo test --release -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn timing_amplitude_spectrum_10m() {
-        let x = sine(10_000_000, 25_600.0, 1234.5, 1.0, 0.0);
-        let start = std::time::Instant::now();
-        let s = amplitude_spectrum(&x, 25_600.0, 262_144).expect("spectrum");
-        let dt = start.elapsed();
-        println!(
-            "amplitude_spectrum 10M, L=262144, {} segments: {dt:?}",
-            s.segments
-        );
-    }
 }

@@ -6,7 +6,9 @@
 
 use memchr::{memchr, memchr_iter, memrchr};
 
-use super::cell::{decode_cell, is_blank_byte, is_blank_line, parse_number, trim_blanks};
+use super::cell::{
+    cell_error, decode_cell, is_blank_byte, is_blank_line, parse_finite, parse_number, trim_blanks,
+};
 use super::error::IngestErrorKind;
 
 /// How the fields of a line map to the selected columns.
@@ -192,8 +194,23 @@ impl Parser<'_, '_> {
         };
         // The delimiter is ASCII, so cell bounds are character boundaries.
         let raw = text.get(start..end).unwrap_or_default();
-        let value = parse_number(trim_blanks(raw));
-        self.push(field, slot, value);
+        let cell = trim_blanks(raw);
+        match parse_finite(cell) {
+            Some(v) => {
+                if let Some(column) = self.columns.get_mut(slot) {
+                    column.push(v);
+                }
+            }
+            None => self.bad_cell(field, cell_error(cell)),
+        }
+    }
+
+    /// Remembers the first bad cell of the line.
+    #[cold]
+    fn bad_cell(&mut self, field: usize, kind: IngestErrorKind) {
+        if self.cell_error.is_none() {
+            self.cell_error = Some((field, kind));
+        }
     }
 
     /// Stores a decoded value, or remembers the first bad cell of the line.
@@ -205,11 +222,7 @@ impl Parser<'_, '_> {
                     column.push(v);
                 }
             }
-            Err(kind) => {
-                if self.cell_error.is_none() {
-                    self.cell_error = Some((field, kind));
-                }
-            }
+            Err(kind) => self.bad_cell(field, kind),
         }
     }
 

@@ -32,18 +32,31 @@ pub(crate) fn trim_blanks(s: &str) -> &str {
     s.get(start..end).unwrap_or(s)
 }
 
+/// Parses a cell (already trimmed, quotes removed) as a finite number: the hot
+/// path, with no error value to build.
+#[inline]
+pub(crate) fn parse_finite(cell: &str) -> Option<f64> {
+    match cell.parse::<f64>() {
+        Ok(v) if v.is_finite() => Some(v),
+        _ => None,
+    }
+}
+
+/// Why `cell` (already trimmed, quotes removed) is refused by [`parse_finite`].
+#[cold]
+#[inline(never)]
+pub(crate) fn cell_error(cell: &str) -> IngestErrorKind {
+    let text = truncate_cell(cell);
+    match cell.parse::<f64>() {
+        Ok(_) => IngestErrorKind::NonFinite { cell: text },
+        Err(_) => IngestErrorKind::NonNumeric { cell: text },
+    }
+}
+
 /// Parses a cell (already trimmed, quotes removed) as a finite number.
 #[inline]
 pub(crate) fn parse_number(cell: &str) -> Result<f64, IngestErrorKind> {
-    match cell.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(IngestErrorKind::NonFinite {
-            cell: truncate_cell(cell),
-        }),
-        Err(_) => Err(IngestErrorKind::NonNumeric {
-            cell: truncate_cell(cell),
-        }),
-    }
+    parse_finite(cell).ok_or_else(|| cell_error(cell))
 }
 
 /// Parses an unquoted cell: trims it, removes enclosing double quotes if any,

@@ -349,6 +349,22 @@ mod tests {
     }
 
     #[test]
+    fn header_from_file() {
+        use std::io::Write;
+        let mut file = tempfile::NamedTempFile::new().unwrap();
+        file.write_all(b"time,vib\n0,1\n").unwrap();
+        let o = ReadOptions::default();
+        assert_eq!(
+            read_header(file.path(), "u.csv", &["vib"], &o).unwrap(),
+            ["time", "vib"]
+        );
+        let e = read_header(file.path(), "u.csv", &["enc"], &o).unwrap_err();
+        assert!(e
+            .to_string()
+            .starts_with("u.csv, line 1: column \"enc\" not found"));
+    }
+
+    #[test]
     fn header_from_missing_file() {
         let e = read_header(
             Path::new("/nonexistent/x.csv"),

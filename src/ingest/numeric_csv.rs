@@ -55,8 +55,11 @@ impl ColumnTable {
 }
 
 /// Reads the selected columns of the CSV file at `path`. `file_label` names the
-/// file in errors. `cancelled` is polled between blocks; when it returns true the
-/// read stops with [`IngestErrorKind::Cancelled`].
+/// file in errors. `cancelled` is polled between blocks (from the reading
+/// thread); when it returns true the read stops with [`IngestErrorKind::Cancelled`].
+///
+/// Memory: the decoded columns (8 bytes per value) plus at most `2 × threads`
+/// blocks of [`ReadOptions::block_size`] bytes and their decoded values.
 pub fn read_columns(
     path: &Path,
     file_label: &str,

@@ -32,9 +32,10 @@ impl TimeBase {
 /// Checks that the time column `name` (seconds) of `table` is strictly increasing
 /// and uniformly sampled, and returns its grid.
 ///
-/// The period is `(t_last − t_first) / (rows − 1)`; every time must be within
-/// half a period of its grid point, which tolerates times printed with few
-/// digits but catches gaps, drift and jitter.
+/// The period is `(t_last − t_first) / (rows − 1)`; every step must be within
+/// half a period of it (a single missing or doubled sample anywhere), and every
+/// time within half a period of its grid point (slow drift). Times printed with
+/// a resolution finer than a quarter period pass.
 pub fn uniform_time(table: &ColumnTable, name: &str) -> Result<TimeBase, IngestError> {
     let Some(column) = table.column(name) else {
         return Err(IngestError::new(
@@ -87,6 +88,18 @@ pub fn uniform_time(table: &ColumnTable, name: &str) -> Result<TimeBase, IngestE
                 deviation_samples: f64::INFINITY,
             },
         ));
+    }
+    for (n, pair) in t.windows(2).enumerate() {
+        let step = (pair[1] - pair[0]) / dt;
+        if (step - 1.0).abs() > MAX_DEVIATION_SAMPLES {
+            return Err(at_row(
+                n + 1,
+                IngestErrorKind::TimeNotUniform {
+                    dt_s: dt,
+                    deviation_samples: step - 1.0,
+                },
+            ));
+        }
     }
     for (n, &tn) in t.iter().enumerate() {
         // Measured from the nearer end of the record, so that the rounding error of
@@ -227,6 +240,16 @@ mod tests {
             uniform_time(&table(times), "time").unwrap_err().kind,
             IngestErrorKind::TimeNotUniform { .. }
         ));
+    }
+
+    #[test]
+    fn one_missing_sample_in_the_middle() {
+        let mut t: Vec<f64> = (0..1001).map(|n| n as f64 * 0.001).collect();
+        t.remove(500);
+        let e = uniform_time(&table(t), "time").unwrap_err();
+        // Row 500 (line 502) is the first after the gap.
+        assert_eq!(e.line, Some(502));
+        assert!(matches!(e.kind, IngestErrorKind::TimeNotUniform { .. }));
     }
 
     #[test]
