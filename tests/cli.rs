@@ -371,3 +371,188 @@ fn time_in_milliseconds_is_caught_by_the_nominal_speed() {
     ]);
     assert!(e.contains("shaft_hz") && e.contains("seconds"), "{e}");
 }
+
+#[test]
+fn angle_file_at_its_own_rate_and_speed_column_give_the_same_average() {
+    let dir = tempfile::tempdir().unwrap();
+    let fs = 10_000.0;
+    let n = 60_000;
+    // Sun shaft at 12.5 Hz ± 4 % (0.9 Hz), a carrier-periodic vibration (mesh order 62).
+    let sun = |t: f64| {
+        std::f64::consts::TAU * 12.5 * t
+            + 12.5 * 0.04 / 0.9 * (1.0 - (std::f64::consts::TAU * 0.9 * t).cos())
+    };
+    let speed = |t: f64| 12.5 * (1.0 + 0.04 * (std::f64::consts::TAU * 0.9 * t).sin());
+    let c = 13.0 / 75.0;
+    let mut sig = String::from("time,vib,speed\n");
+    for i in 0..n {
+        let t = i as f64 / fs;
+        let th = c * sun(t);
+        let v = (62.0 * th).sin() + 0.5 * (2.0 * th).cos() + 0.25 * (5.0 * th).sin();
+        sig.push_str(&format!("{t:.6},{v:.7},{:.7}\n", speed(t)));
+    }
+    // The angle logged at 1 kHz, wrapped to [0, 2π).
+    let mut enc = String::from("t_enc,angle\n");
+    for k in 0..=6000 {
+        let t = k as f64 / 1000.0;
+        enc.push_str(&format!(
+            "{t:.4},{:.8}\n",
+            sun(t).rem_euclid(std::f64::consts::TAU)
+        ));
+    }
+    let s = write(dir.path(), "sig.csv", &sig);
+    let e = write(dir.path(), "angle.csv", &enc);
+    let (s, e) = (s.to_str().unwrap(), e.to_str().unwrap());
+    let common = [
+        "--signal",
+        "vib",
+        "--time",
+        "time",
+        "--target",
+        "carrier",
+        "--json",
+        "--waveforms",
+    ];
+    let mut a: Vec<&str> = vec![
+        "analyze",
+        s,
+        "--encoder-file",
+        e,
+        "--encoder",
+        "angle",
+        "--encoder-kind",
+        "angle",
+        "--encoder-time",
+        "t_enc",
+    ];
+    a.extend_from_slice(&common);
+    let by_angle = json(&motorgear(&a));
+    let mut b: Vec<&str> = vec![
+        "analyze",
+        s,
+        "--encoder",
+        "speed",
+        "--encoder-kind",
+        "speed",
+    ];
+    b.extend_from_slice(&common);
+    let by_speed = json(&motorgear(&b));
+    for v in [&by_angle, &by_speed] {
+        let r = &v["records"][0];
+        assert_eq!(r["asa"]["mesh_order"].as_f64().unwrap(), 62.0);
+        assert!((r["asa"]["mean_speed_hz"].as_f64().unwrap() - 12.5 * c).abs() < 0.02);
+        // Difference = the order 2 and 5 components: FM4 of 0.5cos2θ + 0.25sin5θ.
+        let asa: Vec<f64> = r["waveforms"]["asa"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let nn = asa.len() as f64;
+        for (k, x) in asa.iter().enumerate() {
+            let th = std::f64::consts::TAU * k as f64 / nn;
+            let expect = (62.0 * th).sin() + 0.5 * (2.0 * th).cos() + 0.25 * (5.0 * th).sin();
+            assert!((x - expect).abs() < 0.02, "{k}: {x} vs {expect}");
+        }
+    }
+    assert_eq!(by_angle["records"][0]["asa"]["source"], "angle");
+    assert_eq!(by_speed["records"][0]["asa"]["source"], "speed");
+}
+
+#[test]
+fn constant_speed_mesh_line_is_labelled_with_eq_8() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = Synthetic {
+        fs: 20_000.0,
+        seconds: 4.0,
+        sun_hz: 14.911,
+        fluct: 0.0,
+        impulse: 0.0,
+        seed: 3,
+    };
+    let p = write(dir.path(), "steady.csv", &rec.csv());
+    let v = json(&motorgear(&[
+        "analyze",
+        p.to_str().unwrap(),
+        "--signal",
+        "vib",
+        "--time",
+        "time",
+        "--encoder",
+        "enc",
+        "--ppr",
+        "60",
+        "--target",
+        "planet",
+        "--json",
+    ]));
+    let peaks = v["records"][0]["peaks"].as_array().unwrap();
+    let top = peaks.iter().find(|p| p["spectrum"] == "amplitude").unwrap();
+    assert_eq!(top["label"], "mesh_hz×1");
+    assert!(
+        (top["frequency_hz"].as_f64().unwrap() - 160.2435).abs() < 0.05,
+        "{top}"
+    );
+    assert!(
+        (top["amplitude"].as_f64().unwrap() - 1.0).abs() < 0.02,
+        "{top}"
+    );
+    assert!(peaks.iter().any(|p| p["label"] == "mesh_hz×2"));
+}
+
+#[test]
+fn encoder_problems_are_explained() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut two = String::from("time,vib,enc\n");
+    for i in 0..3000 {
+        let enc = u8::from(i == 1000 || i == 2000);
+        two.push_str(&format!(
+            "{:.4},{:.4},{}\n",
+            i as f64 * 0.001,
+            (i as f64).sin(),
+            enc
+        ));
+    }
+    let p = write(dir.path(), "two.csv", &two);
+    let e = failure(&[
+        "analyze",
+        p.to_str().unwrap(),
+        "--signal",
+        "vib",
+        "--time",
+        "time",
+        "--encoder",
+        "enc",
+    ]);
+    assert!(e.contains("two.csv") && e.contains("only 2 pulses"), "{e}");
+    let mut deg = String::from("vib,angle_deg\n");
+    for i in 0..3000 {
+        deg.push_str(&format!("{:.4},{}\n", (i as f64).sin(), (i * 7) % 360));
+    }
+    let p = write(dir.path(), "deg.csv", &deg);
+    let e = failure(&[
+        "analyze",
+        p.to_str().unwrap(),
+        "--signal",
+        "vib",
+        "--fs",
+        "1000",
+        "--encoder",
+        "angle_deg",
+        "--encoder-kind",
+        "angle",
+    ]);
+    assert!(e.contains("radians") && e.contains("line"), "{e}");
+}
+
+#[test]
+fn frequencies_from_the_carrier_speed() {
+    let v = json(&motorgear(&[
+        "frequencies",
+        "--carrier-hz",
+        "2.58457",
+        "--json",
+    ]));
+    assert!((v["sun_hz"].as_f64().unwrap() - 14.911).abs() < 1e-3);
+    assert!((v["ring_fault_hz"].as_f64().unwrap() - 4.0 * 2.58457).abs() < 1e-6);
+}

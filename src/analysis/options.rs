@@ -297,6 +297,11 @@ impl AnalysisOptions {
         if let Some(s) = self.signal.iter().find(|s| s.trim().is_empty()) {
             return Err(bad("signal", format!("empty column name {s:?}")));
         }
+        for (i, s) in self.signal.iter().enumerate() {
+            if self.signal[..i].contains(s) {
+                return Err(bad("signal", format!("column {s:?} is named twice")));
+            }
+        }
         if self.time.is_some() && self.fs.is_some() {
             return Err(bad(
                 "fs",
@@ -489,6 +494,13 @@ mod tests {
         assert_eq!(
             field(AnalysisOptions {
                 signal: vec![],
+                ..base()
+            }),
+            "signal"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                signal: vec!["a".into(), "a".into()],
                 ..base()
             }),
             "signal"

@@ -64,6 +64,7 @@ fn map_ingest(e: ingest::IngestError) -> AnalysisError {
 fn encoder_error(e: EncoderError, table: &ColumnTable, column: &str) -> AnalysisError {
     let line = match e {
         EncoderError::AngleNotMonotonic { index, .. }
+        | EncoderError::NotRadians { index, .. }
         | EncoderError::NegativeSpeed { index, .. }
         | EncoderError::TimesNotIncreasing { index, .. } => Some(table.line_of_row(index)),
         _ => None,
@@ -270,6 +271,13 @@ fn build_angle(
                 EncoderKind::Pulses => {
                     let edges =
                         detect_rising_edges(values).map_err(|e| encoder_error(e, &enc, column))?;
+                    if times.len() < 2 {
+                        let e = EncoderError::TooFewEdges {
+                            found: 0,
+                            needed: 4,
+                        };
+                        return Err(encoder_error(e, &enc, column));
+                    }
                     let pulse_times: Vec<f64> = edges
                         .iter()
                         .map(|&e| {

@@ -58,6 +58,9 @@ pub enum AsaError {
     Cancelled,
 }
 
+/// Shortest mean target revolution (in samples) that can be averaged.
+pub const MIN_PERIOD_SAMPLES: f64 = 4.0;
+
 /// Largest grid the average may use per revolution (2^22 points).
 pub const MAX_SAMPLES_PER_REV: usize = 1 << 22;
 
@@ -121,6 +124,11 @@ pub fn synchronous_average(
     let max_span = spans.iter().copied().fold(0.0, f64::max);
     let min_span = spans.iter().copied().fold(f64::INFINITY, f64::min);
     let mean_span = (bounds[revs] - bounds[0]) / revs as f64;
+    if mean_span < MIN_PERIOD_SAMPLES {
+        return Err(AsaError::BadParameter(format!(
+            "one target revolution lasts only {mean_span:.2} samples on average; at least {MIN_PERIOD_SAMPLES} are needed (check the encoder's ppr and units, or average a slower shaft)"
+        )));
+    }
     let native = (max_span.ceil() as usize).max(8).next_power_of_two();
     if native > MAX_SAMPLES_PER_REV {
         return Err(AsaError::BadParameter(format!(

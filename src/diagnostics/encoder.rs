@@ -59,11 +59,11 @@ pub enum EncoderError {
     /// The pulse waveform never changes level.
     #[error("the encoder waveform is constant (range {range:.3e}): no pulses to detect")]
     Constant {
-        /// Robust range found (p98 − p2).
+        /// Range found (max − min).
         range: f64,
     },
     /// Too few pulses or knots to define an angle.
-    #[error("the encoder gives only {found} pulses/points; at least {needed} are needed")]
+    #[error("the encoder gives only {found} pulses (or points); at least {needed} are needed: check the encoder column and its kind")]
     TooFewEdges {
         /// Found.
         found: usize,
@@ -85,6 +85,14 @@ pub enum EncoderError {
         index: usize,
         /// The negative step (rad).
         step: f64,
+    },
+    /// Wraps that are not 2π: an angle in degrees or another unit.
+    #[error("the encoder angle jumps by {jump:.1} at entry {index}, a wrap that is not 2π: the angle must be in radians (degrees? multiply by π/180)")]
+    NotRadians {
+        /// 0-based index of the entry after the jump.
+        index: usize,
+        /// The jump.
+        jump: f64,
     },
     /// A negative or non-finite speed.
     #[error("encoder speed must be ≥ 0 Hz, got {value} at entry {index}")]
@@ -227,10 +235,12 @@ fn check_increasing(times: &[f64]) -> Result<(), EncoderError> {
     Ok(())
 }
 
-/// Rising edges of a pulse waveform in sample units. Levels come from the 2nd and 98th
-/// percentiles (robust to spikes); the Schmitt trigger arms below 30 % and fires above 70 % of
-/// that range, and the edge instant is where the waveform crosses 50 %, interpolated linearly
-/// between the two samples that straddle it.
+/// Rising edges of a pulse waveform in sample units. Levels come from the 0.1st and 99.9th
+/// percentiles (robust to a few spikes, yet short enough for a 1 %-duty once-per-revolution
+/// keyphasor), or from the minimum and maximum when those coincide (very rare pulses); the
+/// Schmitt trigger arms below 30 % and fires above 70 % of that range, and the edge instant is
+/// where the waveform crosses 50 %, interpolated linearly between the two samples that
+/// straddle it.
 pub fn detect_rising_edges(x: &[f64]) -> Result<Vec<f64>, EncoderError> {
     if x.len() < 3 {
         return Err(EncoderError::TooFewEdges {
@@ -238,7 +248,11 @@ pub fn detect_rising_edges(x: &[f64]) -> Result<Vec<f64>, EncoderError> {
             needed: 3,
         });
     }
-    let (lo_p, hi_p) = robust_range(x);
+    let (mut lo_p, mut hi_p) = robust_range(x);
+    if hi_p - lo_p <= 0.0 {
+        lo_p = x.iter().copied().fold(f64::INFINITY, f64::min);
+        hi_p = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    }
     let range = hi_p - lo_p;
     if range.is_nan() || range <= 1e-12 * lo_p.abs().max(hi_p.abs()).max(1e-300) {
         return Err(EncoderError::Constant { range });
@@ -277,7 +291,7 @@ fn robust_range(x: &[f64]) -> (f64, f64) {
     let mut sub: Vec<f64> = x.iter().step_by(stride).copied().collect();
     sub.sort_by(f64::total_cmp);
     let at = |q: f64| sub[((sub.len() - 1) as f64 * q).round() as usize];
-    (at(0.02), at(0.98))
+    (at(0.001), at(0.999))
 }
 
 fn from_pulse_times(times: &[f64], ppr: u32, len: usize) -> Result<AngleTrack, EncoderError> {
@@ -359,6 +373,9 @@ pub fn unwrap_monotonic(a: &[f64]) -> Result<Vec<f64>, EncoderError> {
     out.push(a[0]);
     for i in 1..a.len() {
         let d = a[i] - a[i - 1];
+        if d.abs() > 1.5 * TAU {
+            return Err(EncoderError::NotRadians { index: i, jump: d });
+        }
         if d > std::f64::consts::PI {
             offset -= TAU;
         } else if d < -std::f64::consts::PI {
@@ -442,6 +459,21 @@ mod tests {
     }
 
     #[test]
+    fn narrow_keyphasor_pulses_and_spikes() {
+        // Once per revolution, 1 % duty, with baseline noise: the percentile levels still see
+        // the pulses and the hysteresis gives one edge per pulse.
+        let mut x = pulse_wave(100_000, 1000.0, 0.01);
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += 0.05 * ((k * 7919 % 101) as f64 / 101.0 - 0.5);
+        }
+        let e = detect_rising_edges(&x).unwrap();
+        assert_eq!(e.len(), 99);
+        for (k, t) in e.iter().enumerate() {
+            assert!((t - (999.5 + 1000.0 * k as f64)).abs() < 0.1, "{k} {t}");
+        }
+    }
+
+    #[test]
     fn pulse_track_is_exact_at_constant_speed() {
         let x = pulse_wave(5000, 25.0, 0.3);
         let t = angle_track(
@@ -489,6 +521,11 @@ mod tests {
         for (n, v) in u.iter().enumerate() {
             assert!((v - 0.1 * n as f64).abs() < 1e-9);
         }
+        let degrees: Vec<f64> = (0..2000).map(|n| (n as f64).rem_euclid(360.0)).collect();
+        assert!(matches!(
+            unwrap_monotonic(&degrees),
+            Err(EncoderError::NotRadians { index: 360, .. })
+        ));
         let mut back: Vec<f64> = (0..50).map(|n| 0.1 * n as f64).collect();
         back[30] = 2.0;
         assert!(matches!(

@@ -142,8 +142,11 @@ impl PlanetaryStage {
     /// Z_s·Z_r/(Z_r+Z_s) per sun revolution (eq 8), Z_r per carrier revolution, Z_p per
     /// planet revolution relative to the carrier.
     pub fn mesh_order(&self, shaft: Shaft) -> f64 {
-        let (zs, zr) = (self.zs(), self.zr());
-        zs * zr / (zr + zs) / self.revs_per_sun_rev(shaft)
+        match shaft {
+            Shaft::Sun => self.zs() * self.zr() / (self.zr() + self.zs()),
+            Shaft::Carrier => self.zr(),
+            Shaft::Planet => self.zp(),
+        }
     }
 
     /// Speed of the sun (Hz) given the speed of `shaft` (Hz).
@@ -168,8 +171,13 @@ mod tests {
         s.validate().unwrap();
         // Gear ratio 1 + Zr/Zs = 5.769 (table 1 gives 5.77).
         assert!((1.0 / s.revs_per_sun_rev(Shaft::Carrier) - 75.0 / 13.0).abs() < 1e-12);
-        assert!((s.mesh_order(Shaft::Carrier) - 62.0).abs() < 1e-12);
-        assert!((s.mesh_order(Shaft::Planet) - 24.0).abs() < 1e-12);
+        assert_eq!(s.mesh_order(Shaft::Carrier), 62.0);
+        assert_eq!(s.mesh_order(Shaft::Planet), 24.0);
+        // Consistency: mesh events per sun revolution = order × shaft revolutions per sun rev.
+        for shaft in [Shaft::Carrier, Shaft::Planet] {
+            let per_sun = s.mesh_order(shaft) * s.revs_per_sun_rev(shaft);
+            assert!((per_sun - s.mesh_order(Shaft::Sun)).abs() < 1e-12);
+        }
         assert!((s.mesh_order(Shaft::Sun) - 62.0 * 13.0 / 75.0).abs() < 1e-12);
         assert!((s.ratio(Shaft::Carrier, Shaft::Sun) - 75.0 / 13.0).abs() < 1e-12);
         // Planet spin relative to carrier per carrier revolution: Zr/Zp.
