@@ -10,6 +10,12 @@
 //!   CLI and, later, the service's job workers.
 
 pub mod analysis;
+pub mod api;
 pub mod diagnostics;
 pub mod ingest;
+pub mod jobs;
+pub mod metrics;
 pub mod progress;
+pub mod queue;
+pub mod serve;
+pub mod store;

@@ -26,6 +26,27 @@ enum Command {
     Analyze(Box<cli::analyze::AnalyzeArgs>),
     /// Characteristic frequencies of the stage and the motor (paper eqs 8-12).
     Frequencies(cli::frequencies::FrequenciesArgs),
+    /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends.
+    Serve(motorgear::serve::ServeArgs),
+}
+
+fn serve(args: motorgear::serve::ServeArgs) -> Result<(), String> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the runtime: {e}"))?;
+    let result = runtime.block_on(motorgear::serve::run(args));
+    // Blocking job threads still running after the grace period were released to the queue;
+    // do not wait for them.
+    runtime.shutdown_timeout(std::time::Duration::from_secs(1));
+    result
 }
 
 fn main() -> ExitCode {
@@ -33,6 +54,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(a) => cli::analyze::run(*a),
         Command::Frequencies(f) => cli::frequencies::run(f),
+        Command::Serve(s) => serve(s),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

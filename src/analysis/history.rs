@@ -3,14 +3,13 @@
 
 use std::path::Path;
 
-use crate::diagnostics::baseline::{baseline_stats, iratio_percent, BaselineStats};
-use crate::diagnostics::indicators::{na4_series, INDICATOR_KEYS};
 use crate::progress::Progress;
 
 use super::error::AnalysisError;
 use super::options::AnalysisOptions;
 use super::record::{analyze_file, ChannelResult, Outputs};
-use super::report::{AnalysisReport, BaselineReport, ChannelBaseline, Keyed, RecordReport};
+use super::report::{AnalysisReport, BaselineReport, ChannelBaseline, RecordReport};
+use super::trend::{evaluate, HistoryEntry};
 
 /// Analyses `files` (path, label) in the order given, the first `baseline` of them healthy.
 pub fn analyze_records(
@@ -57,44 +56,28 @@ fn combine(
     let mut reports: Vec<Vec<RecordReport>> = vec![Vec::new(); per_file.len()];
     let mut channel_baselines = Vec::with_capacity(channels);
     for c in 0..channels {
-        let mut column: Vec<ChannelResult> = per_file.iter().map(|f| f[c].clone()).collect();
-        let na4 = na4_series(&column.iter().map(|r| r.residual).collect::<Vec<_>>());
-        for (r, v) in column.iter_mut().zip(na4) {
-            r.report.indicators.na4 = v;
-        }
-        let stats: Vec<(&'static str, BaselineStats)> = INDICATOR_KEYS
+        let history: Vec<HistoryEntry> = per_file
             .iter()
-            .map(|k| {
-                (
-                    *k,
-                    baseline_stats(
-                        column[..baseline]
-                            .iter()
-                            .map(|r| r.report.indicators.get(k)),
-                    ),
-                )
+            .enumerate()
+            .map(|(i, f)| HistoryEntry {
+                indicators: f[c].report.indicators,
+                residual: f[c].residual,
+                baseline: i < baseline,
             })
             .collect();
-        for (i, mut r) in column.into_iter().enumerate() {
-            r.report.baseline = i < baseline;
-            let mut values = Vec::new();
-            let mut undefined = Vec::new();
-            for (k, s) in &stats {
-                match iratio_percent(r.report.indicators.get(k), s, baseline) {
-                    Ok(v) => values.push((*k, Some(v))),
-                    Err(why) => {
-                        values.push((*k, None));
-                        undefined.push((*k, why.to_string()));
-                    }
-                }
-            }
-            r.report.iratio_percent = Keyed(values);
-            r.report.iratio_undefined = Keyed(undefined);
-            reports[i].push(r.report);
+        let evaluated = evaluate(&history);
+        for (i, file) in per_file.iter().enumerate() {
+            let mut r = file[c].report.clone();
+            r.baseline = i < baseline;
+            r.indicators = evaluated.indicators[i];
+            let (values, undefined) = evaluated.iratios(&r.indicators);
+            r.iratio_percent = values;
+            r.iratio_undefined = undefined;
+            reports[i].push(r);
         }
         channel_baselines.push(ChannelBaseline {
             channel: per_file[0][c].report.channel.clone(),
-            indicators: Keyed(stats),
+            indicators: evaluated.baseline,
         });
     }
     AnalysisReport {

@@ -7,6 +7,7 @@ pub mod history;
 pub mod options;
 pub mod record;
 pub mod report;
+pub mod trend;
 
 pub use error::AnalysisError;
 pub use history::analyze_records;

@@ -8,7 +8,7 @@
 //! An indicator whose denominator vanishes (a signal with no variance, no mesh content) is
 //! `None`, never 0 or infinity.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::residual::Decomposition;
 
@@ -100,7 +100,8 @@ pub fn crest_factor(x: &[f64]) -> Option<f64> {
 
 /// The indicators of one record. Units: `rms_raw` and `rms` in the signal's units, the others
 /// dimensionless.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Indicators {
     /// RMS of the raw signal over the whole record.
     pub rms_raw: Option<f64>,

@@ -1,0 +1,124 @@
+//! Bearer tokens with read and write scopes, from `MOTORGEAR_TOKENS="write:S1,read:S2"`.
+//! A write token may also read. Without configured tokens the server accepts everyone but
+//! refuses to listen on anything but loopback.
+
+use axum::extract::{Request, State};
+use axum::http::{header, Method, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+
+use super::problem::Problem;
+use super::AppState;
+
+/// A token's scope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// GET requests.
+    Read,
+    /// Everything.
+    Write,
+}
+
+/// Configured tokens.
+#[derive(Debug, Clone, Default)]
+pub struct Tokens(Vec<(Scope, String)>);
+
+impl Tokens {
+    /// Parses `scope:token,scope:token`.
+    pub fn parse(spec: &str) -> Result<Tokens, String> {
+        let mut out = Vec::new();
+        for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (scope, token) = item
+                .split_once(':')
+                .ok_or_else(|| format!("token entry {item:?} is not scope:token"))?;
+            let scope = match scope.trim() {
+                "read" => Scope::Read,
+                "write" => Scope::Write,
+                other => return Err(format!("unknown token scope {other:?} (read or write)")),
+            };
+            let token = token.trim();
+            if token.len() < 8 {
+                return Err("tokens must be at least 8 characters".into());
+            }
+            out.push((scope, token.to_string()));
+        }
+        Ok(Tokens(out))
+    }
+
+    /// Whether any token is configured.
+    pub fn enabled(&self) -> bool {
+        !self.0.is_empty()
+    }
+
+    fn scope_of(&self, token: &str) -> Option<Scope> {
+        // Compare every entry without early exit, so timing does not reveal a prefix match.
+        let mut found = None;
+        for (scope, t) in &self.0 {
+            let same = t.len() == token.len()
+                && t.bytes()
+                    .zip(token.bytes())
+                    .fold(0u8, |acc, (a, b)| acc | (a ^ b))
+                    == 0;
+            if same && (found.is_none() || *scope == Scope::Write) {
+                found = Some(*scope);
+            }
+        }
+        found
+    }
+}
+
+fn needs_write(method: &Method) -> bool {
+    !matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS)
+}
+
+/// Middleware: 401 without a valid token, 403 with a read token on a write.
+pub async fn require_token(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    if !state.tokens.enabled() {
+        return next.run(req).await;
+    }
+    let token = req
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim);
+    let Some(scope) = token.and_then(|t| state.tokens.scope_of(t)) else {
+        let mut resp = Problem::new(
+            StatusCode::UNAUTHORIZED,
+            "Unauthorized",
+            "send a valid token: Authorization: Bearer <token>",
+        )
+        .into_response();
+        resp.headers_mut().insert(
+            header::WWW_AUTHENTICATE,
+            header::HeaderValue::from_static("Bearer"),
+        );
+        return resp;
+    };
+    if needs_write(req.method()) && scope != Scope::Write {
+        return Problem::new(
+            StatusCode::FORBIDDEN,
+            "Forbidden",
+            "this token has the read scope; writes need a write token",
+        )
+        .into_response();
+    }
+    next.run(req).await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_scopes() {
+        let t = Tokens::parse("write:abcdefgh1, read:ijklmnop2").unwrap();
+        assert_eq!(t.scope_of("abcdefgh1"), Some(Scope::Write));
+        assert_eq!(t.scope_of("ijklmnop2"), Some(Scope::Read));
+        assert_eq!(t.scope_of("nope"), None);
+        assert!(Tokens::parse("admin:abcdefgh1").is_err());
+        assert!(Tokens::parse("write:short").is_err());
+        assert!(Tokens::parse("justatoken").is_err());
+        assert!(!Tokens::parse("").unwrap().enabled());
+    }
+}

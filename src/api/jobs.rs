@@ -1,0 +1,278 @@
+//! Jobs: list (filters, cursor), read, cancel, result; and the test-only submission route.
+
+use axum::extract::{Path, Query, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Deserialize;
+use serde_json::{json, Value};
+use sha2::{Digest, Sha256};
+
+use crate::jobs::JobKind;
+use crate::store::{
+    CancelOutcome, IdempotencyKey, JobFilter, JobRow, JobState, NewJob, SubmitOutcome,
+};
+
+use super::problem::Problem;
+use super::time_format::rfc3339;
+use super::upload::hex;
+use super::AppState;
+
+/// The job resource.
+pub fn job_json(j: &JobRow) -> Value {
+    let error: Value = j
+        .error
+        .as_deref()
+        .and_then(|e| serde_json::from_str(e).ok())
+        .unwrap_or(Value::Null);
+    let mut links = json!({
+        "self": format!("/v1/jobs/{}", j.id),
+        "cancel": format!("/v1/jobs/{}/cancel", j.id),
+    });
+    if j.state == JobState::Succeeded {
+        links["result"] = json!(format!("/v1/jobs/{}/result", j.id));
+    }
+    json!({
+        "id": j.id,
+        "kind": j.kind,
+        "state": j.state.as_str(),
+        "priority": j.priority,
+        "asset": j.asset,
+        "attempts": j.attempts,
+        "max_attempts": j.max_attempts,
+        "cancel_requested": j.cancel_requested,
+        "progress": { "fraction": j.progress, "message": j.progress_message },
+        "error": error,
+        "created_at": rfc3339(j.created_at),
+        "started_at": j.started_at.map(rfc3339),
+        "finished_at": j.finished_at.map(rfc3339),
+        "run_at": rfc3339(j.run_at),
+        "links": links,
+    })
+}
+
+/// 202 Accepted with Location and the job.
+pub fn submitted(id: &str, body: Value, replayed: bool) -> Response {
+    let mut resp = (StatusCode::ACCEPTED, Json(body)).into_response();
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/jobs/{id}")) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    if replayed {
+        resp.headers_mut()
+            .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    resp
+}
+
+/// Filters and paging of the job list.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListQuery {
+    /// State filter.
+    pub state: Option<String>,
+    /// Kind filter.
+    pub kind: Option<String>,
+    /// Asset filter.
+    pub asset: Option<String>,
+    /// Cursor (`next_cursor` of the previous page).
+    pub cursor: Option<String>,
+    /// Page size 1..=500 (default 50).
+    pub limit: Option<i64>,
+}
+
+/// `GET /v1/jobs`: newest first.
+pub async fn list(
+    State(state): State<AppState>,
+    q: Result<Query<ListQuery>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, Problem> {
+    let Query(q) = q.map_err(|e| Problem::bad_request(e.body_text()))?;
+    let st = match &q.state {
+        None => None,
+        Some(s) => Some(JobState::parse(s).ok_or_else(|| {
+            Problem::bad_request(format!(
+                "state must be queued, running, succeeded, failed or cancelled, got {s:?}"
+            ))
+            .field("state")
+        })?),
+    };
+    let limit = q.limit.unwrap_or(50);
+    if !(1..=500).contains(&limit) {
+        return Err(Problem::bad_request("limit must be 1 to 500").field("limit"));
+    }
+    let filter = JobFilter {
+        state: st,
+        kind: q.kind.clone(),
+        asset: q.asset.clone(),
+    };
+    let rows = state
+        .store
+        .list_jobs(&filter, q.cursor.as_deref(), limit + 1)
+        .await?;
+    let more = rows.len() as i64 > limit;
+    let rows = &rows[..rows.len().min(limit as usize)];
+    let next = more.then(|| rows.last().map(|r| r.id.clone())).flatten();
+    let mut resp = Json(json!({
+        "jobs": rows.iter().map(job_json).collect::<Vec<_>>(),
+        "next_cursor": next,
+    }))
+    .into_response();
+    if let Some(n) = &next {
+        let mut link = format!("</v1/jobs?cursor={n}&limit={limit}");
+        for (k, v) in [("state", &q.state), ("kind", &q.kind), ("asset", &q.asset)] {
+            if let Some(v) = v {
+                link.push_str(&format!(
+                    "&{k}={}",
+                    serde_urlencoded::to_string([("", v)])
+                        .unwrap_or_default()
+                        .trim_start_matches('=')
+                ));
+            }
+        }
+        link.push_str(">; rel=\"next\"");
+        if let Ok(v) = HeaderValue::from_str(&link) {
+            resp.headers_mut().insert(header::LINK, v);
+        }
+    }
+    Ok(resp)
+}
+
+/// `GET /v1/jobs/{id}`.
+pub async fn get_one(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let j = state
+        .store
+        .get_job(&id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no job {id}")))?;
+    Ok(Json(job_json(&j)).into_response())
+}
+
+/// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once (200); a running one is
+/// asked to stop (202) and ends `cancelled` when its worker notices; a finished one is 409.
+pub async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    match state.store.request_cancel(&id).await? {
+        CancelOutcome::Cancelled(j) => Ok(Json(job_json(&j)).into_response()),
+        CancelOutcome::Requested(j) => {
+            Ok((StatusCode::ACCEPTED, Json(job_json(&j))).into_response())
+        }
+        CancelOutcome::AlreadyFinished(j) => Err(Problem::conflict(format!(
+            "job {id} has already finished ({})",
+            j.state.as_str()
+        ))),
+        CancelOutcome::NotFound => Err(Problem::not_found(format!("no job {id}"))),
+    }
+}
+
+/// `GET /v1/jobs/{id}/result`.
+pub async fn result(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let j = state
+        .store
+        .get_job(&id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no job {id}")))?;
+    match j.state {
+        JobState::Succeeded => {
+            let r =
+                state.store.job_result(&id).await?.ok_or_else(|| {
+                    Problem::internal(format!("job {id} succeeded without a result"))
+                })?;
+            Ok((
+                [
+                    (header::CONTENT_TYPE, "application/json"),
+                    (header::CACHE_CONTROL, "max-age=31536000, immutable"),
+                ],
+                r,
+            )
+                .into_response())
+        }
+        JobState::Failed => {
+            let detail = j
+                .error
+                .as_deref()
+                .and_then(|e| serde_json::from_str::<Value>(e).ok())
+                .and_then(|e| e["detail"].as_str().map(str::to_string))
+                .unwrap_or_else(|| "the job failed".into());
+            Err(Problem::conflict(format!("job {id} failed: {detail}")))
+        }
+        other => Err(Problem::conflict(format!(
+            "job {id} has no result: it is {}",
+            other.as_str()
+        ))),
+    }
+}
+
+/// Body of `POST /v1/test-jobs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestJob {
+    /// `test-sleep` or `test-panic`.
+    pub kind: String,
+    /// Kind input, e.g. `{"seconds": 2}`.
+    #[serde(default)]
+    pub input: Value,
+    /// Priority.
+    #[serde(default)]
+    pub priority: i64,
+    /// Attempts before a transient failure is final.
+    #[serde(default)]
+    pub max_attempts: Option<i64>,
+}
+
+/// `POST /v1/test-jobs` (only with `MOTORGEAR_TEST_JOBS=1`; 404 otherwise).
+pub async fn submit_test_job(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Json<TestJob>, axum::extract::rejection::JsonRejection>,
+) -> Result<Response, Problem> {
+    if !state.test_jobs {
+        return Err(Problem::not_found(
+            "test jobs are disabled (MOTORGEAR_TEST_JOBS=1 enables them)",
+        ));
+    }
+    let Json(t) = body.map_err(|e| Problem::bad_request(e.body_text()))?;
+    let kind = JobKind::parse(&t.kind)
+        .filter(|k| matches!(k, JobKind::TestSleep | JobKind::TestPanic))
+        .ok_or_else(|| {
+            Problem::unprocessable(format!(
+                "kind must be test-sleep or test-panic, got {:?}",
+                t.kind
+            ))
+            .field("kind")
+        })?;
+    let job = NewJob {
+        id: uuid::Uuid::now_v7().to_string(),
+        kind: kind.name().into(),
+        priority: t.priority.clamp(-100, 100),
+        asset: None,
+        input: t.input.clone(),
+        max_attempts: t.max_attempts.unwrap_or(3).clamp(1, 20),
+    };
+    let key = headers
+        .get("idempotency-key")
+        .and_then(|v| v.to_str().ok())
+        .map(|k| IdempotencyKey {
+            key: k.to_string(),
+            route: "POST /v1/test-jobs".into(),
+            fingerprint: hex(&Sha256::digest(
+                format!("{}|{}|{}", t.kind, t.input, t.priority).as_bytes(),
+            )),
+        });
+    match state.store.submit(&job, None, key.as_ref()).await? {
+        SubmitOutcome::Created(row) => {
+            state.notify.notify_waiters();
+            Ok(submitted(&row.id, job_json(&row), false))
+        }
+        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, job_json(&row), true)),
+        SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
+            "this Idempotency-Key was already used with a different request",
+        )),
+    }
+}

@@ -1,0 +1,174 @@
+//! The HTTP API (axum): jobs, assets, records and trends under `/v1`, problem+json errors,
+//! bearer-token scopes, health and metrics. Handlers validate and store; the queue's workers
+//! do the computing.
+//!
+//! Every route is declared once in [`definitions`], which both builds the router and lists
+//! the (method, path) pairs that a test compares with `openapi.yaml`.
+
+pub mod assets;
+pub mod auth;
+pub mod health;
+pub mod jobs;
+pub mod problem;
+pub mod query_options;
+pub mod records;
+pub mod time_format;
+pub mod upload;
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, patch, post, MethodRouter};
+use axum::Router;
+use tokio::sync::Notify;
+
+use crate::metrics::Metrics;
+use crate::store::Store;
+
+use problem::Problem;
+
+/// Shared state of the handlers.
+#[derive(Clone)]
+pub struct AppState {
+    /// The store.
+    pub store: Store,
+    /// Data directory (uploads, spectra).
+    pub data_dir: PathBuf,
+    /// Wakes idle workers after a submission.
+    pub notify: Arc<Notify>,
+    /// Metrics registry.
+    pub metrics: Arc<Metrics>,
+    /// Bearer tokens.
+    pub tokens: auth::Tokens,
+    /// Upload body limit (bytes).
+    pub body_limit: u64,
+    /// Whether `/v1/test-jobs` is enabled.
+    pub test_jobs: bool,
+    /// Cleared when shutting down (readiness).
+    pub ready: Arc<AtomicBool>,
+}
+
+/// JSON bodies other than uploads are small.
+const JSON_BODY_LIMIT: usize = 1 << 20;
+
+type Def = (
+    &'static str,
+    &'static [&'static str],
+    MethodRouter<AppState>,
+);
+
+/// Every route: path, methods, handlers.
+fn definitions() -> Vec<Def> {
+    vec![
+        ("/healthz", &["GET"], get(health::healthz)),
+        ("/readyz", &["GET"], get(health::readyz)),
+        ("/metrics", &["GET"], get(health::metrics)),
+        ("/openapi.yaml", &["GET"], get(health::openapi)),
+        ("/v1/jobs", &["GET"], get(jobs::list)),
+        ("/v1/jobs/{id}", &["GET"], get(jobs::get_one)),
+        ("/v1/jobs/{id}/cancel", &["POST"], post(jobs::cancel)),
+        ("/v1/jobs/{id}/result", &["GET"], get(jobs::result)),
+        ("/v1/test-jobs", &["POST"], post(jobs::submit_test_job)),
+        ("/v1/assets", &["GET"], get(assets::list)),
+        (
+            "/v1/assets/{asset}/records",
+            &["GET", "POST"],
+            get(records::list)
+                .post(records::upload)
+                .layer(DefaultBodyLimit::disable()),
+        ),
+        (
+            "/v1/assets/{asset}/records/{id}",
+            &["GET", "PATCH", "DELETE"],
+            get(records::get_one)
+                .merge(patch(records::set_baseline))
+                .delete(records::delete),
+        ),
+        (
+            "/v1/assets/{asset}/records/{id}/spectra",
+            &["GET"],
+            get(records::spectra),
+        ),
+        ("/v1/assets/{asset}/trend", &["GET"], get(assets::trend)),
+    ]
+}
+
+/// The (method, path) pairs the router serves.
+pub fn route_table() -> Vec<(String, String)> {
+    definitions()
+        .into_iter()
+        .flat_map(|(path, methods, _)| {
+            methods
+                .iter()
+                .map(move |m| (m.to_string(), path.to_string()))
+        })
+        .collect()
+}
+
+/// Builds the router.
+pub fn router(state: AppState) -> Router {
+    let mut open = Router::new();
+    let mut protected = Router::new();
+    for (path, _, handler) in definitions() {
+        if matches!(path, "/healthz" | "/readyz" | "/openapi.yaml") {
+            open = open.route(path, handler);
+        } else {
+            protected = protected.route(path, handler);
+        }
+    }
+    let protected = protected.layer(middleware::from_fn_with_state(
+        state.clone(),
+        auth::require_token,
+    ));
+    open.merge(protected)
+        .fallback(|| async { Problem::not_found("no such route; see /openapi.yaml") })
+        .method_not_allowed_fallback(|| async {
+            Problem::new(
+                axum::http::StatusCode::METHOD_NOT_ALLOWED,
+                "Method not allowed",
+                "this route does not take that method; see /openapi.yaml",
+            )
+        })
+        .layer(DefaultBodyLimit::max(JSON_BODY_LIMIT))
+        .layer(middleware::from_fn_with_state(state.clone(), observe))
+        .with_state(state)
+}
+
+/// Records latency per route and logs each request.
+async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let start = Instant::now();
+    let method = req.method().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_string(), |m| m.as_str().to_string());
+    let resp = next.run(req).await;
+    let status = resp.status().as_u16();
+    let seconds = start.elapsed().as_secs_f64();
+    state.metrics.observe_http(&method, &route, status, seconds);
+    tracing::debug!(%method, %route, status, seconds, "request");
+    resp.into_response()
+}
+
+/// Checks an asset name: 1 to 128 of letters, digits, `.`, `_`, `-`.
+pub fn check_asset(asset: &str) -> Result<(), Problem> {
+    let ok = !asset.is_empty()
+        && asset.len() <= 128
+        && asset
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
+        && !asset.starts_with('.');
+    if ok {
+        Ok(())
+    } else {
+        Err(Problem::bad_request(format!(
+            "asset name {asset:?} must be 1 to 128 letters, digits, '.', '_' or '-', not starting with '.'"
+        ))
+        .field("asset"))
+    }
+}

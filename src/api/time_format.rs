@@ -1,0 +1,36 @@
+//! RFC 3339 timestamps in the API, milliseconds since the epoch in the store.
+
+use time::format_description::well_known::Rfc3339;
+use time::OffsetDateTime;
+
+/// Formats epoch milliseconds as RFC 3339 (UTC).
+pub fn rfc3339(ms: i64) -> String {
+    OffsetDateTime::from_unix_timestamp_nanos(i128::from(ms) * 1_000_000)
+        .ok()
+        .and_then(|t| t.format(&Rfc3339).ok())
+        .unwrap_or_default()
+}
+
+/// Parses RFC 3339 into epoch milliseconds.
+pub fn parse_rfc3339(s: &str) -> Result<i64, String> {
+    let t = OffsetDateTime::parse(s.trim(), &Rfc3339).map_err(|e| {
+        format!("measured_at {s:?} is not an RFC 3339 time such as 2026-12-13T10:00:00Z: {e}")
+    })?;
+    Ok((t.unix_timestamp_nanos() / 1_000_000) as i64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let ms = parse_rfc3339("2026-12-13T10:00:00.250Z").unwrap();
+        assert_eq!(rfc3339(ms), "2026-12-13T10:00:00.25Z");
+        assert_eq!(
+            parse_rfc3339("2026-12-13T11:00:00+01:00").unwrap(),
+            ms - 250
+        );
+        assert!(parse_rfc3339("yesterday").is_err());
+    }
+}

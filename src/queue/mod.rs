@@ -1,0 +1,8 @@
+//! Workers that run queued jobs: claim with a lease, heartbeat from a separate task, run the
+//! job on a blocking thread, write the outcome fenced by the lease. Plus the maintenance tasks
+//! (expired-lease rescue, WAL checkpoint).
+
+pub mod finish;
+pub mod worker;
+
+pub use worker::{spawn_maintenance, spawn_workers, WorkerConfig};

@@ -1,0 +1,133 @@
+//! The service's durable store: SQLite through sqlx, one writer connection and a pool of
+//! readers (WAL lets readers run beside the single writer), pragmas set in the connect
+//! options so every connection has them, migrations from `migrations/`.
+//!
+//! Every multi-statement write runs in `BEGIN IMMEDIATE`, so it takes the write lock up front
+//! and cannot fail half-way with SQLITE_BUSY (a deferred transaction's read-to-write upgrade
+//! bypasses busy_timeout).
+
+pub mod jobs;
+pub mod records;
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::time::Duration;
+
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::SqlitePool;
+
+pub use jobs::{CancelOutcome, JobFilter, JobRow, JobState, NewJob};
+pub use records::{ChannelRow, HistoryPoint, IdempotencyKey, NewRecord, RecordRow, SubmitOutcome};
+
+/// Durability of commits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Durability {
+    /// `synchronous=FULL`: a commit survives power loss (the default).
+    Full,
+    /// `synchronous=NORMAL`: the last commits may be lost on power loss (never on a crash
+    /// of the process).
+    Normal,
+}
+
+/// Store errors.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// SQLite or pool error.
+    #[error("database error: {0}")]
+    Db(#[from] sqlx::Error),
+    /// Migration error.
+    #[error("database migration failed: {0}")]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    /// A stored JSON document does not parse (a bug or a corrupted row).
+    #[error("stored JSON is invalid: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The store.
+#[derive(Clone)]
+pub struct Store {
+    write: SqlitePool,
+    read: SqlitePool,
+    path: PathBuf,
+}
+
+/// Milliseconds since the Unix epoch.
+pub fn now_ms() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64)
+}
+
+impl Store {
+    /// Opens (creating if needed) and migrates the database file.
+    pub async fn open(
+        path: &Path,
+        durability: Durability,
+        readers: u32,
+    ) -> Result<Store, StoreError> {
+        let url = format!("sqlite://{}", path.display());
+        let base = SqliteConnectOptions::from_str(&url)?
+            .create_if_missing(true)
+            .journal_mode(SqliteJournalMode::Wal)
+            .synchronous(match durability {
+                Durability::Full => SqliteSynchronous::Full,
+                Durability::Normal => SqliteSynchronous::Normal,
+            })
+            .busy_timeout(Duration::from_secs(30))
+            .foreign_keys(true)
+            .pragma("journal_size_limit", "67108864")
+            .pragma("temp_store", "memory");
+        let write = SqlitePoolOptions::new()
+            .max_connections(1)
+            .min_connections(1)
+            .acquire_timeout(Duration::from_secs(60))
+            .connect_with(base.clone())
+            .await?;
+        sqlx::migrate!("./migrations").run(&write).await?;
+        let read = SqlitePoolOptions::new()
+            .max_connections(readers.max(1))
+            .acquire_timeout(Duration::from_secs(30))
+            .connect_with(base.read_only(true))
+            .await?;
+        Ok(Store {
+            write,
+            read,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether both pools answer.
+    pub async fn ping(&self) -> bool {
+        sqlx::query("SELECT 1").execute(&self.read).await.is_ok()
+            && sqlx::query("SELECT 1").execute(&self.write).await.is_ok()
+    }
+
+    /// Folds the WAL back into the database and truncates it (run periodically: long-lived
+    /// readers can starve SQLite's passive auto-checkpoint).
+    pub async fn checkpoint(&self) -> Result<(), StoreError> {
+        sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
+    /// Closes both pools (after `PRAGMA optimize`).
+    pub async fn close(&self) {
+        let _ = sqlx::query("PRAGMA optimize").execute(&self.write).await;
+        self.read.close().await;
+        self.write.close().await;
+    }
+
+    pub(crate) fn writer(&self) -> &SqlitePool {
+        &self.write
+    }
+
+    pub(crate) fn reader(&self) -> &SqlitePool {
+        &self.read
+    }
+}
