@@ -122,8 +122,14 @@ pub fn parse_query(query: &str) -> Result<(AnalysisOptions, UploadMeta), Problem
     }
     let cli = QueryCli::try_parse_from(&args).map_err(|e| {
         let rendered = e.render().to_string();
-        let first = rendered.lines().next().unwrap_or("invalid parameters");
-        Problem::bad_request(snake_case_flags(first.trim_start_matches("error: ")))
+        let message: Vec<&str> = rendered
+            .lines()
+            .map(str::trim)
+            .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+            .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+            .collect();
+        let message = message.join(" ");
+        Problem::bad_request(snake_case_flags(message.trim_start_matches("error: ")))
     })?;
     Ok((cli.options, meta))
 }
