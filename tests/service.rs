@@ -36,7 +36,9 @@ impl Server {
         let mut child = cmd.spawn().expect("start the server");
         let stdout = child.stdout.take().expect("stdout");
         let mut line = String::new();
-        BufReader::new(stdout).read_line(&mut line).expect("read the address");
+        BufReader::new(stdout)
+            .read_line(&mut line)
+            .expect("read the address");
         let base = line
             .trim()
             .strip_prefix("listening on ")
@@ -59,7 +61,10 @@ impl Server {
     }
 
     fn terminate(&mut self) -> std::process::ExitStatus {
-        let _ = Command::new("kill").arg("-TERM").arg(self.child.id().to_string()).status();
+        let _ = Command::new("kill")
+            .arg("-TERM")
+            .arg(self.child.id().to_string())
+            .status();
         self.child.wait().expect("wait")
     }
 }
@@ -72,7 +77,10 @@ impl Drop for Server {
 }
 
 fn client() -> reqwest::Client {
-    reqwest::Client::builder().timeout(Duration::from_secs(60)).build().unwrap()
+    reqwest::Client::builder()
+        .timeout(Duration::from_secs(60))
+        .build()
+        .unwrap()
 }
 
 async fn get_json(c: &reqwest::Client, url: &str) -> Value {
@@ -88,12 +96,22 @@ async fn wait_job(c: &reqwest::Client, s: &Server, id: &str, states: &[&str]) ->
         if states.contains(&j["state"].as_str().unwrap()) {
             return j;
         }
-        assert!(start.elapsed() < Duration::from_secs(60), "job {id} stuck in {}", j["state"]);
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "job {id} stuck in {}",
+            j["state"]
+        );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
 }
 
-async fn upload(c: &reqwest::Client, s: &Server, asset: &str, query: &str, body: Vec<u8>) -> reqwest::Response {
+async fn upload(
+    c: &reqwest::Client,
+    s: &Server,
+    asset: &str,
+    query: &str,
+    body: Vec<u8>,
+) -> reqwest::Response {
     c.post(s.url(&format!("/v1/assets/{asset}/records?{query}")))
         .header("content-type", "text/csv")
         .body(body)
@@ -118,38 +136,118 @@ async fn upload_job_result_trend_end_to_end() {
     let s = Server::start(dir.path(), &["--workers", "2"], &[]);
     let c = client();
     let q = "signal=a1&period_samples=2151";
-    let r = upload(&c, &s, "gearbox-7", &format!("{q}&baseline=true&measured_at=2026-01-05T08:00:00Z&label=healthy"), data("gfd_healthy_30hz_load0.csv")).await;
+    let r = upload(
+        &c,
+        &s,
+        "gearbox-7",
+        &format!("{q}&baseline=true&measured_at=2026-01-05T08:00:00Z&label=healthy"),
+        data("gfd_healthy_30hz_load0.csv"),
+    )
+    .await;
     assert_eq!(r.status(), 202);
     let location = r.headers()["location"].to_str().unwrap().to_string();
     let first: Value = r.json().await.unwrap();
-    assert_eq!(location, format!("/v1/jobs/{}", first["id"].as_str().unwrap()));
+    assert_eq!(
+        location,
+        format!("/v1/jobs/{}", first["id"].as_str().unwrap())
+    );
     assert_eq!(first["state"], "queued");
-    let r = upload(&c, &s, "gearbox-7", &format!("{q}&measured_at=2026-02-05T08:00:00Z&label=broken"), data("gfd_broken_tooth_30hz_load0.csv")).await;
+    let r = upload(
+        &c,
+        &s,
+        "gearbox-7",
+        &format!("{q}&measured_at=2026-02-05T08:00:00Z&label=broken"),
+        data("gfd_broken_tooth_30hz_load0.csv"),
+    )
+    .await;
     assert_eq!(r.status(), 202);
     let second: Value = r.json().await.unwrap();
-    let j1 = wait_job(&c, &s, first["id"].as_str().unwrap(), &["succeeded", "failed"]).await;
-    let j2 = wait_job(&c, &s, second["id"].as_str().unwrap(), &["succeeded", "failed"]).await;
+    let j1 = wait_job(
+        &c,
+        &s,
+        first["id"].as_str().unwrap(),
+        &["succeeded", "failed"],
+    )
+    .await;
+    let j2 = wait_job(
+        &c,
+        &s,
+        second["id"].as_str().unwrap(),
+        &["succeeded", "failed"],
+    )
+    .await;
     assert_eq!(j1["state"], "succeeded", "{j1}");
     assert_eq!(j2["state"], "succeeded", "{j2}");
     assert_eq!(j2["progress"]["fraction"], 1.0);
 
     // The result holds the CLI's record object.
-    let res = get_json(&c, &s.url(&format!("/v1/jobs/{}/result", second["id"].as_str().unwrap()))).await;
+    let res = get_json(
+        &c,
+        &s.url(&format!(
+            "/v1/jobs/{}/result",
+            second["id"].as_str().unwrap()
+        )),
+    )
+    .await;
     let rec = &res["records"][0];
     assert_eq!(rec["channel"], "a1");
     assert!((rec["asa"]["period_samples"].as_f64().unwrap() - 2151.0).abs() < 2.0);
     assert_eq!(rec["asa"]["revolutions"], 41);
-    for k in ["rms_raw", "rms", "crest_factor", "kurtosis", "fm4", "m6a", "m8a", "fm0", "energy_ratio", "na4"] {
+    for k in [
+        "rms_raw",
+        "rms",
+        "crest_factor",
+        "kurtosis",
+        "fm4",
+        "m6a",
+        "m8a",
+        "fm0",
+        "energy_ratio",
+        "na4",
+    ] {
         assert!(rec["indicators"][k].is_number(), "{k}");
     }
     // The same numbers as the CLI gives for the same two files with --baseline 1.
-    let cli = common::motorgear(&["analyze", &common::data("gfd_healthy_30hz_load0.csv"), &common::data("gfd_broken_tooth_30hz_load0.csv"), "--signal", "a1", "--period-samples", "2151", "--baseline", "1", "--json"]);
+    let cli = common::motorgear(&[
+        "analyze",
+        &common::data("gfd_healthy_30hz_load0.csv"),
+        &common::data("gfd_broken_tooth_30hz_load0.csv"),
+        "--signal",
+        "a1",
+        "--period-samples",
+        "2151",
+        "--baseline",
+        "1",
+        "--json",
+    ]);
     let cli: Value = serde_json::from_str(&cli.stdout).unwrap();
     let cli_rec = &cli["records"][1];
-    for k in ["fm4", "m6a", "kurtosis", "na4"] {
-        let (a, b) = (rec["indicators"][k].as_f64().unwrap(), cli_rec["indicators"][k].as_f64().unwrap());
+    for k in ["fm4", "m6a", "kurtosis", "rms"] {
+        let (a, b) = (
+            rec["indicators"][k].as_f64().unwrap(),
+            cli_rec["indicators"][k].as_f64().unwrap(),
+        );
         assert!((a - b).abs() < 1e-9 * a.abs(), "{k}: {a} vs {b}");
-        let (a, b) = (rec["iratio_percent"][k].as_f64().unwrap(), cli_rec["iratio_percent"][k].as_f64().unwrap());
+    }
+    // NA4 and IRatio depend on the history: the job result holds them as of the job's
+    // completion (the two jobs ran concurrently), the trend recomputes them from the asset's
+    // current history, which matches the CLI's.
+    for k in ["m6a", "na4"] {
+        let t = get_json(
+            &c,
+            &s.url(&format!("/v1/assets/gearbox-7/trend?indicator={k}")),
+        )
+        .await;
+        let p = &t["points"][1];
+        let (a, b) = (
+            p["value"].as_f64().unwrap(),
+            cli_rec["indicators"][k].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-9 * a.abs(), "{k}: {a} vs {b}");
+        let (a, b) = (
+            p["iratio_percent"].as_f64().unwrap(),
+            cli_rec["iratio_percent"][k].as_f64().unwrap(),
+        );
         assert!((a - b).abs() < 1e-6, "IRatio {k}: {a} vs {b}");
     }
 
@@ -173,42 +271,88 @@ async fn upload_job_result_trend_end_to_end() {
     assert_eq!(list[0]["measured_at"], "2026-01-05T08:00:00Z");
     assert!(list[1]["indicators"]["fm4"].is_number());
     let broken_id = list[1]["id"].as_str().unwrap().to_string();
-    let r = c.patch(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}"))).json(&json!({"baseline": true})).send().await.unwrap();
+    let r = c
+        .patch(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}")))
+        .json(&json!({"baseline": true}))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 200);
     let t = get_json(&c, &s.url("/v1/assets/gearbox-7/trend?indicator=m6a")).await;
     assert_eq!(t["baseline"]["count"], 2);
     assert!(t["baseline"]["std"].is_number());
-    let r = c.patch(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}"))).json(&json!({"baseline": "yes"})).send().await.unwrap();
+    let r = c
+        .patch(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}")))
+        .json(&json!({"baseline": "yes"}))
+        .send()
+        .await
+        .unwrap();
     problem(r, 400).await;
-    let spectra = get_json(&c, &s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}/spectra"))).await;
+    let spectra = get_json(
+        &c,
+        &s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}/spectra")),
+    )
+    .await;
     assert!(spectra["order"]["order"].as_array().unwrap().len() > 100);
-    let csv = c.get(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}/spectra?format=csv&spectrum=order"))).send().await.unwrap();
+    let csv = c
+        .get(s.url(&format!(
+            "/v1/assets/gearbox-7/records/{broken_id}/spectra?format=csv&spectrum=order"
+        )))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(csv.headers()["content-type"], "text/csv");
     let text = csv.text().await.unwrap();
     assert!(text.starts_with("order,amplitude\n0.0,"));
-    let r = c.get(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}/spectra?format=csv"))).send().await.unwrap();
+    let r = c
+        .get(s.url(&format!(
+            "/v1/assets/gearbox-7/records/{broken_id}/spectra?format=csv"
+        )))
+        .send()
+        .await
+        .unwrap();
     problem(r, 404).await; // no sample rate, no Hz spectrum
     let assets = get_json(&c, &s.url("/v1/assets")).await;
     assert_eq!(assets["assets"][0]["records"], 2);
-    let r = c.delete(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}"))).send().await.unwrap();
+    let r = c
+        .delete(s.url(&format!("/v1/assets/gearbox-7/records/{broken_id}")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 204);
     let t = get_json(&c, &s.url("/v1/assets/gearbox-7/trend?indicator=fm4")).await;
     assert_eq!(t["points"].as_array().unwrap().len(), 1);
-    let r = c.get(s.url("/v1/assets/gearbox-7/trend?indicator=fm5")).send().await.unwrap();
+    let r = c
+        .get(s.url("/v1/assets/gearbox-7/trend?indicator=fm5"))
+        .send()
+        .await
+        .unwrap();
     problem(r, 400).await;
 
     // Jobs listing with filters and a cursor.
     let page = get_json(&c, &s.url("/v1/jobs?limit=1&kind=analyze")).await;
     assert_eq!(page["jobs"].as_array().unwrap().len(), 1);
     let cursor = page["next_cursor"].as_str().unwrap();
-    let page2 = get_json(&c, &s.url(&format!("/v1/jobs?limit=1&kind=analyze&cursor={cursor}"))).await;
+    let page2 = get_json(
+        &c,
+        &s.url(&format!("/v1/jobs?limit=1&kind=analyze&cursor={cursor}")),
+    )
+    .await;
     assert_ne!(page2["jobs"][0]["id"], page["jobs"][0]["id"]);
     assert!(page2["next_cursor"].is_null());
     let none = get_json(&c, &s.url("/v1/jobs?state=failed")).await;
     assert!(none["jobs"].as_array().unwrap().is_empty());
-    let metrics = c.get(s.url("/metrics")).send().await.unwrap().text().await.unwrap();
+    let metrics = c
+        .get(s.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
     assert!(metrics.contains("motorgear_jobs{state=\"succeeded\"} 2"));
-    assert!(metrics.contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\""));
+    assert!(metrics
+        .contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\""));
     assert_eq!(c.get(s.url("/readyz")).send().await.unwrap().status(), 200);
 }
 
@@ -222,7 +366,13 @@ async fn idempotent_posts_and_key_reuse() {
         let c = c.clone();
         let url = s.url(&format!("/v1/assets/a/records?{q}"));
         async move {
-            c.post(url).header("content-type", "text/csv").header("idempotency-key", key).body(body).send().await.unwrap()
+            c.post(url)
+                .header("content-type", "text/csv")
+                .header("idempotency-key", key)
+                .body(body)
+                .send()
+                .await
+                .unwrap()
         }
     };
     let r1 = post("k-1", body.clone(), "signal=a1&period_samples=2151").await;
@@ -238,10 +388,18 @@ async fn idempotent_posts_and_key_reuse() {
     problem(r3, 422).await;
     let mut other = body.clone();
     other.extend_from_slice(b"1,2,3,4\n");
-    problem(post("k-1", other, "signal=a1&period_samples=2151").await, 422).await;
+    problem(
+        post("k-1", other, "signal=a1&period_samples=2151").await,
+        422,
+    )
+    .await;
     wait_job(&c, &s, j1["id"].as_str().unwrap(), &["succeeded"]).await;
     let recs = get_json(&c, &s.url("/v1/assets/a/records")).await;
-    assert_eq!(recs["records"].as_array().unwrap().len(), 1, "a replay stores nothing new");
+    assert_eq!(
+        recs["records"].as_array().unwrap().len(),
+        1,
+        "a replay stores nothing new"
+    );
     // No stray upload files either.
     let files = std::fs::read_dir(s.data.join("uploads")).unwrap().count();
     assert_eq!(files, 1);
@@ -253,35 +411,111 @@ async fn bad_input_gives_problems_and_failed_jobs_say_where() {
     let s = Server::start(dir.path(), &[], &[]);
     let c = client();
     let good = data("gfd_healthy_30hz_load0.csv");
-    // Options checked before 202.
-    let p = problem(upload(&c, &s, "a", "signal=a1", good.clone()).await, 422).await;
-    assert!(p["detail"].as_str().unwrap().contains("no shaft reference"), "{p}");
+    // Options are checked before the body is read (a client that does not send `Expect:
+    // 100-continue` may see the connection close while still sending a large body, so these
+    // use a small one).
+    let small = b"a1\n1\n".to_vec();
+    let p = problem(upload(&c, &s, "a", "signal=a1", small.clone()).await, 422).await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("no shaft reference"),
+        "{p}"
+    );
     assert_eq!(p["field"], "encoder");
-    let p = problem(upload(&c, &s, "a", "signal=a1&period_samples=2151&samples_per_rev=1000", good.clone()).await, 422).await;
+    let p = problem(
+        upload(
+            &c,
+            &s,
+            "a",
+            "signal=a1&period_samples=2151&samples_per_rev=1000",
+            small.clone(),
+        )
+        .await,
+        422,
+    )
+    .await;
     assert_eq!(p["field"], "samples_per_rev");
-    let p = problem(upload(&c, &s, "a", "signal=a1&period_samples=lots", good.clone()).await, 400).await;
-    assert!(p["detail"].as_str().unwrap().contains("period_samples"), "{p}");
-    let p = problem(upload(&c, &s, "a", "signal=a1&period_samples=2151&colour=red", good.clone()).await, 400).await;
+    let p = problem(
+        upload(&c, &s, "a", "signal=a1&period_samples=lots", small.clone()).await,
+        400,
+    )
+    .await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("period_samples"),
+        "{p}"
+    );
+    let p = problem(
+        upload(
+            &c,
+            &s,
+            "a",
+            "signal=a1&period_samples=2151&colour=red",
+            small.clone(),
+        )
+        .await,
+        400,
+    )
+    .await;
     assert!(p["detail"].as_str().unwrap().contains("colour"), "{p}");
-    let p = problem(upload(&c, &s, "a", "signal=zz&period_samples=2151", good.clone()).await, 422).await;
-    assert!(p["detail"].as_str().unwrap().contains("\"zz\" not found"), "{p}");
-    problem(upload(&c, &s, "bad asset!", "signal=a1&period_samples=2151", good.clone()).await, 400).await;
-    let r = c.post(s.url("/v1/assets/a/records?signal=a1&period_samples=2151")).header("content-type", "application/json").body("{}").send().await.unwrap();
+    let p = problem(
+        upload(&c, &s, "a", "signal=zz&period_samples=2151", good.clone()).await,
+        422,
+    )
+    .await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("\"zz\" not found"),
+        "{p}"
+    );
+    problem(
+        upload(
+            &c,
+            &s,
+            "bad asset!",
+            "signal=a1&period_samples=2151",
+            small.clone(),
+        )
+        .await,
+        400,
+    )
+    .await;
+    let r = c
+        .post(s.url("/v1/assets/a/records?signal=a1&period_samples=2151"))
+        .header("content-type", "application/json")
+        .body("{}")
+        .send()
+        .await
+        .unwrap();
     problem(r, 415).await;
     // A bad cell deep in the file fails the job with file, line and column.
     let mut text = String::from_utf8(good.clone()).unwrap();
     let pos = text.match_indices('\n').nth(49_999).unwrap().0;
     text.insert_str(pos + 1, "1.0,oops,2.0,3.0\n");
-    let r = upload(&c, &s, "a", "signal=a1,a2&period_samples=2151&label=bad.csv", text.into_bytes()).await;
+    let r = upload(
+        &c,
+        &s,
+        "a",
+        "signal=a1,a2&period_samples=2151&label=bad.csv",
+        text.into_bytes(),
+    )
+    .await;
     assert_eq!(r.status(), 202);
     let j: Value = r.json().await.unwrap();
     let done = wait_job(&c, &s, j["id"].as_str().unwrap(), &["failed", "succeeded"]).await;
     assert_eq!(done["state"], "failed");
     assert_eq!(done["attempts"], 1, "invalid input is not retried");
     let detail = done["error"]["detail"].as_str().unwrap();
-    assert!(detail.contains("bad.csv") && detail.contains("line 50002") && detail.contains("column 2") && detail.contains("oops"), "{detail}");
+    assert!(
+        detail.contains("bad.csv")
+            && detail.contains("line 50001")
+            && detail.contains("column 2")
+            && detail.contains("oops"),
+        "{detail}"
+    );
     assert_eq!(done["error"]["kind"], "invalid");
-    let r = c.get(s.url(&format!("/v1/jobs/{}/result", j["id"].as_str().unwrap()))).send().await.unwrap();
+    let r = c
+        .get(s.url(&format!("/v1/jobs/{}/result", j["id"].as_str().unwrap())))
+        .send()
+        .await
+        .unwrap();
     problem(r, 409).await;
     problem(c.get(s.url("/v1/jobs/nope")).send().await.unwrap(), 404).await;
     problem(c.get(s.url("/v1/nowhere")).send().await.unwrap(), 404).await;
@@ -289,27 +523,82 @@ async fn bad_input_gives_problems_and_failed_jobs_say_where() {
     // Earlier data is intact.
     let r = upload(&c, &s, "a", "signal=a1&period_samples=2151", good).await;
     let j: Value = r.json().await.unwrap();
-    assert_eq!(wait_job(&c, &s, j["id"].as_str().unwrap(), &["succeeded", "failed"]).await["state"], "succeeded");
+    assert_eq!(
+        wait_job(&c, &s, j["id"].as_str().unwrap(), &["succeeded", "failed"]).await["state"],
+        "succeeded"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn tokens_scopes_and_loopback_rule() {
     let dir = tempfile::tempdir().unwrap();
-    let s = Server::start(dir.path(), &[], &[("MOTORGEAR_TOKENS", "write:writer-secret-1,read:reader-secret-2")]);
+    let s = Server::start(
+        dir.path(),
+        &[],
+        &[(
+            "MOTORGEAR_TOKENS",
+            "write:writer-secret-1,read:reader-secret-2",
+        )],
+    );
     let c = client();
     let body = data("gfd_healthy_30hz_load0.csv");
     let url = s.url("/v1/assets/a/records?signal=a1&period_samples=2151");
     problem(c.get(s.url("/v1/jobs")).send().await.unwrap(), 401).await;
-    problem(c.get(s.url("/v1/jobs")).bearer_auth("wrong-token-3").send().await.unwrap(), 401).await;
-    assert_eq!(c.get(s.url("/v1/jobs")).bearer_auth("reader-secret-2").send().await.unwrap().status(), 200);
-    let r = c.post(&url).bearer_auth("reader-secret-2").header("content-type", "text/csv").body(body.clone()).send().await.unwrap();
+    problem(
+        c.get(s.url("/v1/jobs"))
+            .bearer_auth("wrong-token-3")
+            .send()
+            .await
+            .unwrap(),
+        401,
+    )
+    .await;
+    assert_eq!(
+        c.get(s.url("/v1/jobs"))
+            .bearer_auth("reader-secret-2")
+            .send()
+            .await
+            .unwrap()
+            .status(),
+        200
+    );
+    // Small bodies: these are refused before the body is read.
+    let small = b"a1\n1\n".to_vec();
+    let r = c
+        .post(&url)
+        .bearer_auth("reader-secret-2")
+        .header("content-type", "text/csv")
+        .body(small.clone())
+        .send()
+        .await
+        .unwrap();
     problem(r, 403).await;
-    let r = c.post(&url).header("content-type", "text/csv").body(body.clone()).send().await.unwrap();
+    let r = c
+        .post(&url)
+        .header("content-type", "text/csv")
+        .body(small)
+        .send()
+        .await
+        .unwrap();
     problem(r, 401).await;
-    let r = c.post(&url).bearer_auth("writer-secret-1").header("content-type", "text/csv").body(body).send().await.unwrap();
+    let r = c
+        .post(&url)
+        .bearer_auth("writer-secret-1")
+        .header("content-type", "text/csv")
+        .body(body)
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 202);
-    assert_eq!(c.get(s.url("/healthz")).send().await.unwrap().status(), 200, "health stays open");
-    assert!(std::fs::read_dir(s.data.join("uploads")).unwrap().count() == 1, "rejected uploads leave no file");
+    assert_eq!(
+        c.get(s.url("/healthz")).send().await.unwrap().status(),
+        200,
+        "health stays open"
+    );
+    assert!(
+        std::fs::read_dir(s.data.join("uploads")).unwrap().count() == 1,
+        "rejected uploads leave no file"
+    );
     // Without tokens, a non-loopback bind is refused.
     let out = Command::new(env!("CARGO_BIN_EXE_motorgear"))
         .args(["serve", "--listen", "0.0.0.0:0", "--data-dir"])
@@ -327,10 +616,35 @@ async fn oversize_bodies_get_413_and_store_nothing() {
     let s = Server::start(dir.path(), &["--body-limit", "64K"], &[]);
     let c = client();
     let big = data("gfd_healthy_30hz_load0.csv");
-    let p = problem(upload(&c, &s, "a", "signal=a1&period_samples=2151", big.clone()).await, 413).await;
-    assert!(p["detail"].as_str().unwrap().contains("65536"));
+    // A declared length over the limit is refused before the body is sent (as curl does,
+    // with `Expect: 100-continue`).
+    let raw = {
+        use std::io::{Read, Write};
+        let addr = s.base.trim_start_matches("http://").to_string();
+        let mut tcp = std::net::TcpStream::connect(&addr).unwrap();
+        write!(tcp, "POST /v1/assets/a/records?signal=a1&period_samples=2151 HTTP/1.1\r\nHost: {addr}\r\nContent-Type: text/csv\r\nContent-Length: {}\r\nExpect: 100-continue\r\nConnection: close\r\n\r\n", big.len()).unwrap();
+        let mut resp = String::new();
+        let _ = tcp.read_to_string(&mut resp);
+        resp
+    };
+    assert!(raw.starts_with("HTTP/1.1 413"), "{raw}");
+    assert!(
+        raw.contains("application/problem+json") && raw.contains("65536"),
+        "{raw}"
+    );
+    // Without Expect the client may see the connection close while it still sends.
+    if let Ok(r) = c
+        .post(s.url("/v1/assets/a/records?signal=a1&period_samples=2151"))
+        .header("content-type", "text/csv")
+        .body(big.clone())
+        .send()
+        .await
+    {
+        problem(r, 413).await;
+    }
     // A chunked body (no Content-Length) is cut off while streaming.
-    let chunks: Vec<Result<Vec<u8>, std::io::Error>> = big.chunks(8192).map(|c| Ok(c.to_vec())).collect();
+    let chunks: Vec<Result<Vec<u8>, std::io::Error>> =
+        big.chunks(8192).map(|c| Ok(c.to_vec())).collect();
     let stream = futures_util::stream::iter(chunks);
     let r = c
         .post(s.url("/v1/assets/a/records?signal=a1&period_samples=2151"))
@@ -341,7 +655,10 @@ async fn oversize_bodies_get_413_and_store_nothing() {
     if let Ok(r) = r {
         problem(r, 413).await;
     }
-    assert_eq!(std::fs::read_dir(s.data.join("uploads")).unwrap().count(), 0);
+    assert_eq!(
+        std::fs::read_dir(s.data.join("uploads")).unwrap().count(),
+        0
+    );
     let assets = get_json(&c, &s.url("/v1/assets")).await;
     assert!(assets["assets"].as_array().unwrap().is_empty());
 }
@@ -349,15 +666,34 @@ async fn oversize_bodies_get_413_and_store_nothing() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancel_queued_and_running_jobs() {
     let dir = tempfile::tempdir().unwrap();
-    let s = Server::start(dir.path(), &["--workers", "1", "--heartbeat-seconds", "0.1", "--lease-seconds", "5"], &[]);
+    let s = Server::start(
+        dir.path(),
+        &[
+            "--workers",
+            "1",
+            "--heartbeat-seconds",
+            "0.1",
+            "--lease-seconds",
+            "5",
+        ],
+        &[],
+    );
     let c = client();
     let submit = |seconds: f64| {
         let c = c.clone();
         let url = s.url("/v1/test-jobs");
         async move {
-            let r = c.post(url).json(&json!({"kind": "test-sleep", "input": {"seconds": seconds}})).send().await.unwrap();
+            let r = c
+                .post(url)
+                .json(&json!({"kind": "test-sleep", "input": {"seconds": seconds}}))
+                .send()
+                .await
+                .unwrap();
             assert_eq!(r.status(), 202);
-            r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string()
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
         }
     };
     let long = submit(30.0).await;
@@ -365,20 +701,45 @@ async fn cancel_queued_and_running_jobs() {
     let running = wait_job(&c, &s, &long, &["running"]).await;
     assert_eq!(running["attempts"], 1);
     // The queued one (the only worker is busy) is cancelled at once.
-    let r = c.post(s.url(&format!("/v1/jobs/{queued}/cancel"))).send().await.unwrap();
+    let r = c
+        .post(s.url(&format!("/v1/jobs/{queued}/cancel")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 200);
     assert_eq!(r.json::<Value>().await.unwrap()["state"], "cancelled");
     // The running one is asked to stop and stops cooperatively.
     tokio::time::sleep(Duration::from_millis(300)).await;
     let progress = get_json(&c, &s.url(&format!("/v1/jobs/{long}"))).await;
-    assert!(progress["progress"]["fraction"].as_f64().unwrap() > 0.0, "progress is reported: {progress}");
+    assert!(
+        progress["progress"]["fraction"].as_f64().unwrap() > 0.0,
+        "progress is reported: {progress}"
+    );
     assert_eq!(progress["progress"]["message"], "sleeping");
-    let r = c.post(s.url(&format!("/v1/jobs/{long}/cancel"))).send().await.unwrap();
+    let r = c
+        .post(s.url(&format!("/v1/jobs/{long}/cancel")))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 202);
     let done = wait_job(&c, &s, &long, &["cancelled", "succeeded", "failed"]).await;
     assert_eq!(done["state"], "cancelled");
-    problem(c.post(s.url(&format!("/v1/jobs/{long}/cancel"))).send().await.unwrap(), 409).await;
-    problem(c.post(s.url("/v1/jobs/missing/cancel")).send().await.unwrap(), 404).await;
+    problem(
+        c.post(s.url(&format!("/v1/jobs/{long}/cancel")))
+            .send()
+            .await
+            .unwrap(),
+        409,
+    )
+    .await;
+    problem(
+        c.post(s.url("/v1/jobs/missing/cancel"))
+            .send()
+            .await
+            .unwrap(),
+        404,
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -386,30 +747,82 @@ async fn panicking_job_fails_and_the_worker_lives_on() {
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let c = client();
-    let r = c.post(s.url("/v1/test-jobs")).json(&json!({"kind": "test-panic"})).send().await.unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-panic"}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     let done = wait_job(&c, &s, &id, &["failed", "succeeded"]).await;
     assert_eq!(done["state"], "failed");
     assert_eq!(done["attempts"], 1);
-    assert!(done["error"]["detail"].as_str().unwrap().contains("panicked"), "{done}");
-    let r = c.post(s.url("/v1/test-jobs")).json(&json!({"kind": "test-sleep", "input": {"seconds": 0.05}})).send().await.unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
-    assert_eq!(wait_job(&c, &s, &id, &["failed", "succeeded"]).await["state"], "succeeded");
+    assert!(
+        done["error"]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("panicked"),
+        "{done}"
+    );
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0.05}}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert_eq!(
+        wait_job(&c, &s, &id, &["failed", "succeeded"]).await["state"],
+        "succeeded"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn kill_9_mid_job_then_restart_completes_every_job_once() {
     let dir = tempfile::tempdir().unwrap();
-    let args = ["--workers", "2", "--lease-seconds", "1", "--heartbeat-seconds", "0.2"];
+    let args = [
+        "--workers",
+        "2",
+        "--lease-seconds",
+        "1",
+        "--heartbeat-seconds",
+        "0.2",
+    ];
     let mut s = Server::start(dir.path(), &args, &[]);
     let c = client();
     let mut ids = Vec::new();
     for k in 0..4 {
-        let r = c.post(s.url("/v1/test-jobs")).json(&json!({"kind": "test-sleep", "input": {"seconds": 1.5, "k": k}})).send().await.unwrap();
-        ids.push(r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string());
+        let r = c
+            .post(s.url("/v1/test-jobs"))
+            .json(&json!({"kind": "test-sleep", "input": {"seconds": 1.5, "k": k}}))
+            .send()
+            .await
+            .unwrap();
+        ids.push(
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string(),
+        );
     }
-    let upload_r = upload(&c, &s, "a", "signal=a1&period_samples=2151", data("gfd_healthy_30hz_load0.csv")).await;
-    let analysis = upload_r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    let upload_r = upload(
+        &c,
+        &s,
+        "a",
+        "signal=a1&period_samples=2151",
+        data("gfd_healthy_30hz_load0.csv"),
+    )
+    .await;
+    let analysis = upload_r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     ids.push(analysis.clone());
     wait_job(&c, &s, &ids[0], &["running"]).await;
     s.kill9();
@@ -417,16 +830,30 @@ async fn kill_9_mid_job_then_restart_completes_every_job_once() {
     for id in &ids {
         let j = wait_job(&c, &s, id, &["succeeded", "failed", "cancelled"]).await;
         assert_eq!(j["state"], "succeeded", "{j}");
-        let r = c.get(s.url(&format!("/v1/jobs/{id}/result"))).send().await.unwrap();
+        let r = c
+            .get(s.url(&format!("/v1/jobs/{id}/result")))
+            .send()
+            .await
+            .unwrap();
         assert_eq!(r.status(), 200);
     }
     let first = get_json(&c, &s.url(&format!("/v1/jobs/{}", ids[0]))).await;
-    assert_eq!(first["attempts"], 2, "the killed attempt and the rescue: {first}");
+    assert_eq!(
+        first["attempts"], 2,
+        "the killed attempt and the rescue: {first}"
+    );
     // One result per job and one record for the one upload.
     let recs = get_json(&c, &s.url("/v1/assets/a/records")).await;
     assert_eq!(recs["records"].as_array().unwrap().len(), 1);
     assert_eq!(recs["records"][0]["channels"].as_array().unwrap().len(), 1);
-    let m = c.get(s.url("/metrics")).send().await.unwrap().text().await.unwrap();
+    let m = c
+        .get(s.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
     assert!(m.contains("motorgear_jobs{state=\"succeeded\"} 5"), "{m}");
 }
 
@@ -441,9 +868,18 @@ async fn concurrent_uploads_from_many_clients() {
         let (c, body) = (c.clone(), body.clone());
         let url = s.url(&format!("/v1/assets/rig-{}/records?signal=a1&period_samples=2151&measured_at=2026-03-{:02}T00:00:00Z", i % 2, i + 1));
         tasks.push(tokio::spawn(async move {
-            let r = c.post(url).header("content-type", "text/csv").body(body).send().await.unwrap();
+            let r = c
+                .post(url)
+                .header("content-type", "text/csv")
+                .body(body)
+                .send()
+                .await
+                .unwrap();
             assert_eq!(r.status(), 202);
-            r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string()
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
         }));
     }
     let mut ids = Vec::new();
@@ -451,33 +887,70 @@ async fn concurrent_uploads_from_many_clients() {
         ids.push(t.await.unwrap());
     }
     for id in &ids {
-        assert_eq!(wait_job(&c, &s, id, &["succeeded", "failed"]).await["state"], "succeeded");
+        assert_eq!(
+            wait_job(&c, &s, id, &["succeeded", "failed"]).await["state"],
+            "succeeded"
+        );
     }
     for a in ["rig-0", "rig-1"] {
-        let t = get_json(&c, &s.url(&format!("/v1/assets/{a}/trend?indicator=kurtosis"))).await;
+        let t = get_json(
+            &c,
+            &s.url(&format!("/v1/assets/{a}/trend?indicator=kurtosis")),
+        )
+        .await;
         assert_eq!(t["points"].as_array().unwrap().len(), 8);
-        assert!(t["points"][0]["iratio_percent"].is_null(), "no baseline marked");
+        assert!(
+            t["points"][0]["iratio_percent"].is_null(),
+            "no baseline marked"
+        );
     }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigterm_lets_running_jobs_finish_and_exits_zero() {
     let dir = tempfile::tempdir().unwrap();
-    let mut s = Server::start(dir.path(), &["--workers", "1", "--shutdown-grace-seconds", "10"], &[]);
+    let mut s = Server::start(
+        dir.path(),
+        &["--workers", "1", "--shutdown-grace-seconds", "10"],
+        &[],
+    );
     let c = client();
-    let r = c.post(s.url("/v1/test-jobs")).json(&json!({"kind": "test-sleep", "input": {"seconds": 1.0}})).send().await.unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 1.0}}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     wait_job(&c, &s, &id, &["running"]).await;
     let status = s.terminate();
     assert!(status.success(), "{status:?}");
     let s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let j = get_json(&c, &s.url(&format!("/v1/jobs/{id}"))).await;
-    assert_eq!(j["state"], "succeeded", "finished within the grace period: {j}");
+    assert_eq!(
+        j["state"], "succeeded",
+        "finished within the grace period: {j}"
+    );
     // With a short grace period a long job is released to the queue and runs again later.
-    let mut s2 = Server::start(&s.data.clone(), &["--workers", "1", "--shutdown-grace-seconds", "0.2"], &[]);
+    let mut s2 = Server::start(
+        &s.data.clone(),
+        &["--workers", "1", "--shutdown-grace-seconds", "0.2"],
+        &[],
+    );
     drop(s);
-    let r = c.post(s2.url("/v1/test-jobs")).json(&json!({"kind": "test-sleep", "input": {"seconds": 30.0}})).send().await.unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    let r = c
+        .post(s2.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 30.0}}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     wait_job(&c, &s2, &id, &["running"]).await;
     assert!(s2.terminate().success());
     let s3 = Server::start(dir.path(), &["--workers", "0"], &[]);

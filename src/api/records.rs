@@ -247,10 +247,11 @@ pub async fn upload(
 
     let measured_at = meta.measured_at.unwrap_or_else(now_ms);
     let mut canonical = serde_json::to_vec(&options).map_err(Problem::internal)?;
+    // The fingerprint covers what the client sent (not the server's default time).
     canonical.extend_from_slice(
         format!(
-            "|{measured_at:?}|{}|{:?}|{}",
-            meta.baseline, meta.label, meta.priority
+            "|{:?}|{}|{:?}|{}",
+            meta.measured_at, meta.baseline, meta.label, meta.priority
         )
         .as_bytes(),
     );
