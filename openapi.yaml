@@ -3,9 +3,2206 @@ info:
   title: motorgear
   version: 0.1.0
   description: |
-    HTTP API of the motorgear service (issue 3): analysis and simulation jobs on a durable
-    SQLite queue, assets, records and fault trends. No route is served yet: the diagnostics
-    core and its command line came first. The analysis options the API will take are the
-    CLI's flags in snake_case (`AnalysisOptions` in src/analysis/options.rs); a test will
-    keep this file and the router in step once the router exists.
-paths: {}
+    Motor-gear vibration diagnostics as a service. Uploaded rig records (CSV) are analysed by
+    jobs on a durable SQLite queue: angular-synchronous averaging, gear condition indicators,
+    spectra with labelled peaks. Records belong to assets, and an asset's fault trend gives
+    each indicator over its records with the IRatio (paper eq 14) against the records marked
+    as baseline.
+
+    Auth: when `MOTORGEAR_TOKENS="write:SECRET,read:SECRET"` is set, every route except
+    `/healthz`, `/readyz` and `/openapi.yaml` needs `Authorization: Bearer <token>`. A read
+    token allows GET; POST, PATCH and DELETE need a write token. Without tokens the server
+    accepts every request but listens on loopback only.
+
+    The query parameters of an upload are the flags of `motorgear analyze` in snake_case
+    (`--period-samples 2151` becomes `period_samples=2151`), with the same defaults.
+
+    Every error is an RFC 9457 problem document (`application/problem+json`).
+  license:
+    name: see the repository
+servers:
+  - url: http://127.0.0.1:8080
+    description: default `motorgear serve --listen`
+security:
+  - bearerAuth: []
+tags:
+  - name: health
+    description: liveness, readiness, metrics and this description
+  - name: jobs
+    description: the job queue
+  - name: assets
+    description: assets and their fault trends
+  - name: records
+    description: uploads (measurements) of an asset and their analyses
+
+paths:
+  /healthz:
+    get:
+      tags: [health]
+      operationId: getHealthz
+      summary: Liveness
+      description: Answers as long as the process serves HTTP. No token needed.
+      security: []
+      responses:
+        '200':
+          description: The process is alive.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status]
+                properties:
+                  status:
+                    type: string
+                    const: ok
+
+  /readyz:
+    get:
+      tags: [health]
+      operationId: getReadyz
+      summary: Readiness
+      description: |
+        Ready when the database answers and the server is not shutting down. No token needed.
+      security: []
+      responses:
+        '200':
+          description: Ready to take requests.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status]
+                properties:
+                  status:
+                    type: string
+                    const: ready
+        '503':
+          $ref: '#/components/responses/NotReady'
+
+  /metrics:
+    get:
+      tags: [health]
+      operationId: getMetrics
+      summary: Prometheus metrics
+      description: |
+        Prometheus text format: `motorgear_jobs{state}` (gauge), `motorgear_queue_depth`
+        (gauge), `motorgear_job_run_seconds{kind,outcome}` and
+        `motorgear_http_request_seconds{method,route,status}` (histograms). Needs a token
+        (read scope) when tokens are configured.
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain; version=0.0.4:
+              schema:
+                type: string
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /openapi.yaml:
+    get:
+      tags: [health]
+      operationId: getOpenApi
+      summary: This API description
+      description: The OpenAPI 3.1 document compiled into the binary. No token needed.
+      security: []
+      responses:
+        '200':
+          description: The OpenAPI document.
+          content:
+            application/yaml:
+              schema:
+                type: string
+
+  /v1/jobs:
+    get:
+      tags: [jobs]
+      operationId: listJobs
+      summary: List jobs
+      description: |
+        Jobs newest first (by id, a UUIDv7), optionally filtered by state, kind and asset.
+        When there are more, `next_cursor` is set and a `Link: <...>; rel="next"` header
+        gives the next page's URL (same filters and limit). Unknown query parameters are a
+        400.
+      parameters:
+        - name: state
+          in: query
+          description: Only jobs in this state.
+          schema:
+            $ref: '#/components/schemas/JobState'
+        - name: kind
+          in: query
+          description: Only jobs of this kind (`analyze`, `test-sleep`, `test-panic`).
+          schema:
+            type: string
+          example: analyze
+        - name: asset
+          in: query
+          description: Only jobs of this asset.
+          schema:
+            type: string
+        - $ref: '#/components/parameters/JobCursor'
+        - $ref: '#/components/parameters/JobLimit'
+      responses:
+        '200':
+          description: A page of jobs.
+          headers:
+            Link:
+              $ref: '#/components/headers/Link'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobList'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/jobs/{id}:
+    get:
+      tags: [jobs]
+      operationId: getJob
+      summary: Read a job
+      description: Poll this (the `Location` of a submission) until `state` is final.
+      parameters:
+        - $ref: '#/components/parameters/JobId'
+      responses:
+        '200':
+          description: The job.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/jobs/{id}/cancel:
+    post:
+      tags: [jobs]
+      operationId: cancelJob
+      summary: Cancel a job
+      description: |
+        A queued job is cancelled at once (200, `state` = `cancelled`). A running job is
+        asked to stop (202, `cancel_requested` = true); it ends `cancelled` when its worker
+        notices, or in its final state if it finishes first. A job that has already finished
+        (succeeded, failed or cancelled) gives 409. No request body.
+      parameters:
+        - $ref: '#/components/parameters/JobId'
+      responses:
+        '200':
+          description: The job was queued and is now cancelled.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '202':
+          description: The job is running; it was asked to stop.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '409':
+          $ref: '#/components/responses/Conflict'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/jobs/{id}/result:
+    get:
+      tags: [jobs]
+      operationId: getJobResult
+      summary: Result of a succeeded job
+      description: |
+        The result document of a succeeded job; it never changes (`Cache-Control:
+        max-age=31536000, immutable`). An analysis job gives `JobResult`, a `test-sleep` job
+        `TestSleepResult`. A job that is queued, running, cancelled or failed gives 409 (for
+        a failed job the detail carries the job's error detail).
+      parameters:
+        - $ref: '#/components/parameters/JobId'
+      responses:
+        '200':
+          description: The result.
+          headers:
+            Cache-Control:
+              description: Always `max-age=31536000, immutable`.
+              schema:
+                type: string
+                const: max-age=31536000, immutable
+          content:
+            application/json:
+              schema:
+                anyOf:
+                  - $ref: '#/components/schemas/JobResult'
+                  - $ref: '#/components/schemas/TestSleepResult'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '409':
+          $ref: '#/components/responses/Conflict'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/test-jobs:
+    post:
+      tags: [jobs]
+      operationId: submitTestJob
+      summary: Submit a test job (testing only)
+      description: |
+        Queues a `test-sleep` (sleeps `input.seconds`, 0 to 3600, reporting progress and
+        honouring cancellation; with `input.fail_once_marker`, a file path on the server,
+        the first attempt creates that file and fails transiently, to exercise retries) or
+        `test-panic` (panics on purpose) job, to exercise the queue. Enabled only when the server runs with `MOTORGEAR_TEST_JOBS=1`; otherwise
+        every request gets 404. An `Idempotency-Key` replays the first job for the same
+        kind, input and priority (202 with `Idempotent-Replayed: true`) and is a 422 with a
+        different body.
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/TestJob'
+            example:
+              kind: test-sleep
+              input:
+                seconds: 2
+      responses:
+        '202':
+          description: Queued (or replayed); poll the `Location`.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+            Idempotent-Replayed:
+              $ref: '#/components/headers/IdempotentReplayed'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/assets:
+    get:
+      tags: [assets]
+      operationId: listAssets
+      summary: List assets
+      description: |
+        Every asset (created by its first upload), by name, with record counts. Not paged.
+      responses:
+        '200':
+          description: The assets.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AssetList'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/assets/{asset}/records:
+    get:
+      tags: [records]
+      operationId: listRecords
+      summary: List an asset's records
+      description: |
+        Records in measurement order (`measured_at`, then id), without the per-channel
+        `report` (read one record for that). When there are more, `next_cursor` is set and a
+        `Link: <...>; rel="next"` header gives the next page's URL. (A `limit` that is not
+        an integer is rejected by the framework with a plain-text 400.)
+      parameters:
+        - $ref: '#/components/parameters/Asset'
+        - $ref: '#/components/parameters/RecordCursor'
+        - $ref: '#/components/parameters/RecordLimit'
+      responses:
+        '200':
+          description: A page of records.
+          headers:
+            Link:
+              $ref: '#/components/headers/Link'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/RecordList'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    post:
+      tags: [records]
+      operationId: uploadRecord
+      summary: Upload a record and queue its analysis
+      description: |
+        Stores one measurement of the asset (creating the asset if new) and queues its
+        analysis job (kind `analyze`, 3 attempts). Answers 202 with the job, its `record_id`
+        and `Location: /v1/jobs/{id}`; the result (`GET /v1/jobs/{id}/result`) holds one
+        record object per signal column. The body is streamed to disk and limited to the
+        server's `--body-limit` (default 1 GiB; 413 beyond).
+
+        Two forms:
+
+        - **Raw CSV**, `Content-Type: text/csv` (`application/csv` and `text/plain` are
+          accepted too): the body is the CSV; the analysis options and the meta parameters
+          (`measured_at`, `baseline`, `label`, `priority`) are query parameters. The
+          encoder, if any, must be a column of the same file.
+        - **Multipart**, `Content-Type: multipart/form-data`: part `file` (the CSV,
+          required), optional part `encoder` (a separate encoder CSV; it becomes
+          `encoder_file`), optional part `options` (a JSON `AnalysisOptions` object), and
+          text parts `measured_at`, `baseline`, `label`, `priority`. With an `options` part,
+          the query may hold only meta parameters. Without one, the analysis options are
+          read from the query as in the raw form, and so are the meta parameters (meta
+          parts are then overridden by the query's values, or the defaults).
+
+        `encoder_file` is set by the server and rejected (400) in the query and in the
+        `options` part. Unknown parameters or parts, malformed values and a missing `signal`
+        give 400, naming the parameter in snake_case; contradicting options and a CSV
+        header lacking a selected column give 422 (the `field` member names the option).
+        Data errors found while analysing (a bad cell, too few revolutions) fail the job
+        instead, with the place in its `error.detail`.
+
+        `Idempotency-Key` (1 to 255 visible ASCII characters, scoped to this asset): a
+        retry with the same key and the same body, options and meta parameters returns the
+        first job (202, `Idempotent-Replayed: true`) and stores nothing; the same key with a
+        different request is a 422. The fingerprint covers what the client sent, so a
+        retry without `measured_at` replays too (the record keeps the first receipt time).
+      parameters:
+        - $ref: '#/components/parameters/Asset'
+        - $ref: '#/components/parameters/IdempotencyKey'
+        - $ref: '#/components/parameters/opt-signal'
+        - $ref: '#/components/parameters/opt-time'
+        - $ref: '#/components/parameters/opt-fs'
+        - $ref: '#/components/parameters/opt-encoder'
+        - $ref: '#/components/parameters/opt-encoder_kind'
+        - $ref: '#/components/parameters/opt-encoder_time'
+        - $ref: '#/components/parameters/opt-ppr'
+        - $ref: '#/components/parameters/opt-shaft_hz'
+        - $ref: '#/components/parameters/opt-period_samples'
+        - $ref: '#/components/parameters/opt-period_tolerance'
+        - $ref: '#/components/parameters/opt-zs'
+        - $ref: '#/components/parameters/opt-zp'
+        - $ref: '#/components/parameters/opt-zr'
+        - $ref: '#/components/parameters/opt-planets'
+        - $ref: '#/components/parameters/opt-encoder_shaft'
+        - $ref: '#/components/parameters/opt-target'
+        - $ref: '#/components/parameters/opt-mesh_order'
+        - $ref: '#/components/parameters/opt-samples_per_rev'
+        - $ref: '#/components/parameters/opt-harmonics'
+        - $ref: '#/components/parameters/opt-sidebands'
+        - $ref: '#/components/parameters/opt-remove_shaft_orders'
+        - $ref: '#/components/parameters/opt-spectrum_segment'
+        - $ref: '#/components/parameters/opt-welch_segment'
+        - $ref: '#/components/parameters/opt-max_frequency_hz'
+        - $ref: '#/components/parameters/opt-peaks'
+        - $ref: '#/components/parameters/opt-supply_hz'
+        - $ref: '#/components/parameters/opt-poles'
+        - $ref: '#/components/parameters/opt-rotor_bars'
+        - $ref: '#/components/parameters/opt-delimiter'
+        - $ref: '#/components/parameters/meta-measured_at'
+        - $ref: '#/components/parameters/meta-baseline'
+        - $ref: '#/components/parameters/meta-label'
+        - $ref: '#/components/parameters/meta-priority'
+      requestBody:
+        required: true
+        content:
+          text/csv:
+            schema:
+              type: string
+              description: |
+                The record: a header row, then data rows. Columns are chosen by name
+                (`signal`, `time`, `encoder`); others are ignored. Quoted cells, CRLF and a
+                UTF-8 BOM are accepted; `delimiter` sets another separator.
+            example: |
+              time,vib,enc
+              0.00000,0.012,0
+              0.00005,0.015,1
+          application/csv:
+            schema:
+              type: string
+              description: As `text/csv`.
+          text/plain:
+            schema:
+              type: string
+              description: As `text/csv`.
+          multipart/form-data:
+            schema:
+              type: object
+              required: [file]
+              properties:
+                file:
+                  type: string
+                  contentMediaType: text/csv
+                  description: The record CSV (required).
+                encoder:
+                  type: string
+                  contentMediaType: text/csv
+                  description: |
+                    A separate encoder CSV (pulse instants, or angle/speed/pulses against its
+                    own time column `encoder_time`); needs `encoder` (the column) in the
+                    options and the signal's `time` or `fs`.
+                options:
+                  $ref: '#/components/schemas/AnalysisOptions'
+                measured_at:
+                  type: string
+                  format: date-time
+                  description: As the query parameter `measured_at`.
+                baseline:
+                  type: string
+                  enum: ['true', 'false', '1', '0']
+                  description: As the query parameter `baseline`.
+                label:
+                  type: string
+                  maxLength: 256
+                  description: As the query parameter `label`.
+                priority:
+                  type: string
+                  pattern: '^-?[0-9]+$'
+                  description: As the query parameter `priority` (-100 to 100).
+            encoding:
+              options:
+                contentType: application/json
+              file:
+                contentType: text/csv, application/octet-stream
+              encoder:
+                contentType: text/csv, application/octet-stream
+      responses:
+        '202':
+          description: Stored and queued (or replayed); poll the `Location`.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+            Idempotent-Replayed:
+              $ref: '#/components/headers/IdempotentReplayed'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/UploadAccepted'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/assets/{asset}/records/{id}:
+    get:
+      tags: [records]
+      operationId: getRecord
+      summary: Read a record
+      description: |
+        The record with, per analysed channel, its full record object (`report`, as in the
+        job result). `channels` is empty until the analysis has succeeded.
+      parameters:
+        - $ref: '#/components/parameters/AssetPath'
+        - $ref: '#/components/parameters/RecordId'
+      responses:
+        '200':
+          description: The record.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Record'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    patch:
+      tags: [records]
+      operationId: setRecordBaseline
+      summary: Mark or unmark a record as baseline
+      description: |
+        Sets the record's baseline flag (`{"baseline": true|false}`, `Content-Type:
+        application/json`, no other member). Trends use the new flag at once; the stored
+        `report` of a channel keeps the IRatio computed when it was analysed.
+      parameters:
+        - $ref: '#/components/parameters/AssetPath'
+        - $ref: '#/components/parameters/RecordId'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/BaselinePatch'
+      responses:
+        '200':
+          description: The updated record (as `GET`).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Record'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    delete:
+      tags: [records]
+      operationId: deleteRecord
+      summary: Delete a record
+      description: |
+        Removes the record, its channels and its stored files (upload, encoder, spectra).
+        Its analysis job is cancelled if still queued, or asked to stop if running.
+      parameters:
+        - $ref: '#/components/parameters/AssetPath'
+        - $ref: '#/components/parameters/RecordId'
+      responses:
+        '204':
+          description: Deleted.
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/assets/{asset}/records/{id}/spectra:
+    get:
+      tags: [records]
+      operationId: getRecordSpectra
+      summary: Spectra of a record
+      description: |
+        The spectra of one channel of an analysed record: as JSON (all three) or as a
+        two-column CSV of one of them. The amplitude spectrum and the PSD are cut at the
+        upload's `max_frequency_hz`, and are null (JSON) or 404 (CSV) when the record has no
+        sample rate. 409 while the record's analysis has not succeeded.
+      parameters:
+        - $ref: '#/components/parameters/AssetPath'
+        - $ref: '#/components/parameters/RecordId'
+        - name: channel
+          in: query
+          description: Signal column (default the record's first).
+          schema:
+            type: string
+        - name: format
+          in: query
+          description: Response format.
+          schema:
+            type: string
+            enum: [json, csv]
+            default: json
+        - name: spectrum
+          in: query
+          description: |
+            For `format=csv`: which spectrum. `amplitude` gives columns
+            `frequency_hz,amplitude`, `psd` gives `frequency_hz,psd_per_hz`, `order` gives
+            `order,amplitude`. Ignored for JSON.
+          schema:
+            type: string
+            enum: [amplitude, psd, order]
+            default: amplitude
+      responses:
+        '200':
+          description: The spectra.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Spectra'
+            text/csv:
+              schema:
+                type: string
+              example: |
+                frequency_hz,amplitude
+                0,0.0012
+                0.0763,0.0011
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '409':
+          $ref: '#/components/responses/Conflict'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/assets/{asset}/trend:
+    get:
+      tags: [assets]
+      operationId: getAssetTrend
+      summary: Fault trend of an indicator
+      description: |
+        One indicator over the asset's analysed records of one channel, in measurement
+        order: each point with its value and its IRatio (paper eq 14, (X_i − X_0)/X_0 ×
+        100 %) against X_0, the mean over the records currently marked as baseline; the
+        baseline statistics; and NA4 over the history (residual fourth moment of each record
+        over the squared mean residual variance of the records up to it). Computed on
+        request, so it follows baseline changes. An asset with no analysed record gives
+        `channel: null` and empty lists.
+      parameters:
+        - $ref: '#/components/parameters/Asset'
+        - name: indicator
+          in: query
+          required: true
+          description: The indicator.
+          schema:
+            $ref: '#/components/schemas/IndicatorKey'
+        - name: channel
+          in: query
+          description: Signal column (default the asset's first analysed channel).
+          schema:
+            type: string
+      responses:
+        '200':
+          description: The trend.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Trend'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: |
+        A token from `MOTORGEAR_TOKENS` (`scope:token` pairs, comma-separated; scopes `read`
+        and `write`, tokens of 8 characters or more). Read tokens may GET; write tokens may
+        do everything. Not enforced when no tokens are configured.
+
+  headers:
+    Location:
+      description: The job, `/v1/jobs/{id}`.
+      schema:
+        type: string
+      example: /v1/jobs/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f
+    IdempotentReplayed:
+      description: |
+        `true` when the response replays the job first submitted with this
+        `Idempotency-Key`; absent otherwise.
+      schema:
+        type: string
+        const: 'true'
+    Link:
+      description: |
+        The next page, `<URL>; rel="next"`, present only when there is one.
+      schema:
+        type: string
+      example: '</v1/jobs?cursor=01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f&limit=50>; rel="next"'
+    WWWAuthenticate:
+      description: Always `Bearer`.
+      schema:
+        type: string
+        const: Bearer
+
+  parameters:
+    Asset:
+      name: asset
+      in: path
+      required: true
+      description: |
+        Asset name: 1 to 128 letters, digits, `.`, `_` or `-`, not starting with `.`
+        (checked: 400 otherwise).
+      schema:
+        type: string
+        pattern: '^[A-Za-z0-9_\-][A-Za-z0-9._\-]{0,127}$'
+      example: gearbox-7
+    AssetPath:
+      name: asset
+      in: path
+      required: true
+      description: Asset name (a record of another asset is a 404).
+      schema:
+        type: string
+      example: gearbox-7
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: Job id (UUIDv7).
+      schema:
+        type: string
+    RecordId:
+      name: id
+      in: path
+      required: true
+      description: Record id (UUIDv7, the `record_id` of the upload).
+      schema:
+        type: string
+    JobCursor:
+      name: cursor
+      in: query
+      description: The `next_cursor` of the previous page (jobs older than it).
+      schema:
+        type: string
+    JobLimit:
+      name: limit
+      in: query
+      description: Page size.
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 500
+        default: 50
+    RecordCursor:
+      name: cursor
+      in: query
+      description: The `next_cursor` of the previous page (opaque; 400 when malformed).
+      schema:
+        type: string
+    RecordLimit:
+      name: limit
+      in: query
+      description: Page size.
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 500
+        default: 100
+    IdempotencyKey:
+      name: Idempotency-Key
+      in: header
+      description: |
+        Makes a submission safe to retry: the same key with the same request returns the
+        first job (`Idempotent-Replayed: true`); with a different request it is a 422.
+        Keys are scoped to the route (for uploads, to the asset). 1 to 255 visible ASCII
+        characters (uploads reject other keys with 400).
+      schema:
+        type: string
+        minLength: 1
+        maxLength: 255
+
+    # Upload: the analysis options (the CLI's flags in snake_case; AnalysisOptions).
+    opt-signal:
+      name: signal
+      in: query
+      required: true
+      description: |
+        Vibration column(s) to analyse, by header name; each gives one record object in the
+        result. Repeat the parameter or give a comma-separated list (`--signal`).
+      style: form
+      explode: true
+      schema:
+        type: array
+        minItems: 1
+        items:
+          type: string
+      example: [a1]
+    opt-time:
+      name: time
+      in: query
+      description: Time column (s); uniform sampling required. Excludes `fs` (`--time`).
+      schema:
+        type: string
+    opt-fs:
+      name: fs
+      in: query
+      description: |
+        Sample rate (Hz) when there is no time column (`--fs`). Without `time` or `fs` the
+        analysis works in samples and speeds in Hz are null.
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000000
+    opt-encoder:
+      name: encoder
+      in: query
+      description: |
+        Encoder column, in the signal file (or in the multipart `encoder` part)
+        (`--encoder`). Excludes `shaft_hz` and `period_samples`.
+      schema:
+        type: string
+    opt-encoder_kind:
+      name: encoder_kind
+      in: query
+      description: |
+        How the encoder encodes the shaft's motion (`--encoder-kind`; default `pulses`):
+        `pulses` a tachometer/encoder pulse waveform (`ppr` pulses per revolution),
+        `pulse-times` pulse instants in s, one per row (only in a separate encoder file),
+        `angle` shaft angle in rad (wrapped or unwrapped), `speed` shaft speed in Hz.
+      schema:
+        $ref: '#/components/schemas/EncoderKind'
+    opt-encoder_time:
+      name: encoder_time
+      in: query
+      description: |
+        Time column (s) of the separate encoder file (`--encoder-time`; default `time`;
+        unused for `pulse-times`). Its clock is the signal's: t = 0 at the first signal row
+        with `fs`, the signal's time column otherwise. Only with a multipart `encoder` part.
+      schema:
+        type: string
+        default: time
+    opt-ppr:
+      name: ppr
+      in: query
+      description: Pulses per revolution of a pulse encoder (`--ppr`; default 1).
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 1000000
+        default: 1
+    opt-shaft_hz:
+      name: shaft_hz
+      in: query
+      description: |
+        No encoder: nominal speed (Hz) of the encoder shaft; the true period is estimated
+        from the signal (`--shaft-hz`). Needs `time` or `fs`; excludes `period_samples`.
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000
+    opt-period_samples:
+      name: period_samples
+      in: query
+      description: |
+        No encoder: nominal period (samples per encoder-shaft revolution), refined from the
+        signal (`--period-samples`). Excludes `shaft_hz`.
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000000
+      example: 2151
+    opt-period_tolerance:
+      name: period_tolerance
+      in: query
+      description: |
+        Relative half-width (fraction) of the period search around the nominal; 0 uses the
+        nominal as it is (`--period-tolerance`).
+      schema:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 0.5
+        default: 0.05
+    opt-zs:
+      name: zs
+      in: query
+      description: Sun teeth Z_s (`--zs`; at least 3, fewer than `zr`).
+      schema:
+        type: integer
+        minimum: 3
+        default: 13
+    opt-zp:
+      name: zp
+      in: query
+      description: Planet teeth Z_p (`--zp`; at least 3).
+      schema:
+        type: integer
+        minimum: 3
+        default: 24
+    opt-zr:
+      name: zr
+      in: query
+      description: Ring teeth Z_r (`--zr`; more than `zs`).
+      schema:
+        type: integer
+        minimum: 3
+        default: 62
+    opt-planets:
+      name: planets
+      in: query
+      description: Number of planets (`--planets`).
+      schema:
+        type: integer
+        minimum: 1
+        default: 4
+    opt-encoder_shaft:
+      name: encoder_shaft
+      in: query
+      description: The shaft the encoder (or the nominal speed/period) measures (`--encoder-shaft`).
+      schema:
+        $ref: '#/components/schemas/EncoderShaft'
+    opt-target:
+      name: target
+      in: query
+      description: |
+        The shaft whose revolutions are averaged (`--target`): `encoder` the encoder's
+        shaft, `sun`, `carrier`, or `planet` (a planet's spin relative to the carrier).
+      schema:
+        $ref: '#/components/schemas/Target'
+    opt-mesh_order:
+      name: mesh_order
+      in: query
+      description: |
+        Mesh events per target revolution (`--mesh-order`; default from the kinematics:
+        Z_s·Z_r/(Z_s+Z_r) per sun revolution, Z_r per carrier revolution, Z_p per planet
+        revolution).
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000
+    opt-samples_per_rev:
+      name: samples_per_rev
+      in: query
+      description: |
+        Points per target revolution in the average, a power of two (`--samples-per-rev`;
+        default the next power of two at or above the longest revolution in samples).
+      schema:
+        type: integer
+        minimum: 8
+        maximum: 4194304
+    opt-harmonics:
+      name: harmonics
+      in: query
+      description: Mesh harmonics removed (`--harmonics`; default all up to the Nyquist order).
+      schema:
+        type: integer
+        minimum: 1
+    opt-sidebands:
+      name: sidebands
+      in: query
+      description: Shaft-order sidebands removed on each side of each mesh harmonic (`--sidebands`).
+      schema:
+        type: integer
+        minimum: 0
+        default: 0
+    opt-remove_shaft_orders:
+      name: remove_shaft_orders
+      in: query
+      description: Shaft orders 1..N removed from the difference signal (`--remove-shaft-orders`).
+      schema:
+        type: integer
+        minimum: 0
+        default: 0
+    opt-spectrum_segment:
+      name: spectrum_segment
+      in: query
+      description: |
+        Segment length (samples) of the amplitude spectrum (`--spectrum-segment`; default
+        min(record, 262144)).
+      schema:
+        type: integer
+        minimum: 16
+        maximum: 67108864
+    opt-welch_segment:
+      name: welch_segment
+      in: query
+      description: |
+        Segment length (samples) of the Welch PSD (`--welch-segment`; default min(record,
+        4096)).
+      schema:
+        type: integer
+        minimum: 16
+        maximum: 67108864
+    opt-max_frequency_hz:
+      name: max_frequency_hz
+      in: query
+      description: |
+        Highest frequency (Hz) kept in the stored amplitude spectrum and PSD
+        (`--max-frequency-hz`; default the Nyquist frequency).
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000000
+    opt-peaks:
+      name: peaks
+      in: query
+      description: Peaks reported per spectrum (`--peaks`).
+      schema:
+        type: integer
+        minimum: 0
+        maximum: 1000
+        default: 10
+    opt-supply_hz:
+      name: supply_hz
+      in: query
+      description: |
+        Supply frequency (Hz) of the driving motor, to label motor lines in the peaks (paper
+        eqs 10-12) (`--supply-hz`).
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100000
+    opt-poles:
+      name: poles
+      in: query
+      description: Motor poles P, an even number (poles, not pole pairs) (`--poles`).
+      schema:
+        type: integer
+        minimum: 2
+        maximum: 200
+        multipleOf: 2
+        default: 4
+    opt-rotor_bars:
+      name: rotor_bars
+      in: query
+      description: Motor rotor bars R (`--rotor-bars`).
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 40
+    opt-delimiter:
+      name: delimiter
+      in: query
+      description: |
+        Field delimiter of the CSV files: one ASCII character other than a quote or newline
+        (`--delimiter`; URL-encode it, e.g. `%3B` for `;`, `%09` for a tab).
+      schema:
+        type: string
+        minLength: 1
+        maxLength: 1
+        default: ','
+
+    # Upload: meta parameters (not analysis options).
+    meta-measured_at:
+      name: measured_at
+      in: query
+      description: |
+        When the record was measured, RFC 3339 (e.g. `2026-12-13T10:00:00Z`); default the
+        time the upload is received. Orders the asset's history (NA4, trends).
+      schema:
+        type: string
+        format: date-time
+    meta-baseline:
+      name: baseline
+      in: query
+      description: |
+        Whether the record is a healthy baseline record (`true`/`1` or `false`/`0`); the
+        IRatio's X_0 is the mean over the asset's baseline records.
+      schema:
+        type: string
+        enum: ['true', 'false', '1', '0']
+        default: 'false'
+    meta-label:
+      name: label
+      in: query
+      description: |
+        Free label (at most 256 characters); also the record object's `file` (default
+        `upload.csv`).
+      schema:
+        type: string
+        maxLength: 256
+    meta-priority:
+      name: priority
+      in: query
+      description: Job priority, higher runs first.
+      schema:
+        type: integer
+        minimum: -100
+        maximum: 100
+        default: 0
+
+  responses:
+    BadRequest:
+      description: |
+        Malformed request: unknown or malformed parameter, part or body; `field` names the
+        parameter where one applies.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/bad-request
+            title: Bad request
+            status: 400
+            detail: limit must be 1 to 500
+            field: limit
+    Unauthorized:
+      description: No valid bearer token (only when tokens are configured).
+      headers:
+        WWW-Authenticate:
+          $ref: '#/components/headers/WWWAuthenticate'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/unauthorized
+            title: Unauthorized
+            status: 401
+            detail: 'send a valid token: Authorization: Bearer <token>'
+    Forbidden:
+      description: A read token on a write (POST, PATCH, DELETE).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/forbidden
+            title: Forbidden
+            status: 403
+            detail: this token has the read scope; writes need a write token
+    NotFound:
+      description: No such job, asset, record, channel or spectrum (or the route is disabled).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/not-found
+            title: Not found
+            status: 404
+            detail: no job 01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f
+    Conflict:
+      description: The resource is not in a state that allows this.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/conflict
+            title: Conflict
+            status: 409
+            detail: 'job 01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f has no result: it is running'
+    PayloadTooLarge:
+      description: The body exceeds the server's `--body-limit`.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/payload-too-large
+            title: Payload too large
+            status: 413
+            detail: the request body exceeds the limit of 1073741824 bytes (server flag --body-limit)
+    UnsupportedMediaType:
+      description: The upload is neither CSV (`text/csv`) nor `multipart/form-data`.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/unsupported-media-type
+            title: Unsupported media type
+            status: 415
+            detail: 'send the CSV as Content-Type: text/csv (options in the query) or as multipart/form-data (parts file, options, encoder)'
+    Unprocessable:
+      description: |
+        Well-formed but not acceptable: contradicting options, a CSV header without a
+        selected column, an unknown test job kind, or an Idempotency-Key reused with a
+        different request.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/unprocessable-content
+            title: Unprocessable content
+            status: 422
+            detail: 'fs: give either a time column or a sample rate, not both'
+            field: fs
+    InternalError:
+      description: The server failed (cause logged, not shown); a write changed nothing, retry later.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/internal-error
+            title: Internal error
+            status: 500
+            detail: the server failed to handle the request; nothing was changed if the request was a write, retry later
+    NotReady:
+      description: Shutting down, or the database does not answer.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/not-ready
+            title: Not ready
+            status: 503
+            detail: the server is shutting down
+
+  schemas:
+    Problem:
+      type: object
+      description: |
+        RFC 9457 problem details. `type` is a relative URI derived from the title:
+        `/problems/bad-request` (400), `/problems/unauthorized` (401),
+        `/problems/forbidden` (403), `/problems/not-found` (404, also for unknown routes),
+        `/problems/method-not-allowed` (405), `/problems/conflict` (409),
+        `/problems/payload-too-large` (413), `/problems/unsupported-media-type` (415),
+        `/problems/unprocessable-content` (422), `/problems/internal-error` (500),
+        `/problems/not-ready` (503).
+      required: [type, title, status, detail]
+      properties:
+        type:
+          type: string
+          format: uri-reference
+          description: The problem type.
+          example: /problems/bad-request
+        title:
+          type: string
+          description: Short summary of the problem type.
+          example: Bad request
+        status:
+          type: integer
+          description: The HTTP status.
+          example: 400
+        detail:
+          type: string
+          description: What went wrong and what to do, for a person.
+        field:
+          type: string
+          description: The offending field or parameter (snake_case), where one applies.
+
+    JobState:
+      type: string
+      enum: [queued, running, succeeded, failed, cancelled]
+      description: |
+        `queued` waiting (possibly after a retry backoff), `running` claimed by a worker,
+        `succeeded` with a result, `failed` with an error, `cancelled` by a user. The last
+        three are final.
+
+    JobError:
+      type: object
+      description: |
+        Why a job failed, or the last transient error of a job that is being retried.
+      required: [title, detail, kind]
+      properties:
+        title:
+          type: string
+          description: '`invalid input`, `transient error`, `internal error` or `lease expired`.'
+        detail:
+          type: string
+          description: What went wrong (for input errors, the file, line and column).
+        kind:
+          type: string
+          enum: [invalid, transient, panic, lease]
+          description: |
+            `invalid`: the input cannot be processed, not retried; `transient`: an
+            environment problem, retried up to `max_attempts`; `panic`: the job crashed;
+            `lease`: its worker stopped heartbeating on the last allowed attempt.
+
+    Job:
+      type: object
+      description: A job of the queue.
+      required:
+        - id
+        - kind
+        - state
+        - priority
+        - asset
+        - attempts
+        - max_attempts
+        - cancel_requested
+        - progress
+        - error
+        - created_at
+        - started_at
+        - finished_at
+        - run_at
+        - links
+      properties:
+        id:
+          type: string
+          description: Job id (UUIDv7).
+        kind:
+          type: string
+          description: Job kind.
+          enum: [analyze, test-sleep, test-panic]
+        state:
+          $ref: '#/components/schemas/JobState'
+        priority:
+          type: integer
+          minimum: -100
+          maximum: 100
+          description: Higher runs first.
+        asset:
+          type: [string, 'null']
+          description: The asset of an analysis job; null for test jobs.
+        attempts:
+          type: integer
+          description: Attempts started so far.
+        max_attempts:
+          type: integer
+          description: Attempts before a transient failure is final.
+        cancel_requested:
+          type: boolean
+          description: A user asked to cancel.
+        progress:
+          type: object
+          required: [fraction, message]
+          properties:
+            fraction:
+              type: number
+              minimum: 0
+              maximum: 1
+              description: Progress of the current attempt (1 when succeeded).
+            message:
+              type: [string, 'null']
+              description: What the job is doing.
+        error:
+          description: Null unless the job failed or is being retried after an error.
+          anyOf:
+            - $ref: '#/components/schemas/JobError'
+            - type: 'null'
+        created_at:
+          type: string
+          format: date-time
+          description: Submitted (RFC 3339, UTC).
+        started_at:
+          type: [string, 'null']
+          format: date-time
+          description: First started.
+        finished_at:
+          type: [string, 'null']
+          format: date-time
+          description: Reached a final state.
+        run_at:
+          type: string
+          format: date-time
+          description: Not claimed before this time (retry backoff).
+        links:
+          type: object
+          required: [self, cancel]
+          properties:
+            self:
+              type: string
+              example: /v1/jobs/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f
+            cancel:
+              type: string
+              example: /v1/jobs/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f/cancel
+            result:
+              type: string
+              description: Only when `state` is `succeeded`.
+              example: /v1/jobs/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f/result
+
+    UploadAccepted:
+      description: The analysis job of an upload, with the id of the stored record.
+      allOf:
+        - $ref: '#/components/schemas/Job'
+        - type: object
+          required: [record_id]
+          properties:
+            record_id:
+              type: string
+              description: The record (UUIDv7), `/v1/assets/{asset}/records/{record_id}`.
+
+    JobList:
+      type: object
+      required: [jobs, next_cursor]
+      properties:
+        jobs:
+          type: array
+          items:
+            $ref: '#/components/schemas/Job'
+        next_cursor:
+          type: [string, 'null']
+          description: Cursor of the next page; null on the last page.
+
+    TestJob:
+      type: object
+      description: Body of `POST /v1/test-jobs`.
+      additionalProperties: false
+      required: [kind]
+      properties:
+        kind:
+          type: string
+          enum: [test-sleep, test-panic]
+          description: The test kind (another value is a 422).
+        input:
+          description: 'Kind input, e.g. `{"seconds": 2}` for `test-sleep`.'
+          default: null
+        priority:
+          type: integer
+          default: 0
+          description: Priority (clamped to -100..100).
+        max_attempts:
+          type: [integer, 'null']
+          default: 3
+          description: Attempts before a transient failure is final (clamped to 1..20).
+
+    TestSleepResult:
+      type: object
+      description: Result of a `test-sleep` job.
+      required: [slept_s, input]
+      properties:
+        slept_s:
+          type: number
+          description: Seconds slept (s).
+        input:
+          description: The job's input, echoed.
+
+    JobResult:
+      type: object
+      description: Result of an analysis job.
+      required: [record_id, asset, records]
+      properties:
+        record_id:
+          type: string
+          description: The record analysed.
+        asset:
+          type: string
+          description: Its asset.
+        records:
+          type: array
+          description: One record object per signal column, in the order of `signal`.
+          items:
+            $ref: '#/components/schemas/RecordReport'
+
+    Asset:
+      type: object
+      required: [name, records, baseline_records, last_measured_at, created_at, links]
+      properties:
+        name:
+          type: string
+        records:
+          type: integer
+          description: Number of records.
+        baseline_records:
+          type: integer
+          description: Number of records marked as baseline.
+        last_measured_at:
+          type: [string, 'null']
+          format: date-time
+          description: Latest `measured_at`; null without records.
+        created_at:
+          type: string
+          format: date-time
+          description: First upload.
+        links:
+          type: object
+          required: [records, trend]
+          properties:
+            records:
+              type: string
+              example: /v1/assets/gearbox-7/records
+            trend:
+              type: string
+              example: /v1/assets/gearbox-7/trend?indicator=fm4
+
+    AssetList:
+      type: object
+      required: [assets]
+      properties:
+        assets:
+          type: array
+          items:
+            $ref: '#/components/schemas/Asset'
+
+    RecordChannel:
+      type: object
+      description: One analysed signal column of a record.
+      required: [channel, indicators]
+      properties:
+        channel:
+          type: string
+          description: Signal column.
+        indicators:
+          $ref: '#/components/schemas/Indicators'
+        report:
+          $ref: '#/components/schemas/RecordReport'
+
+    Record:
+      type: object
+      description: |
+        One upload (measurement) of an asset. `channels[].report` is present when reading
+        one record (GET, PATCH), absent in listings.
+      required:
+        - id
+        - asset
+        - measured_at
+        - label
+        - baseline
+        - upload_bytes
+        - created_at
+        - job
+        - indicators
+        - channels
+        - links
+      properties:
+        id:
+          type: string
+          description: Record id (UUIDv7).
+        asset:
+          type: string
+        measured_at:
+          type: string
+          format: date-time
+          description: Measurement time (RFC 3339, UTC).
+        label:
+          type: [string, 'null']
+          description: The upload's label.
+        baseline:
+          type: boolean
+          description: Marked as a healthy baseline record.
+        upload_bytes:
+          type: integer
+          description: Size of the upload (bytes; CSV and encoder CSV).
+        created_at:
+          type: string
+          format: date-time
+          description: Uploaded.
+        job:
+          type: object
+          description: The record's analysis job.
+          required: [id, state, href]
+          properties:
+            id:
+              type: string
+            state:
+              $ref: '#/components/schemas/JobState'
+            href:
+              type: string
+              example: /v1/jobs/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f
+        indicators:
+          description: The first channel's indicators; null until analysed.
+          anyOf:
+            - $ref: '#/components/schemas/Indicators'
+            - type: 'null'
+        channels:
+          type: array
+          description: Analysed channels in `signal` order; empty until the analysis succeeds.
+          items:
+            $ref: '#/components/schemas/RecordChannel'
+        links:
+          type: object
+          required: [self, spectra]
+          properties:
+            self:
+              type: string
+            spectra:
+              type: string
+
+    RecordList:
+      type: object
+      required: [asset, records, next_cursor]
+      properties:
+        asset:
+          type: string
+        records:
+          type: array
+          items:
+            $ref: '#/components/schemas/Record'
+        next_cursor:
+          type: [string, 'null']
+          description: Cursor of the next page; null on the last page.
+
+    BaselinePatch:
+      type: object
+      additionalProperties: false
+      required: [baseline]
+      properties:
+        baseline:
+          type: boolean
+          description: New baseline flag.
+
+    TrendPoint:
+      type: object
+      required: [record_id, measured_at, label, baseline, value, iratio_percent, iratio_undefined]
+      properties:
+        record_id:
+          type: string
+        measured_at:
+          type: string
+          format: date-time
+        label:
+          type: [string, 'null']
+        baseline:
+          type: boolean
+        value:
+          type: [number, 'null']
+          description: The indicator (RMS in signal units, the others dimensionless); null where undefined.
+        iratio_percent:
+          type: [number, 'null']
+          description: IRatio (eq 14, %) against the baseline mean; null where undefined.
+        iratio_undefined:
+          type: [string, 'null']
+          description: Why the IRatio is null; null when it has a value.
+
+    Trend:
+      type: object
+      required: [asset, channel, indicator, baseline, points, na4]
+      properties:
+        asset:
+          type: string
+        channel:
+          type: [string, 'null']
+          description: Signal column; null when the asset has no analysed record.
+        indicator:
+          $ref: '#/components/schemas/IndicatorKey'
+        baseline:
+          type: object
+          description: The indicator over the records marked as baseline.
+          required: [records, count, mean, std]
+          properties:
+            records:
+              type: integer
+              description: Records marked as baseline (with this channel analysed).
+            count:
+              type: integer
+              description: Baseline records with a defined value.
+            mean:
+              type: [number, 'null']
+              description: X_0, the mean (null without values).
+            std:
+              type: [number, 'null']
+              description: Sample standard deviation (n − 1; null below two values).
+        points:
+          type: array
+          description: One per analysed record, in measurement order.
+          items:
+            $ref: '#/components/schemas/TrendPoint'
+        na4:
+          type: array
+          description: NA4 of each record over the history up to it (dimensionless).
+          items:
+            type: object
+            required: [record_id, measured_at, value]
+            properties:
+              record_id:
+                type: string
+              measured_at:
+                type: string
+                format: date-time
+              value:
+                type: [number, 'null']
+
+    Spectra:
+      type: object
+      description: Spectra of one channel of a record.
+      required: [amplitude, psd, order]
+      properties:
+        amplitude:
+          description: |
+            Single-sided amplitude spectrum of the raw signal (Hann, amplitude-corrected: a
+            sine of amplitude A reads A; 50 % overlap, RMS averaging); null without a sample
+            rate.
+          anyOf:
+            - type: object
+              required: [frequency_hz, amplitude, bin_width_hz, segment_len, segments]
+              properties:
+                frequency_hz:
+                  type: array
+                  items: {type: number}
+                  description: Bin frequencies (Hz).
+                amplitude:
+                  type: array
+                  items: {type: number}
+                  description: Peak amplitude per bin (signal units).
+                bin_width_hz:
+                  type: number
+                  description: Bin spacing (Hz).
+                segment_len:
+                  type: integer
+                  description: Segment length (samples).
+                segments:
+                  type: integer
+                  description: Segments averaged.
+            - type: 'null'
+        psd:
+          description: |
+            Welch power spectral density of the raw signal (Hann, 50 % overlap, one-sided, so
+            that Σ PSD·Δf = variance); null without a sample rate.
+          anyOf:
+            - type: object
+              required: [frequency_hz, psd_per_hz, bin_width_hz, segment_len, segments]
+              properties:
+                frequency_hz:
+                  type: array
+                  items: {type: number}
+                  description: Bin frequencies (Hz).
+                psd_per_hz:
+                  type: array
+                  items: {type: number}
+                  description: Density (signal units² / Hz).
+                bin_width_hz:
+                  type: number
+                  description: Bin spacing (Hz).
+                segment_len:
+                  type: integer
+                  description: Segment length (samples).
+                segments:
+                  type: integer
+                  description: Segments averaged.
+            - type: 'null'
+        order:
+          type: object
+          description: Order spectrum of the ASA (no window, peak amplitude per integer order).
+          required: [order, amplitude]
+          properties:
+            order:
+              type: array
+              items: {type: number}
+              description: Orders 0..N/2 of the target shaft.
+            amplitude:
+              type: array
+              items: {type: number}
+              description: Peak amplitude (signal units).
+
+    IndicatorKey:
+      type: string
+      enum: [rms_raw, rms, crest_factor, kurtosis, fm4, m6a, m8a, fm0, energy_ratio, na4]
+
+    Indicators:
+      type: object
+      description: |
+        Condition indicators of one record (paper eq 13), population central moments about
+        the mean. `rms_raw` and `rms` are in the signal's units, the others dimensionless.
+        Null where undefined (a vanishing denominator), with a warning.
+      required: [rms_raw, rms, crest_factor, kurtosis, fm4, m6a, m8a, fm0, energy_ratio, na4]
+      properties:
+        rms_raw:
+          type: [number, 'null']
+          description: RMS of the raw channel over the whole record (signal units).
+        rms:
+          type: [number, 'null']
+          description: RMS of the ASA, mean included (signal units).
+        crest_factor:
+          type: [number, 'null']
+          description: max|ASA| / RMS(ASA).
+        kurtosis:
+          type: [number, 'null']
+          description: m4/m2² of the ASA (Pearson, 3 for Gaussian noise).
+        fm4:
+          type: [number, 'null']
+          description: m4/m2² of the difference signal.
+        m6a:
+          type: [number, 'null']
+          description: m6/m2³ of the difference signal.
+        m8a:
+          type: [number, 'null']
+          description: m8/m2⁴ of the difference signal.
+        fm0:
+          type: [number, 'null']
+          description: Peak-to-peak(ASA) / Σ mesh-harmonic peak amplitudes.
+        energy_ratio:
+          type: [number, 'null']
+          description: RMS(difference) / RMS(regular).
+        na4:
+          type: [number, 'null']
+          description: |
+            m4 of this record's residual / (mean residual variance of the asset's records up
+            to it, in measurement order)².
+
+    IRatios:
+      type: object
+      description: |
+        IRatio (paper eq 14) = (X_i − X_0)/X_0 × 100 % per indicator (%), X_0 the mean of
+        the indicator over the asset's baseline records of the same channel; null where
+        undefined (see `iratio_undefined`).
+      required: [rms_raw, rms, crest_factor, kurtosis, fm4, m6a, m8a, fm0, energy_ratio, na4]
+      properties:
+        rms_raw: {type: [number, 'null']}
+        rms: {type: [number, 'null']}
+        crest_factor: {type: [number, 'null']}
+        kurtosis: {type: [number, 'null']}
+        fm4: {type: [number, 'null']}
+        m6a: {type: [number, 'null']}
+        m8a: {type: [number, 'null']}
+        fm0: {type: [number, 'null']}
+        energy_ratio: {type: [number, 'null']}
+        na4: {type: [number, 'null']}
+
+    IRatioReasons:
+      type: object
+      description: |
+        Why an IRatio is null, only for the null ones: no baseline records, the indicator
+        undefined on every baseline record, a zero baseline mean, or the indicator
+        undefined for this record.
+      additionalProperties: false
+      properties:
+        rms_raw: {type: string}
+        rms: {type: string}
+        crest_factor: {type: string}
+        kurtosis: {type: string}
+        fm4: {type: string}
+        m6a: {type: string}
+        m8a: {type: string}
+        fm0: {type: string}
+        energy_ratio: {type: string}
+        na4: {type: string}
+
+    Peak:
+      type: object
+      description: One spectral peak.
+      required: [spectrum, frequency_hz, order, amplitude, label, label_offset]
+      properties:
+        spectrum:
+          type: string
+          enum: [amplitude, order]
+          description: '`amplitude` (spectrum of the raw channel, Hz) or `order` (order spectrum of the ASA).'
+        frequency_hz:
+          type: [number, 'null']
+          description: Peak frequency (Hz); for order peaks order × mean target speed; null without a sample rate.
+        order:
+          type: [number, 'null']
+          description: Peak order of the target shaft; for Hz peaks f / mean target speed.
+        amplitude:
+          type: number
+          description: Peak amplitude (signal units, peak; scalloping-corrected for Hann).
+        label:
+          type: [string, 'null']
+          description: |
+            Nearest characteristic frequency or order within the resolution, e.g.
+            `mesh_hz×2`, `mesh_order×1+1`, `planet_spin_hz×1`.
+        label_offset:
+          type: [number, 'null']
+          description: Peak − labelled value (Hz for amplitude peaks, orders for order peaks).
+
+    AsaReport:
+      type: object
+      description: How the synchronous average (ASA) was formed. Speeds and times are null without a sample rate.
+      required:
+        - target
+        - encoder_shaft
+        - source
+        - ratio
+        - revolutions
+        - samples_per_rev
+        - mean_speed_hz
+        - min_speed_hz
+        - max_speed_hz
+        - encoder_mean_speed_hz
+        - mean_period_target_samples
+        - mesh_order
+        - mesh_order_is_integer
+        - regular_orders
+        - start_s
+        - end_s
+      properties:
+        target:
+          type: string
+          enum: [sun, carrier, planet]
+          description: Averaged shaft (`planet` = spin relative to the carrier).
+        encoder_shaft:
+          type: string
+          enum: [sun, carrier]
+          description: Shaft the encoder or nominal speed refers to.
+        source:
+          type: string
+          enum: [pulses, pulse-times, angle, speed, period-estimated, period-nominal]
+          description: Angle source.
+        ratio:
+          type: number
+          description: Target revolutions per encoder-shaft revolution (rev/rev).
+        revolutions:
+          type: integer
+          description: Whole target revolutions averaged.
+        samples_per_rev:
+          type: integer
+          description: N, points of the average per target revolution.
+        mean_speed_hz:
+          type: [number, 'null']
+          description: Mean target speed over the averaged revolutions (Hz).
+        min_speed_hz:
+          type: [number, 'null']
+          description: Slowest single target revolution (Hz).
+        max_speed_hz:
+          type: [number, 'null']
+          description: Fastest single target revolution (Hz).
+        encoder_mean_speed_hz:
+          type: [number, 'null']
+          description: Mean encoder-shaft speed (Hz).
+        mean_period_target_samples:
+          type: number
+          description: Mean target revolution (samples).
+        period_samples:
+          type: number
+          description: Estimated encoder-shaft period (samples); only without an encoder.
+        period_nominal_samples:
+          type: number
+          description: The nominal period searched around (samples); only without an encoder.
+        period_correlation:
+          type: number
+          description: Normalised autocorrelation at that period (1 = identical revolutions); only without an encoder.
+        pulses:
+          type: integer
+          description: Encoder pulses detected; only for pulse encoders.
+        mesh_order:
+          type: number
+          description: Mesh events per target revolution (events/rev).
+        mesh_order_is_integer:
+          type: boolean
+          description: Whether the mesh is synchronous with the target.
+        regular_orders:
+          type: integer
+          description: Order bins removed from the difference signal.
+        start_s:
+          type: [number, 'null']
+          description: Time of the first averaged sample (s).
+        end_s:
+          type: [number, 'null']
+          description: Time of the last averaged sample (s).
+
+    RecordReport:
+      type: object
+      description: |
+        The record object: the analysis of one signal column of one upload, as
+        `motorgear analyze --json` prints it (without spectra and waveforms, which the
+        service stores separately). NA4 and IRatio are computed against the asset's history
+        when the analysis finishes, with this record placed at its `measured_at`.
+      required:
+        - file
+        - channel
+        - baseline
+        - samples
+        - fs_hz
+        - duration_s
+        - asa
+        - indicators
+        - iratio_percent
+        - iratio_undefined
+        - peaks
+        - warnings
+      properties:
+        file:
+          type: string
+          description: The upload's label (`upload.csv` when none was given).
+        channel:
+          type: string
+          description: Signal column.
+        baseline:
+          type: boolean
+          description: Whether the record was marked as baseline when analysed.
+        samples:
+          type: integer
+          description: Data rows (samples).
+        fs_hz:
+          type: [number, 'null']
+          description: Sample rate (Hz), from `fs` or the time column; null when unknown.
+        duration_s:
+          type: [number, 'null']
+          description: samples / fs (s); null when fs is unknown.
+        asa:
+          $ref: '#/components/schemas/AsaReport'
+        indicators:
+          $ref: '#/components/schemas/Indicators'
+        iratio_percent:
+          $ref: '#/components/schemas/IRatios'
+        iratio_undefined:
+          $ref: '#/components/schemas/IRatioReasons'
+        peaks:
+          type: array
+          description: Largest peaks of the amplitude spectrum (Hz) and of the ASA's order spectrum.
+          items:
+            $ref: '#/components/schemas/Peak'
+        warnings:
+          type: array
+          description: Suspected missing pulses, non-synchronous mesh, undefined indicators.
+          items:
+            type: string
+
+    EncoderKind:
+      type: string
+      enum: [pulses, pulse-times, angle, speed]
+      default: pulses
+      description: |
+        `pulses` a pulse waveform (`ppr` per revolution); `pulse-times` pulse instants (s),
+        one per row, only in a separate encoder file; `angle` shaft angle (rad); `speed`
+        shaft speed (Hz).
+
+    EncoderShaft:
+      type: string
+      enum: [sun, carrier]
+      default: sun
+      description: '`sun` the sun (input) shaft; `carrier` the carrier (output) shaft.'
+
+    Target:
+      type: string
+      enum: [encoder, sun, carrier, planet]
+      default: encoder
+      description: |
+        `encoder` the shaft the encoder is on; `sun`; `carrier`; `planet` a planet's spin
+        relative to the carrier.
+
+    AnalysisOptions:
+      type: object
+      description: |
+        Every option of an analysis, the multipart `options` part (JSON). Field names are
+        the CLI flags in snake_case and the upload's query parameters; omitted fields take
+        the defaults. Unknown fields and `encoder_file` (set by the server from the
+        `encoder` part) are rejected with 400; contradictions with 422. Give exactly one
+        shaft reference: `encoder` (with `encoder_kind`, `ppr`), or `shaft_hz`, or
+        `period_samples`.
+      additionalProperties: false
+      required: [signal]
+      properties:
+        signal:
+          type: array
+          minItems: 1
+          items:
+            type: string
+          description: Vibration column(s) to analyse (each gives one record object).
+          example: [a1]
+        time:
+          type: [string, 'null']
+          description: Time column (s); uniform sampling required. Excludes `fs`.
+        fs:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000000
+          description: Sample rate (Hz) when there is no time column.
+        encoder:
+          type: [string, 'null']
+          description: Encoder column (in the signal file, or in the `encoder` part).
+        encoder_kind:
+          description: How the encoder encodes motion (default `pulses`).
+          anyOf:
+            - $ref: '#/components/schemas/EncoderKind'
+            - type: 'null'
+        encoder_time:
+          type: [string, 'null']
+          default: time
+          description: |
+            Time column (s) of the `encoder` part (default `time`; unused for
+            `pulse-times`). Its clock is the signal's: t = 0 at the first signal row with
+            `fs`, the signal's time column otherwise.
+        ppr:
+          type: [integer, 'null']
+          minimum: 1
+          maximum: 1000000
+          default: 1
+          description: Pulses per revolution of a pulse encoder.
+        shaft_hz:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: No encoder; nominal speed (Hz) of the encoder shaft, the true period is estimated.
+        period_samples:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000000
+          description: No encoder; nominal period (samples per encoder-shaft revolution), refined.
+        period_tolerance:
+          type: number
+          minimum: 0
+          exclusiveMaximum: 0.5
+          default: 0.05
+          description: Relative half-width (fraction) of the period search around the nominal (0 = use the nominal).
+        zs:
+          type: integer
+          minimum: 3
+          default: 13
+          description: Sun teeth Z_s (fewer than `zr`).
+        zp:
+          type: integer
+          minimum: 3
+          default: 24
+          description: Planet teeth Z_p.
+        zr:
+          type: integer
+          minimum: 3
+          default: 62
+          description: Ring teeth Z_r.
+        planets:
+          type: integer
+          minimum: 1
+          default: 4
+          description: Number of planets.
+        encoder_shaft:
+          $ref: '#/components/schemas/EncoderShaft'
+        target:
+          $ref: '#/components/schemas/Target'
+        mesh_order:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: Mesh events per target revolution (default from the kinematics).
+        samples_per_rev:
+          type: [integer, 'null']
+          minimum: 8
+          maximum: 4194304
+          description: |
+            Points per target revolution in the average, a power of two (default the next
+            power of two at or above the longest revolution in samples).
+        harmonics:
+          type: [integer, 'null']
+          minimum: 1
+          description: Mesh harmonics removed (default all up to the Nyquist order).
+        sidebands:
+          type: integer
+          minimum: 0
+          default: 0
+          description: Shaft-order sidebands removed on each side of each mesh harmonic.
+        remove_shaft_orders:
+          type: integer
+          minimum: 0
+          default: 0
+          description: Shaft orders 1..N removed from the difference signal.
+        spectrum_segment:
+          type: [integer, 'null']
+          minimum: 16
+          maximum: 67108864
+          description: Segment length (samples) of the amplitude spectrum (default min(record, 262144)).
+        welch_segment:
+          type: [integer, 'null']
+          minimum: 16
+          maximum: 67108864
+          description: Segment length (samples) of the Welch PSD (default min(record, 4096)).
+        max_frequency_hz:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000000
+          description: Highest frequency (Hz) kept in the stored amplitude spectrum and PSD (default the Nyquist frequency).
+        peaks:
+          type: integer
+          minimum: 0
+          maximum: 1000
+          default: 10
+          description: Peaks reported per spectrum.
+        supply_hz:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 100000
+          description: Supply frequency (Hz) of the driving motor, to label motor lines (eqs 10-12).
+        poles:
+          type: integer
+          minimum: 2
+          maximum: 200
+          multipleOf: 2
+          default: 4
+          description: Motor poles P (an even number; poles, not pole pairs).
+        rotor_bars:
+          type: integer
+          minimum: 1
+          maximum: 10000
+          default: 40
+          description: Motor rotor bars R.
+        delimiter:
+          type: string
+          minLength: 1
+          maxLength: 1
+          default: ','
+          description: Field delimiter of the CSV files (one ASCII character other than a quote or newline).
+      example:
+        signal: [vib]
+        fs: 20000
+        encoder: enc
+        encoder_kind: pulse-times
+        ppr: 60
+        target: planet

@@ -27,7 +27,8 @@ pub struct ServeArgs {
         value_name = "DIR"
     )]
     pub data_dir: PathBuf,
-    /// Concurrent jobs (default: the number of cores).
+    /// Concurrent jobs (default: the number of cores; 0 = API only, jobs wait for another
+    /// process on the same data directory).
     #[arg(long, value_name = "N")]
     pub workers: Option<usize>,
     /// Largest request body (bytes, or with a K, M or G suffix: powers of 1024).
@@ -99,8 +100,7 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         })?;
     let workers = args
         .workers
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
-        .max(1);
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
     let db = args.data_dir.join("motorgear.db");
     let store = Store::open(&db, args.synchronous, (workers as u32 + 4).max(8))
         .await

@@ -958,3 +958,167 @@ async fn sigterm_lets_running_jobs_finish_and_exits_zero() {
     assert!(j["state"] == "queued" || j["state"] == "running", "{j}");
     assert_eq!(j["progress"]["message"], "released at shutdown");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn transient_failures_are_retried_with_backoff_and_priorities_order_the_queue() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(dir.path(), &["--workers", "1"], &[]);
+    let c = client();
+    let marker = dir.path().join("marker");
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0.0, "fail_once_marker": marker}}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // First attempt fails transiently: back to the queue with a 1 s backoff.
+    let start = Instant::now();
+    let retried = loop {
+        let j = get_json(&c, &s.url(&format!("/v1/jobs/{id}"))).await;
+        if j["attempts"] == 1 && j["state"] == "queued" {
+            break j;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "{j}");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    assert_eq!(retried["error"]["kind"], "transient");
+    let done = wait_job(&c, &s, &id, &["succeeded", "failed"]).await;
+    assert_eq!(done["state"], "succeeded");
+    assert_eq!(done["attempts"], 2);
+    assert!(
+        start.elapsed() >= Duration::from_millis(900),
+        "the retry waited for its backoff"
+    );
+
+    // With the only worker busy, a high-priority job overtakes earlier low-priority ones.
+    let submit = |seconds: f64, priority: i64| {
+        let c = c.clone();
+        let url = s.url("/v1/test-jobs");
+        async move {
+            let r = c.post(url).json(&json!({"kind": "test-sleep", "input": {"seconds": seconds}, "priority": priority})).send().await.unwrap();
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        }
+    };
+    let blocker = submit(0.5, 0).await;
+    wait_job(&c, &s, &blocker, &["running"]).await;
+    let low = submit(0.0, -5).await;
+    let high = submit(0.0, 50).await;
+    let l = wait_job(&c, &s, &low, &["succeeded"]).await;
+    let h = wait_job(&c, &s, &high, &["succeeded"]).await;
+    assert!(
+        h["started_at"].as_str().unwrap() <= l["started_at"].as_str().unwrap(),
+        "{h} {l}"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn multipart_upload_with_options_part_and_separate_encoder_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(dir.path(), &[], &[]);
+    let c = client();
+    let fs = 10_000.0;
+    let period = 0.05;
+    let mut sig = String::from("vib\n");
+    for i in 0..50_000 {
+        let th = std::f64::consts::TAU * (i as f64 / fs) / period;
+        sig.push_str(&format!(
+            "{:.6}\n",
+            (10.0 * th).sin() + 0.2 * (3.0 * th).cos()
+        ));
+    }
+    let mut enc = String::from("pulse_s\n");
+    for k in 0..100 {
+        enc.push_str(&format!("{:.7}\n", k as f64 * period));
+    }
+    let options = json!({
+        "signal": ["vib"], "fs": fs, "encoder": "pulse_s", "encoder_kind": "pulse-times", "mesh_order": 10.0
+    });
+    let form = reqwest::multipart::Form::new()
+        .text("options", options.to_string())
+        .text("measured_at", "2026-06-01T12:00:00Z")
+        .text("baseline", "true")
+        .part(
+            "file",
+            reqwest::multipart::Part::bytes(sig.into_bytes()).file_name("sig.csv"),
+        )
+        .part(
+            "encoder",
+            reqwest::multipart::Part::bytes(enc.into_bytes()).file_name("enc.csv"),
+        );
+    let r = c
+        .post(s.url("/v1/assets/m/records"))
+        .multipart(form)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let j: Value = r.json().await.unwrap();
+    let done = wait_job(&c, &s, j["id"].as_str().unwrap(), &["succeeded", "failed"]).await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+    let res = get_json(
+        &c,
+        &s.url(&format!("/v1/jobs/{}/result", j["id"].as_str().unwrap())),
+    )
+    .await;
+    let rec = &res["records"][0];
+    assert_eq!(rec["asa"]["source"], "pulse-times");
+    assert_eq!(rec["asa"]["revolutions"], 99);
+    assert!((rec["indicators"]["fm4"].as_f64().unwrap() - 1.5).abs() < 1e-3);
+    assert_eq!(rec["baseline"], true);
+    assert_eq!(rec["iratio_percent"]["fm4"], 0.0);
+    // The Hz spectra exist (fs known) and come as CSV too.
+    let rid = j["record_id"].as_str().unwrap();
+    let csv = c
+        .get(s.url(&format!(
+            "/v1/assets/m/records/{rid}/spectra?format=csv&spectrum=psd"
+        )))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(csv.status(), 200);
+    assert!(csv
+        .text()
+        .await
+        .unwrap()
+        .starts_with("frequency_hz,psd_per_hz\n0.0,"));
+    // An options part naming a missing column of the encoder file is refused before queueing.
+    let bad =
+        json!({"signal": ["vib"], "fs": fs, "encoder": "nope", "encoder_kind": "pulse-times"});
+    let form = reqwest::multipart::Form::new()
+        .text("options", bad.to_string())
+        .part(
+            "file",
+            reqwest::multipart::Part::bytes(b"vib\n1\n2\n".to_vec()),
+        )
+        .part(
+            "encoder",
+            reqwest::multipart::Part::bytes(b"pulse_s\n0\n".to_vec()),
+        );
+    let p = problem(
+        c.post(s.url("/v1/assets/m/records"))
+            .multipart(form)
+            .send()
+            .await
+            .unwrap(),
+        422,
+    )
+    .await;
+    assert!(p["detail"].as_str().unwrap().contains("nope"), "{p}");
+    let form = reqwest::multipart::Form::new().text("options", "{\"signal\": 3}");
+    problem(
+        c.post(s.url("/v1/assets/m/records"))
+            .multipart(form)
+            .send()
+            .await
+            .unwrap(),
+        400,
+    )
+    .await;
+}

@@ -9,10 +9,9 @@ use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 
 use crate::jobs::JobKind;
-use crate::store::{
-    CancelOutcome, IdempotencyKey, JobFilter, JobRow, JobState, NewJob, SubmitOutcome,
-};
+use crate::store::{CancelOutcome, JobFilter, JobRow, JobState, NewJob, SubmitOutcome};
 
+use super::idempotency::idempotency_key;
 use super::problem::Problem;
 use super::time_format::rfc3339;
 use super::upload::hex;
@@ -255,16 +254,10 @@ pub async fn submit_test_job(
         input: t.input.clone(),
         max_attempts: t.max_attempts.unwrap_or(3).clamp(1, 20),
     };
-    let key = headers
-        .get("idempotency-key")
-        .and_then(|v| v.to_str().ok())
-        .map(|k| IdempotencyKey {
-            key: k.to_string(),
-            route: "POST /v1/test-jobs".into(),
-            fingerprint: hex(&Sha256::digest(
-                format!("{}|{}|{}", t.kind, t.input, t.priority).as_bytes(),
-            )),
-        });
+    let fingerprint = hex(&Sha256::digest(
+        format!("{}|{}|{}", t.kind, t.input, t.priority).as_bytes(),
+    ));
+    let key = idempotency_key(&headers, "POST /v1/test-jobs", fingerprint)?;
     match state.store.submit(&job, None, key.as_ref()).await? {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();

@@ -8,6 +8,7 @@
 pub mod assets;
 pub mod auth;
 pub mod health;
+pub mod idempotency;
 pub mod jobs;
 pub mod problem;
 pub mod query_options;

@@ -15,8 +15,9 @@ use crate::analysis::{AnalysisError, AnalysisOptions, AngleSource};
 use crate::ingest::{read_header, ReadOptions};
 use crate::jobs::analyze::AnalyzeInput;
 use crate::jobs::JobKind;
-use crate::store::{now_ms, IdempotencyKey, NewJob, NewRecord, RecordRow, SubmitOutcome};
+use crate::store::{now_ms, NewJob, NewRecord, RecordRow, SubmitOutcome};
 
+use super::idempotency::idempotency_key;
 use super::jobs::{job_json, submitted};
 use super::problem::Problem;
 use super::query_options::{apply_meta, parse_query, UploadMeta};
@@ -181,8 +182,18 @@ pub async fn upload(
                 o
             }
             None => {
+                // Options from the query; meta parameters from the parts win over the query's.
                 let (o, m) = parse_query(&query)?;
-                meta = UploadMeta { ..m };
+                meta = UploadMeta {
+                    measured_at: meta.measured_at.or(m.measured_at),
+                    baseline: meta.baseline || m.baseline,
+                    label: meta.label.or(m.label),
+                    priority: if meta.priority != 0 {
+                        meta.priority
+                    } else {
+                        m.priority
+                    },
+                };
                 o
             }
         };
@@ -257,24 +268,11 @@ pub async fn upload(
     );
     hasher.update(&canonical);
     let fingerprint = hex(&hasher.finalize());
-    let key = headers
-        .get("idempotency-key")
-        .map(|v| {
-            v.to_str()
-                .ok()
-                .filter(|s| !s.is_empty() && s.len() <= 255)
-                .map(|s| IdempotencyKey {
-                    key: s.to_string(),
-                    route: format!("POST /v1/assets/{asset}/records"),
-                    fingerprint: fingerprint.clone(),
-                })
-                .ok_or_else(|| {
-                    Problem::bad_request(
-                        "Idempotency-Key must be 1 to 255 visible ASCII characters",
-                    )
-                })
-        })
-        .transpose()?;
+    let key = idempotency_key(
+        &headers,
+        &format!("POST /v1/assets/{asset}/records"),
+        fingerprint,
+    )?;
     let input = AnalyzeInput {
         record_id: record_id.clone(),
         asset: asset.clone(),
@@ -353,6 +351,7 @@ fn record_json(r: &RecordRow, full: bool) -> Value {
 
 /// Paging parameters.
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Page {
     /// Opaque cursor from `next_cursor`.
     pub cursor: Option<String>,
@@ -364,8 +363,9 @@ pub struct Page {
 pub async fn list(
     State(state): State<AppState>,
     Path(asset): Path<String>,
-    Query(page): Query<Page>,
+    page: Result<Query<Page>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Response, Problem> {
+    let Query(page) = page.map_err(|e| Problem::bad_request(e.body_text()))?;
     check_asset(&asset)?;
     if !state.store.asset_exists(&asset).await? {
         return Err(Problem::not_found(format!("no asset {asset:?}")));

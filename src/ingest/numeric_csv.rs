@@ -114,7 +114,20 @@ fn read_with_limit<R: Read + Send>(
     options
         .validate()
         .map_err(|kind| IngestError::new(file_label, kind))?;
-    let block_size = options.effective_block_size();
+    let mut block_size = options.effective_block_size();
+    let mut workers = options.worker_count();
+    if let Some(total) = size_hint {
+        // A small file needs neither full-size block buffers (zeroing them would cost more
+        // than parsing) nor several threads.
+        let needed = usize::try_from(total)
+            .unwrap_or(usize::MAX)
+            .saturating_add(1)
+            .max(4096);
+        if needed < block_size {
+            block_size = needed;
+            workers = 1;
+        }
+    }
     let (selection, first) = read_selection(
         &mut reader,
         file_label,
@@ -127,7 +140,7 @@ fn read_with_limit<R: Read + Send>(
         file: file_label,
         selection: &selection,
         delimiter: options.delimiter,
-        workers: options.worker_count(),
+        workers,
         block_size,
         max_line,
         size_hint,

@@ -19,7 +19,8 @@ pub struct AnalyzeInput {
     pub asset: String,
     /// The stored CSV.
     pub upload_path: String,
-    /// The name reported as `file` (the upload's file name or the record id).
+    /// The name reported as `file` and in error messages (the upload's `label`, or
+    /// `upload.csv`).
     pub file_label: String,
     /// Analysis options; `encoder_file`, if any, is the stored encoder CSV.
     pub options: AnalysisOptions,

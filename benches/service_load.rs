@@ -1,0 +1,247 @@
+//! Service benchmark (issue 3 targets), against a real `motorgear serve` process (release
+//! build) on loopback with synchronous=FULL:
+//! 1. throughput: small analysis jobs submitted by 16 concurrent clients, from the first
+//!    submission to the last job succeeded (submit, claim, run, store), jobs/s;
+//! 2. latency: p50/p99 of `GET /v1/jobs/{id}` from 50 concurrent clients while jobs run;
+//! 3. memory: server RSS growth while a ~300 MB CSV is uploaded (API-only server, so no
+//!    analysis runs during the measurement).
+//!
+//! `cargo bench --bench service_load`. Figures are printed, never asserted.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+struct Server {
+    child: Child,
+    base: String,
+}
+
+impl Server {
+    fn start(data: &Path, args: &[&str]) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_motorgear"))
+            .arg("serve")
+            .args(["--listen", "127.0.0.1:0", "--data-dir"])
+            .arg(data)
+            .args(args)
+            .env_remove("MOTORGEAR_TOKENS")
+            .env("RUST_LOG", "error")
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("start the server");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().expect("stdout"))
+            .read_line(&mut line)
+            .expect("address");
+        let base = line.trim().trim_start_matches("listening on ").to_string();
+        Server { child, base }
+    }
+
+    fn rss_kb(&self, field: &str) -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
+            .unwrap_or_default();
+        status
+            .lines()
+            .find(|l| l.starts_with(field))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0)
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn small_csv() -> Vec<u8> {
+    let mut s = String::from("vib\n");
+    for i in 0..2048 {
+        let th = std::f64::consts::TAU * i as f64 / 128.0;
+        s.push_str(&format!("{:.5}\n", (8.0 * th).sin() + 0.3 * th.cos()));
+    }
+    s.into_bytes()
+}
+
+async fn succeeded(c: &reqwest::Client, base: &str) -> i64 {
+    let text = c
+        .get(format!("{base}/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    text.lines()
+        .find(|l| l.starts_with("motorgear_jobs{state=\"succeeded\"}"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
+}
+
+async fn submit_many(
+    c: &reqwest::Client,
+    base: &str,
+    n: usize,
+    clients: usize,
+    body: Arc<Vec<u8>>,
+) -> Vec<String> {
+    let per = n / clients;
+    let mut tasks = Vec::new();
+    for k in 0..clients {
+        let (c, base, body) = (c.clone(), base.to_string(), body.clone());
+        tasks.push(tokio::spawn(async move {
+            let mut ids = Vec::with_capacity(per);
+            for _ in 0..per {
+                let r = c
+                    .post(format!("{base}/v1/assets/bench-{k}/records?signal=vib&period_samples=128&mesh_order=8"))
+                    .header("content-type", "text/csv")
+                    .body(body.as_ref().clone())
+                    .send()
+                    .await
+                    .unwrap();
+                assert_eq!(r.status(), 202);
+                let v: Value = r.json().await.unwrap();
+                ids.push(v["id"].as_str().unwrap().to_string());
+            }
+            ids
+        }));
+    }
+    let mut ids = Vec::new();
+    for t in tasks {
+        ids.extend(t.await.unwrap());
+    }
+    ids
+}
+
+async fn throughput_and_latency(dir: &Path) {
+    // MOTORGEAR_BENCH_SYNC=normal compares with synchronous=NORMAL (the target is for FULL).
+    let sync = std::env::var("MOTORGEAR_BENCH_SYNC").unwrap_or_else(|_| "full".into());
+    println!("synchronous={sync}");
+    let s = Server::start(dir, &["--synchronous", &sync]);
+    let c = reqwest::Client::builder()
+        .pool_max_idle_per_host(64)
+        .build()
+        .unwrap();
+    let body = Arc::new(small_csv());
+    // Warm-up.
+    submit_many(&c, &s.base, 32, 16, body.clone()).await;
+    while succeeded(&c, &s.base).await < 32 {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let n = 3008;
+    let start = Instant::now();
+    let ids = submit_many(&c, &s.base, n, 16, body.clone()).await;
+    assert_eq!(ids.len(), n);
+    let submitted = start.elapsed().as_secs_f64();
+    while succeeded(&c, &s.base).await < (n + 32) as i64 {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let total = start.elapsed().as_secs_f64();
+    println!(
+        "throughput: {n} small analysis jobs (2048-row CSV upload each) by 16 clients: submitted in {submitted:.2} s, all succeeded after {total:.2} s = {:.0} jobs/s end to end",
+        n as f64 / total
+    );
+
+    // Latency of GET /v1/jobs/{id} with 50 clients while more jobs are submitted and run.
+    let ids = Arc::new(ids);
+    let background = {
+        let (c, base, body) = (c.clone(), s.base.clone(), body.clone());
+        tokio::spawn(async move { submit_many(&c, &base, 1600, 8, body).await })
+    };
+    let mut tasks = Vec::new();
+    for k in 0..50 {
+        let (c, base, ids) = (c.clone(), s.base.clone(), ids.clone());
+        tasks.push(tokio::spawn(async move {
+            let mut lat = Vec::with_capacity(400);
+            for i in 0..200 {
+                let id = &ids[(k * 7919 + i * 104729) % ids.len()];
+                let t = Instant::now();
+                let r = c.get(format!("{base}/v1/jobs/{id}")).send().await.unwrap();
+                let _ = r.bytes().await.unwrap();
+                lat.push(t.elapsed().as_secs_f64() * 1000.0);
+            }
+            lat
+        }));
+    }
+    let mut lat = Vec::new();
+    for t in tasks {
+        lat.extend(t.await.unwrap());
+    }
+    let _ = background.await;
+    lat.sort_by(f64::total_cmp);
+    let q = |p: f64| lat[((lat.len() - 1) as f64 * p) as usize];
+    println!(
+        "latency: GET /v1/jobs/{{id}}, 50 concurrent clients, {} requests while jobs run: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        lat.len(),
+        q(0.5),
+        q(0.9),
+        q(0.99),
+        lat[lat.len() - 1]
+    );
+}
+
+async fn upload_memory(dir: &Path) {
+    let csv = dir.join("big.csv");
+    {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&csv).unwrap());
+        writeln!(w, "time,vibration,encoder").unwrap();
+        for i in 0..11_000_000u64 {
+            let t = i as f64 / 20_000.0;
+            writeln!(
+                w,
+                "{t:.8},{:.9},{}",
+                (t * 1000.0).sin(),
+                u8::from((t * 900.0).fract() < 0.5)
+            )
+            .unwrap();
+        }
+    }
+    let bytes = std::fs::metadata(&csv).unwrap().len();
+    let s = Server::start(&dir.join("api-only"), &["--workers", "0"]);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let before = s.rss_kb("VmRSS:");
+    let c = reqwest::Client::new();
+    let file = tokio::fs::File::open(&csv).await.unwrap();
+    let t = Instant::now();
+    let r = c
+        .post(format!(
+            "{}/v1/assets/big/records?signal=vibration&time=time&encoder=encoder&ppr=60",
+            s.base
+        ))
+        .header("content-type", "text/csv")
+        .header("content-length", bytes.to_string())
+        .body(reqwest::Body::from(file))
+        .send()
+        .await
+        .unwrap();
+    let secs = t.elapsed().as_secs_f64();
+    assert_eq!(r.status(), 202);
+    let peak = s.rss_kb("VmHWM:");
+    println!(
+        "upload: {:.0} MB CSV streamed in {secs:.2} s ({:.0} MB/s); server RSS before {:.1} MB, peak {:.1} MB: growth {:.1} MB",
+        bytes as f64 / 1e6,
+        bytes as f64 / 1e6 / secs,
+        before as f64 / 1024.0,
+        peak as f64 / 1024.0,
+        (peak.saturating_sub(before)) as f64 / 1024.0
+    );
+}
+
+fn main() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    rt.block_on(async {
+        throughput_and_latency(&dir.path().join("queue")).await;
+        upload_memory(dir.path()).await;
+    });
+}
