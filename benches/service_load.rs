@@ -124,7 +124,8 @@ async fn throughput_and_latency(dir: &Path) {
     // MOTORGEAR_BENCH_SYNC=normal compares with synchronous=NORMAL (the target is for FULL).
     let sync = std::env::var("MOTORGEAR_BENCH_SYNC").unwrap_or_else(|_| "full".into());
     println!("synchronous={sync}");
-    let s = Server::start(dir, &["--synchronous", &sync]);
+    let workers = std::env::var("MOTORGEAR_BENCH_WORKERS").unwrap_or_else(|_| "2".into());
+    let s = Server::start(dir, &["--synchronous", &sync, "--workers", &workers]);
     let c = reqwest::Client::builder()
         .pool_max_idle_per_host(64)
         .build()

@@ -27,12 +27,36 @@ pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
     }
 }
 
-/// Builds the job result and the channel rows of an analysis.
+/// Writes each channel's spectra to `data_dir/spectra/{record}-{position}.json` and takes them
+/// out of the reports (they are served from the files). Blocking file I/O: called on the
+/// job's blocking thread.
+pub fn store_spectra(
+    data_dir: &Path,
+    record_id: &str,
+    results: &mut [ChannelResult],
+) -> Vec<Option<String>> {
+    let dir = data_dir.join("spectra");
+    let _ = std::fs::create_dir_all(&dir);
+    results
+        .iter_mut()
+        .enumerate()
+        .map(|(position, r)| {
+            let s = r.report.spectra.take()?;
+            let path = dir.join(format!("{record_id}-{position}.json"));
+            let text = serde_json::to_vec(&s).ok()?;
+            std::fs::write(&path, text).ok()?;
+            Some(path.to_string_lossy().into_owned())
+        })
+        .collect()
+}
+
+/// Builds the job result and the channel rows of an analysis whose spectra were stored by
+/// [`store_spectra`].
 pub async fn finish_analysis(
     store: &Store,
-    data_dir: &Path,
     input: &AnalyzeInput,
     results: Vec<ChannelResult>,
+    spectra_paths: Vec<Option<String>>,
 ) -> Result<(serde_json::Value, Vec<ChannelRow>), StoreError> {
     // A record deleted while its job ran gets no channels (the insert checks it exists).
     let (measured_at, baseline) = store
@@ -43,17 +67,7 @@ pub async fn finish_analysis(
     let mut rows = Vec::with_capacity(results.len());
     for (position, r) in results.into_iter().enumerate() {
         let mut report = r.report;
-        let spectra_path = match report.spectra.take() {
-            Some(s) => {
-                let dir = data_dir.join("spectra");
-                let path = dir.join(format!("{}-{position}.json", input.record_id));
-                let text = serde_json::to_vec(&s)?;
-                let written = tokio::fs::create_dir_all(&dir).await.is_ok()
-                    && tokio::fs::write(&path, text).await.is_ok();
-                written.then(|| path.to_string_lossy().into_owned())
-            }
-            None => None,
-        };
+        let spectra_path = spectra_paths.get(position).cloned().flatten();
         // The history of this channel with this record placed at its measurement time.
         let stored = store.history(&input.asset, &report.channel).await?;
         let mut entries: Vec<(i64, HistoryEntry)> = stored

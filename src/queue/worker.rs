@@ -23,7 +23,7 @@ use crate::progress::Progress;
 use crate::store::jobs::{FailAction, Heartbeat};
 use crate::store::{now_ms, JobRow, Store};
 
-use super::finish::finish_analysis;
+use super::finish::{finish_analysis, store_spectra};
 
 /// Worker settings.
 #[derive(Debug, Clone)]
@@ -135,13 +135,21 @@ fn problem(title: &str, detail: &str, kind: &str) -> serde_json::Value {
 
 impl Worker {
     async fn run(mut self) {
+        let mut prefetched: Option<JobRow> = None;
         loop {
             if *self.shutdown.borrow() {
+                if let Some(j) = prefetched.take() {
+                    let _ = self.store.release(&j.id, &self.owner, j.attempts).await;
+                }
                 break;
             }
             let lease_ms = self.cfg.lease.as_millis() as i64;
-            match self.store.claim(&self.owner, lease_ms).await {
-                Ok(Some(job)) => self.process(job).await,
+            let claimed = match prefetched.take() {
+                Some(j) => Ok(Some(j)),
+                None => self.store.claim(&self.owner, lease_ms).await,
+            };
+            match claimed {
+                Ok(Some(job)) => prefetched = self.process(job).await,
                 Ok(None) => {
                     let notified = self.notify.notified();
                     tokio::select! {
@@ -158,7 +166,10 @@ impl Worker {
         }
     }
 
-    async fn process(&mut self, job: JobRow) {
+    /// Runs one job; returns the next job when it was claimed together with this one's
+    /// completion.
+    async fn process(&mut self, job: JobRow) -> Option<JobRow> {
+        let mut next = None;
         let started = Instant::now();
         let attempt = job.attempts;
         let kind = JobKind::parse(&job.kind).filter(|k| {
@@ -174,7 +185,7 @@ impl Worker {
                 .store
                 .fail(&job.id, &self.owner, attempt, &e, FailAction::Fail)
                 .await;
-            return;
+            return None;
         };
         let sink = Arc::new(Sink::default());
         let lost = Arc::new(AtomicBool::new(false));
@@ -217,9 +228,18 @@ impl Worker {
         };
         let input = job.input.clone();
         let run_sink = sink.clone();
+        let data_dir = self.cfg.data_dir.clone();
         let mut handle = tokio::task::spawn_blocking(move || {
             std::panic::catch_unwind(AssertUnwindSafe(|| {
-                jobs::run(kind, &input, run_sink.as_ref())
+                let mut out = jobs::run(kind, &input, run_sink.as_ref())?;
+                // Spectra go to files here, on the blocking thread.
+                let mut paths = Vec::new();
+                if let JobOutput::Analysis(results) = &mut out {
+                    if let Ok(i) = serde_json::from_str::<jobs::analyze::AnalyzeInput>(&input) {
+                        paths = store_spectra(&data_dir, &i.record_id, results);
+                    }
+                }
+                Ok((out, paths))
             }))
         });
         let mut shutting_down = false;
@@ -303,46 +323,60 @@ impl Worker {
                 let _ = store.fail(&job.id, &owner, attempt, &e, action).await;
                 "retried"
             }
-            Ok(Ok(Ok(output))) => {
+            Ok(Ok(Ok((output, spectra_paths)))) => {
                 let finished = match output {
                     JobOutput::Document(v) => Ok((v, Vec::new())),
                     JobOutput::Analysis(results) => {
                         match serde_json::from_str::<jobs::analyze::AnalyzeInput>(&job.input) {
                             Ok(input) => {
-                                finish_analysis(&store, &self.cfg.data_dir, &input, results).await
+                                finish_analysis(&store, &input, results, spectra_paths).await
                             }
                             Err(e) => Err(crate::store::StoreError::Json(e)),
                         }
                     }
                 };
                 match finished {
-                    Ok((result, channels)) => match store
-                        .complete(&job.id, &owner, attempt, &result, &channels)
-                        .await
-                    {
-                        Ok(true) => "succeeded",
-                        Ok(false) => "lease-lost",
-                        Err(e) => {
-                            tracing::error!(job = %job.id, error = %e, "storing the result failed");
-                            let e = problem(
-                                "transient error",
-                                &format!("storing the result failed: {e}"),
-                                "transient",
-                            );
-                            let _ = store
-                                .fail(
-                                    &job.id,
-                                    &owner,
-                                    attempt,
-                                    &e,
-                                    FailAction::Retry {
-                                        run_at: now_ms() + 1000,
-                                    },
-                                )
-                                .await;
-                            "retried"
+                    Ok((result, channels)) => {
+                        // Claim the next job in the same group commit as this completion.
+                        let lease_ms = self.cfg.lease.as_millis() as i64;
+                        let stopping = *self.shutdown.borrow();
+                        let claim_next = async {
+                            if stopping {
+                                Ok(None)
+                            } else {
+                                store.claim(&owner, lease_ms).await
+                            }
+                        };
+                        let (done, claimed) = tokio::join!(
+                            store.complete(&job.id, &owner, attempt, &result, &channels),
+                            claim_next
+                        );
+                        next = claimed.unwrap_or(None);
+                        match done {
+                            Ok(true) => "succeeded",
+                            Ok(false) => "lease-lost",
+                            Err(e) => {
+                                tracing::error!(job = %job.id, error = %e, "storing the result failed");
+                                let e = problem(
+                                    "transient error",
+                                    &format!("storing the result failed: {e}"),
+                                    "transient",
+                                );
+                                let _ = store
+                                    .fail(
+                                        &job.id,
+                                        &owner,
+                                        attempt,
+                                        &e,
+                                        FailAction::Retry {
+                                            run_at: now_ms() + 1000,
+                                        },
+                                    )
+                                    .await;
+                                "retried"
+                            }
                         }
-                    },
+                    }
                     Err(e) => {
                         let e = problem(
                             "transient error",
@@ -367,5 +401,6 @@ impl Worker {
         };
         self.metrics.observe_job(kind.name(), outcome_name, seconds);
         tracing::info!(job = %job.id, kind = kind.name(), attempt, outcome = outcome_name, seconds, "job attempt finished");
+        next
     }
 }

@@ -301,21 +301,14 @@ impl Store {
 
     /// Claims the next due job: highest priority, then earliest due, then oldest. One
     /// `UPDATE … WHERE id = (SELECT … LIMIT 1) RETURNING`, atomic under SQLite's single
-    /// writer, inside `BEGIN IMMEDIATE`.
+    /// writer, inside a `BEGIN IMMEDIATE` transaction (group-committed with other writes).
     pub async fn claim(&self, owner: &str, lease_ms: i64) -> Result<Option<JobRow>, StoreError> {
-        let now = now_ms();
-        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
-        let row = sqlx::query(concat!(
-            "UPDATE jobs SET state = 'running', attempts = attempts + 1, lease_owner = ?1, lease_until = ?2, started_at = COALESCE(started_at, ?3), updated_at = ?3 WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND run_at <= ?3 ORDER BY priority DESC, run_at, id LIMIT 1) RETURNING ",
-            job_columns!()
-        ))
-        .bind(owner)
-        .bind(now + lease_ms)
-        .bind(now)
-        .fetch_optional(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(row.map(|r| job_from_row(&r)).transpose()?)
+        self.batch(|reply| super::batch::Op::Claim {
+            owner: owner.to_string(),
+            lease_ms,
+            reply,
+        })
+        .await
     }
 
     /// Extends the lease and records progress, fenced by owner and attempt; reports whether
@@ -500,44 +493,96 @@ impl Store {
         result: &serde_json::Value,
         channels: &[super::ChannelRow],
     ) -> Result<bool, StoreError> {
-        let now = now_ms();
-        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
-        let done = sqlx::query(
-            "UPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?1, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ?1 WHERE id = ?2 AND lease_owner = ?3 AND attempts = ?4 AND state = 'running'",
-        )
-        .bind(now)
-        .bind(id)
-        .bind(owner)
-        .bind(attempt)
-        .execute(&mut *tx)
-        .await?;
-        if done.rows_affected() != 1 {
-            tx.rollback().await?;
-            return Ok(false);
-        }
-        sqlx::query("INSERT INTO job_results (job_id, result, created_at) VALUES (?1, ?2, ?3)")
-            .bind(id)
-            .bind(result.to_string())
-            .bind(now)
-            .execute(&mut *tx)
-            .await?;
-        for c in channels {
-            sqlx::query(
-                "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9 WHERE EXISTS (SELECT 1 FROM records WHERE id = ?1)",
-            )
-            .bind(&c.record_id)
-            .bind(&c.channel)
-            .bind(c.position)
-            .bind(c.indicators.to_string())
-            .bind(c.residual_m2)
-            .bind(c.residual_m4)
-            .bind(c.residual_n)
-            .bind(c.report.to_string())
-            .bind(&c.spectra_path)
-            .execute(&mut *tx)
-            .await?;
-        }
-        tx.commit().await?;
-        Ok(true)
+        self.batch(|reply| super::batch::Op::Complete {
+            id: id.to_string(),
+            owner: owner.to_string(),
+            attempt,
+            result: result.to_string(),
+            channels: channels.to_vec(),
+            reply,
+        })
+        .await
     }
+}
+
+/// A job read inside a write transaction.
+pub(crate) async fn get_job_in(
+    conn: &mut sqlx::SqliteConnection,
+    id: &str,
+) -> Result<Option<JobRow>, StoreError> {
+    let row = sqlx::query(concat!(
+        "SELECT ",
+        job_columns!(),
+        " FROM jobs WHERE id = ?1"
+    ))
+    .bind(id)
+    .fetch_optional(&mut *conn)
+    .await?;
+    Ok(row.map(|r| job_from_row(&r)).transpose()?)
+}
+
+/// The claim inside a write transaction.
+pub(crate) async fn claim_in(
+    conn: &mut sqlx::SqliteConnection,
+    owner: &str,
+    lease_ms: i64,
+) -> Result<Option<JobRow>, StoreError> {
+    let now = now_ms();
+    let row = sqlx::query(concat!(
+        "UPDATE jobs SET state = 'running', attempts = attempts + 1, lease_owner = ?1, lease_until = ?2, started_at = COALESCE(started_at, ?3), updated_at = ?3 WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND run_at <= ?3 ORDER BY priority DESC, run_at, id LIMIT 1) RETURNING ",
+        job_columns!()
+    ))
+    .bind(owner)
+    .bind(now + lease_ms)
+    .bind(now)
+    .fetch_optional(&mut *conn)
+    .await?;
+    Ok(row.map(|r| job_from_row(&r)).transpose()?)
+}
+
+/// The completion inside a write transaction.
+pub(crate) async fn complete_in(
+    conn: &mut sqlx::SqliteConnection,
+    id: &str,
+    owner: &str,
+    attempt: i64,
+    result: &str,
+    channels: &[super::ChannelRow],
+) -> Result<bool, StoreError> {
+    let now = now_ms();
+    let done = sqlx::query(
+        "UPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?1, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ?1 WHERE id = ?2 AND lease_owner = ?3 AND attempts = ?4 AND state = 'running'",
+    )
+    .bind(now)
+    .bind(id)
+    .bind(owner)
+    .bind(attempt)
+    .execute(&mut *conn)
+    .await?;
+    if done.rows_affected() != 1 {
+        return Ok(false);
+    }
+    sqlx::query("INSERT INTO job_results (job_id, result, created_at) VALUES (?1, ?2, ?3)")
+        .bind(id)
+        .bind(result)
+        .bind(now)
+        .execute(&mut *conn)
+        .await?;
+    for c in channels {
+        sqlx::query(
+            "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9 WHERE EXISTS (SELECT 1 FROM records WHERE id = ?1)",
+        )
+        .bind(&c.record_id)
+        .bind(&c.channel)
+        .bind(c.position)
+        .bind(c.indicators.to_string())
+        .bind(c.residual_m2)
+        .bind(c.residual_m4)
+        .bind(c.residual_n)
+        .bind(c.report.to_string())
+        .bind(&c.spectra_path)
+        .execute(&mut *conn)
+        .await?;
+    }
+    Ok(true)
 }

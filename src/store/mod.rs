@@ -6,6 +6,7 @@
 //! and cannot fail half-way with SQLITE_BUSY (a deferred transaction's read-to-write upgrade
 //! bypasses busy_timeout).
 
+pub(crate) mod batch;
 pub mod jobs;
 pub mod records;
 
@@ -41,6 +42,9 @@ pub enum StoreError {
     /// A stored JSON document does not parse (a bug or a corrupted row).
     #[error("stored JSON is invalid: {0}")]
     Json(#[from] serde_json::Error),
+    /// The group-commit task could not run the operation.
+    #[error("database write failed: {0}")]
+    Batch(String),
 }
 
 /// The store.
@@ -48,6 +52,7 @@ pub enum StoreError {
 pub struct Store {
     write: SqlitePool,
     read: SqlitePool,
+    batcher: tokio::sync::mpsc::Sender<batch::Op>,
     path: PathBuf,
 }
 
@@ -89,9 +94,11 @@ impl Store {
             .acquire_timeout(Duration::from_secs(30))
             .connect_with(base.read_only(true))
             .await?;
+        let batcher = batch::spawn(write.clone());
         Ok(Store {
             write,
             read,
+            batcher,
             path: path.to_path_buf(),
         })
     }

@@ -3,7 +3,7 @@
 
 use sqlx::Row;
 
-use super::jobs::{insert_job_tx, JobRow, NewJob};
+use super::jobs::{get_job_in, insert_job_tx, JobRow, NewJob};
 use super::{now_ms, Store, StoreError};
 
 /// A record to insert with its analysis job.
@@ -135,76 +135,20 @@ pub struct AssetRow {
 
 impl Store {
     /// Submits a job, optionally with its record, under an optional Idempotency-Key, in one
-    /// transaction.
+    /// transaction (group-committed with other writes, see [`super::batch`]).
     pub async fn submit(
         &self,
         job: &NewJob,
         record: Option<&NewRecord>,
         key: Option<&IdempotencyKey>,
     ) -> Result<SubmitOutcome, StoreError> {
-        let now = now_ms();
-        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
-        if let Some(k) = key {
-            let seen = sqlx::query(
-                "SELECT fingerprint, job_id FROM idempotency_keys WHERE key = ?1 AND route = ?2",
-            )
-            .bind(&k.key)
-            .bind(&k.route)
-            .fetch_optional(&mut *tx)
-            .await?;
-            if let Some(seen) = seen {
-                let fingerprint: String = seen.try_get("fingerprint")?;
-                let job_id: String = seen.try_get("job_id")?;
-                tx.rollback().await?;
-                if fingerprint != k.fingerprint {
-                    return Ok(SubmitOutcome::KeyConflict);
-                }
-                let job = self
-                    .get_job_writer(&job_id)
-                    .await?
-                    .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
-                return Ok(SubmitOutcome::Replayed(job));
-            }
-        }
-        insert_job_tx(&mut tx, job, now).await?;
-        if let Some(r) = record {
-            sqlx::query("INSERT OR IGNORE INTO assets (name, created_at) VALUES (?1, ?2)")
-                .bind(&r.asset)
-                .bind(now)
-                .execute(&mut *tx)
-                .await?;
-            sqlx::query(
-                "INSERT INTO records (id, asset, job_id, measured_at, label, baseline, upload_path, upload_bytes, encoder_path, created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
-            )
-            .bind(&r.id)
-            .bind(&r.asset)
-            .bind(&job.id)
-            .bind(r.measured_at)
-            .bind(&r.label)
-            .bind(r.baseline)
-            .bind(&r.upload_path)
-            .bind(r.upload_bytes)
-            .bind(&r.encoder_path)
-            .bind(now)
-            .execute(&mut *tx)
-            .await?;
-        }
-        if let Some(k) = key {
-            sqlx::query("INSERT INTO idempotency_keys (key, route, fingerprint, job_id, created_at) VALUES (?1, ?2, ?3, ?4, ?5)")
-                .bind(&k.key)
-                .bind(&k.route)
-                .bind(&k.fingerprint)
-                .bind(&job.id)
-                .bind(now)
-                .execute(&mut *tx)
-                .await?;
-        }
-        tx.commit().await?;
-        let job = self
-            .get_job_writer(&job.id)
-            .await?
-            .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
-        Ok(SubmitOutcome::Created(job))
+        self.batch(|reply| super::batch::Op::Submit {
+            job: Box::new(job.clone()),
+            record: record.cloned().map(Box::new),
+            key: key.cloned(),
+            reply,
+        })
+        .await
     }
 
     /// Assets with their record counts, by name.
@@ -440,4 +384,71 @@ impl Store {
             None => None,
         })
     }
+}
+
+/// The submission inside a write transaction.
+pub(crate) async fn submit_in(
+    conn: &mut sqlx::SqliteConnection,
+    job: &NewJob,
+    record: Option<&NewRecord>,
+    key: Option<&IdempotencyKey>,
+) -> Result<SubmitOutcome, StoreError> {
+    let now = now_ms();
+    if let Some(k) = key {
+        let seen = sqlx::query(
+            "SELECT fingerprint, job_id FROM idempotency_keys WHERE key = ?1 AND route = ?2",
+        )
+        .bind(&k.key)
+        .bind(&k.route)
+        .fetch_optional(&mut *conn)
+        .await?;
+        if let Some(seen) = seen {
+            let fingerprint: String = seen.try_get("fingerprint")?;
+            let job_id: String = seen.try_get("job_id")?;
+            if fingerprint != k.fingerprint {
+                return Ok(SubmitOutcome::KeyConflict);
+            }
+            let job = get_job_in(&mut *conn, &job_id)
+                .await?
+                .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
+            return Ok(SubmitOutcome::Replayed(job));
+        }
+    }
+    insert_job_tx(&mut *conn, job, now).await?;
+    if let Some(r) = record {
+        sqlx::query("INSERT OR IGNORE INTO assets (name, created_at) VALUES (?1, ?2)")
+            .bind(&r.asset)
+            .bind(now)
+            .execute(&mut *conn)
+            .await?;
+        sqlx::query(
+            "INSERT INTO records (id, asset, job_id, measured_at, label, baseline, upload_path, upload_bytes, encoder_path, created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+        )
+        .bind(&r.id)
+        .bind(&r.asset)
+        .bind(&job.id)
+        .bind(r.measured_at)
+        .bind(&r.label)
+        .bind(r.baseline)
+        .bind(&r.upload_path)
+        .bind(r.upload_bytes)
+        .bind(&r.encoder_path)
+        .bind(now)
+        .execute(&mut *conn)
+        .await?;
+    }
+    if let Some(k) = key {
+        sqlx::query("INSERT INTO idempotency_keys (key, route, fingerprint, job_id, created_at) VALUES (?1, ?2, ?3, ?4, ?5)")
+            .bind(&k.key)
+            .bind(&k.route)
+            .bind(&k.fingerprint)
+            .bind(&job.id)
+            .bind(now)
+            .execute(&mut *conn)
+            .await?;
+    }
+    let row = get_job_in(&mut *conn, &job.id)
+        .await?
+        .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
+    Ok(SubmitOutcome::Created(row))
 }

@@ -1,0 +1,169 @@
+//! Group commit of the queue's hot writes (submissions, claims, completions).
+//!
+//! With synchronous=FULL every commit waits for an fsync, and SQLite has one writer: doing
+//! each write in its own transaction caps the queue at a few hundred jobs per second on a
+//! small machine. Instead the hot writes are sent to one task that runs whatever has queued
+//! up meanwhile in a single `BEGIN IMMEDIATE` transaction, commits once and answers every
+//! caller. A caller's operation is durable when it gets its answer, exactly as with its own
+//! transaction; under load many operations share one fsync. If any operation of a batch
+//! fails, the whole transaction is rolled back and each operation is run again in a
+//! transaction of its own, so one bad operation only fails itself (the operations write
+//! nothing outside the database, so running them again is safe).
+
+use sqlx::SqlitePool;
+use tokio::sync::{mpsc, oneshot};
+
+use super::jobs::{claim_in, complete_in, JobRow, NewJob};
+use super::records::{submit_in, ChannelRow, IdempotencyKey, NewRecord, SubmitOutcome};
+use super::{Store, StoreError};
+
+/// Most operations in one transaction.
+const MAX_BATCH: usize = 128;
+
+type Reply<T> = oneshot::Sender<Result<T, StoreError>>;
+
+/// A write operation and where its answer goes.
+pub(crate) enum Op {
+    Submit {
+        job: Box<NewJob>,
+        record: Option<Box<NewRecord>>,
+        key: Option<IdempotencyKey>,
+        reply: Reply<SubmitOutcome>,
+    },
+    Claim {
+        owner: String,
+        lease_ms: i64,
+        reply: Reply<Option<JobRow>>,
+    },
+    Complete {
+        id: String,
+        owner: String,
+        attempt: i64,
+        result: String,
+        channels: Vec<ChannelRow>,
+        reply: Reply<bool>,
+    },
+}
+
+/// Starts the batching task on the writer pool.
+pub(crate) fn spawn(pool: SqlitePool) -> mpsc::Sender<Op> {
+    let (tx, mut rx) = mpsc::channel::<Op>(4096);
+    tokio::spawn(async move {
+        while let Some(first) = rx.recv().await {
+            let mut ops = vec![first];
+            while ops.len() < MAX_BATCH {
+                match rx.try_recv() {
+                    Ok(op) => ops.push(op),
+                    Err(_) => break,
+                }
+            }
+            run_batch(&pool, ops).await;
+        }
+    });
+    tx
+}
+
+async fn run_batch(pool: &SqlitePool, ops: Vec<Op>) {
+    if ops.len() > 1 {
+        match try_together(pool, &ops).await {
+            Ok(outcomes) => {
+                for (op, outcome) in ops.into_iter().zip(outcomes) {
+                    answer(op, Ok(outcome));
+                }
+                return;
+            }
+            Err(_) => {
+                // Fall through: each operation on its own.
+            }
+        }
+    }
+    for op in ops {
+        let single = std::slice::from_ref(&op);
+        let result = try_together(pool, single).await.map(|mut v| v.remove(0));
+        answer(op, result);
+    }
+}
+
+/// What an operation returned.
+enum Value {
+    Submit(SubmitOutcome),
+    Claim(Option<JobRow>),
+    Complete(bool),
+}
+
+/// Runs the operations in one transaction; any error rolls all of them back.
+async fn try_together(pool: &SqlitePool, ops: &[Op]) -> Result<Vec<Value>, StoreError> {
+    let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
+    let mut values = Vec::with_capacity(ops.len());
+    for op in ops {
+        let v = match op {
+            Op::Submit {
+                job, record, key, ..
+            } => Value::Submit(submit_in(&mut tx, job, record.as_deref(), key.as_ref()).await?),
+            Op::Claim {
+                owner, lease_ms, ..
+            } => Value::Claim(claim_in(&mut tx, owner, *lease_ms).await?),
+            Op::Complete {
+                id,
+                owner,
+                attempt,
+                result,
+                channels,
+                ..
+            } => {
+                Value::Complete(complete_in(&mut tx, id, owner, *attempt, result, channels).await?)
+            }
+        };
+        values.push(v);
+    }
+    tx.commit().await?;
+    Ok(values)
+}
+
+fn answer(op: Op, result: Result<Value, StoreError>) {
+    match (op, result) {
+        (Op::Submit { reply, .. }, Ok(Value::Submit(v))) => {
+            let _ = reply.send(Ok(v));
+        }
+        (Op::Claim { reply, .. }, Ok(Value::Claim(v))) => {
+            let _ = reply.send(Ok(v));
+        }
+        (Op::Complete { reply, .. }, Ok(Value::Complete(v))) => {
+            let _ = reply.send(Ok(v));
+        }
+        (op, Ok(_)) => fail(op, "internal error: mismatched batch answer"),
+        (op, Err(e)) => fail(op, &e.to_string()),
+    }
+}
+
+fn fail(op: Op, msg: &str) {
+    let e = || StoreError::Batch(msg.to_string());
+    match op {
+        Op::Submit { reply, .. } => {
+            let _ = reply.send(Err(e()));
+        }
+        Op::Claim { reply, .. } => {
+            let _ = reply.send(Err(e()));
+        }
+        Op::Complete { reply, .. } => {
+            let _ = reply.send(Err(e()));
+        }
+    }
+}
+
+impl Store {
+    /// Sends an operation to the batching task and waits for its committed answer.
+    pub(crate) async fn batch<T>(
+        &self,
+        make: impl FnOnce(Reply<T>) -> Op,
+    ) -> Result<T, StoreError> {
+        let (reply, answer) = oneshot::channel();
+        self.batcher
+            .send(make(reply))
+            .await
+            .map_err(|_| StoreError::Batch("the store is closed".into()))?;
+        answer
+            .await
+            .map_err(|_| StoreError::Batch("the write task stopped".into()))?
+    }
+}
