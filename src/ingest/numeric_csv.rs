@@ -680,4 +680,53 @@ mod tests {
             assert!((time[rows - 1] - (rows - 1) as f64 * 5e-5).abs() < 1e-9);
         }
     }
+
+    /// Small files are parsed on the calling thread; the result and the error positions must
+    /// be those of the threaded pipeline.
+    #[test]
+    fn small_file_inline_path_matches_the_pipeline() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = "t,v\n0,1.5\n1,2.5\n2,-3\n";
+        let bad = "t,v\n0,1.5\n1,x\n2,-3\n";
+        for (name, text) in [
+            ("good.csv", good),
+            ("bad.csv", bad),
+            ("blank.csv", "t,v\n0,1\n\n2,3\n"),
+            ("norows.csv", "t,v\n"),
+        ] {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            let inline = read_columns(&path, name, &["v", "t"], &ReadOptions::default(), &never);
+            let threaded = read_columns_from(
+                text.as_bytes(),
+                name,
+                &["v", "t"],
+                &ReadOptions {
+                    block_size: 5,
+                    threads: 2,
+                    ..ReadOptions::default()
+                },
+                &never,
+            );
+            assert_eq!(inline, threaded, "{name}");
+        }
+        let table = read_columns(
+            &dir.path().join("good.csv"),
+            "good.csv",
+            &["v"],
+            &ReadOptions::default(),
+            &never,
+        )
+        .unwrap();
+        assert_eq!(table.column("v").unwrap().values, vec![1.5, 2.5, -3.0]);
+        let e = read_columns(
+            &dir.path().join("bad.csv"),
+            "bad.csv",
+            &["v"],
+            &ReadOptions::default(),
+            &never,
+        )
+        .unwrap_err();
+        assert_eq!((e.line, e.column.map(|c| c.index)), (Some(3), Some(2)));
+    }
 }

@@ -104,6 +104,13 @@ pub(crate) fn run<R: Read + Send>(
     let column_count = selection.names.len();
     let abort = AtomicBool::new(false);
     let mut merger = Merger::new(config, column_count);
+    if workers == 1
+        && config
+            .size_hint
+            .is_some_and(|t| t <= config.block_size as u64)
+    {
+        return run_inline(reader, first, &layout, &mut merger, config);
+    }
 
     let (reader_end, merged, worker_failed) = std::thread::scope(|scope| {
         let (pool_tx, pool_rx) = sync_channel::<Slot>(in_flight);
@@ -181,6 +188,39 @@ pub(crate) fn run<R: Read + Send>(
     }
     Ok(Decoded {
         columns: merger.columns,
+        rows: merger.rows,
+    })
+}
+
+/// A small input (one block, one worker): parsed on the calling thread, without the reader
+/// and worker threads and their hand-offs, which would cost more than the parse.
+fn run_inline<R: Read>(
+    mut reader: R,
+    first: FirstLine,
+    layout: &BlockLayout<'_>,
+    merger: &mut Merger<'_>,
+    config: &PipelineConfig<'_>,
+) -> Result<Decoded, IngestError> {
+    let error = |kind| IngestError::new(config.file, kind);
+    if (config.cancelled)() {
+        return Err(error(IngestErrorKind::Cancelled));
+    }
+    let mut buf = first.rest;
+    if !first.eof {
+        reader
+            .read_to_end(&mut buf)
+            .map_err(|e| error(IngestErrorKind::Io(e.to_string())).at_line(merger.next_line))?;
+    }
+    let mut columns = vec![Vec::new(); merger.columns.len()];
+    if !buf.is_empty() {
+        let summary = parse_block(layout, &buf, &mut columns);
+        merger.merge(summary, buf.len(), &mut columns)?;
+    }
+    if merger.rows == 0 {
+        return Err(error(IngestErrorKind::NoRows));
+    }
+    Ok(Decoded {
+        columns: std::mem::take(&mut merger.columns),
         rows: merger.rows,
     })
 }
