@@ -22,7 +22,7 @@ use super::jobs::{job_json, submitted};
 use super::problem::Problem;
 use super::query_options::{apply_meta, parse_query, UploadMeta};
 use super::time_format::rfc3339;
-use super::upload::{hex, store_stream};
+use super::upload::{hex, store_stream, write_durably, SMALL_BODY};
 use super::{check_asset, AppState};
 
 /// Files removed unless the upload is accepted.
@@ -83,14 +83,12 @@ pub async fn upload(
 ) -> Result<Response, Problem> {
     check_asset(&asset)?;
     let query = query.unwrap_or_default();
-    if let Some(len) = headers
+    let declared = headers
         .get(header::CONTENT_LENGTH)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.parse::<u64>().ok())
-    {
-        if len > state.body_limit {
-            return Err(Problem::too_large(state.body_limit));
-        }
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|len| len > state.body_limit) {
+        return Err(Problem::too_large(state.body_limit));
     }
     let record_id = uuid::Uuid::now_v7().to_string();
     let job_id = uuid::Uuid::now_v7().to_string();
@@ -104,8 +102,24 @@ pub async fn upload(
     let mut hasher = Sha256::new();
     let (mut options, meta, bytes, has_encoder) = if is_csv(&headers) {
         let (options, meta) = parse_query(&query)?;
-        let stream = request.into_body().into_data_stream();
-        let bytes = store_stream(stream, &csv_path, state.body_limit, 0, &mut hasher).await?;
+        let bytes = if declared.is_some_and(|len| len <= SMALL_BODY) {
+            // A small body: read it whole (bounded) and write the file in one blocking call
+            // instead of one hand-off per file operation.
+            let body = axum::body::to_bytes(request.into_body(), SMALL_BODY as usize)
+                .await
+                .map_err(|e| Problem::bad_request(format!("the request body could not be read: {e}")))?;
+            hasher.update(&body);
+            let len = body.len() as u64;
+            let dest = csv_path.clone();
+            tokio::task::spawn_blocking(move || write_durably(&dest, &body))
+                .await
+                .map_err(Problem::internal)?
+                .map_err(Problem::internal)?;
+            len
+        } else {
+            let stream = request.into_body().into_data_stream();
+            store_stream(stream, &csv_path, state.body_limit, 0, &mut hasher).await?
+        };
         (options, meta, bytes, false)
     } else if is_multipart(&headers) {
         let mut meta = UploadMeta::default();

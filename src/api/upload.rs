@@ -91,6 +91,26 @@ where
     Ok(bytes)
 }
 
+/// Bodies up to this size (with a declared length) are read whole and written in one
+/// blocking call.
+pub const SMALL_BODY: u64 = 1 << 20;
+
+/// Writes `bytes` to `dest` via `dest.part`, fsyncs and renames it into place (blocking).
+pub fn write_durably(dest: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let part = dest.with_extension("part");
+    let result = (|| {
+        let mut f = std::fs::File::create(&part)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&part, dest)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&part);
+    }
+    result
+}
+
 /// Hex of a digest.
 pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()

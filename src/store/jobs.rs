@@ -46,14 +46,6 @@ impl JobState {
         })
     }
 
-    /// Whether the state is final.
-    pub fn is_terminal(self) -> bool {
-        matches!(
-            self,
-            JobState::Succeeded | JobState::Failed | JobState::Cancelled
-        )
-    }
-
     /// All states, for metrics.
     pub const ALL: [JobState; 5] = [
         JobState::Queued,
@@ -225,16 +217,6 @@ pub(crate) async fn insert_job_tx(
 }
 
 impl Store {
-    /// Inserts a job.
-    pub async fn insert_job(&self, job: &NewJob) -> Result<JobRow, StoreError> {
-        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
-        insert_job_tx(&mut tx, job, now_ms()).await?;
-        tx.commit().await?;
-        self.get_job_writer(&job.id)
-            .await?
-            .ok_or(StoreError::Db(sqlx::Error::RowNotFound))
-    }
-
     /// Reads a job (reader pool).
     pub async fn get_job(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
         let row = sqlx::query(concat!(

@@ -10,7 +10,7 @@ pub(crate) mod batch;
 pub mod jobs;
 pub mod records;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::str::FromStr;
 use std::time::Duration;
 
@@ -53,7 +53,6 @@ pub struct Store {
     write: SqlitePool,
     read: SqlitePool,
     batcher: tokio::sync::mpsc::Sender<batch::Op>,
-    path: PathBuf,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -99,13 +98,7 @@ impl Store {
             write,
             read,
             batcher,
-            path: path.to_path_buf(),
         })
-    }
-
-    /// The database file.
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 
     /// Whether both pools answer.
