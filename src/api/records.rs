@@ -107,7 +107,9 @@ pub async fn upload(
             // instead of one hand-off per file operation.
             let body = axum::body::to_bytes(request.into_body(), SMALL_BODY as usize)
                 .await
-                .map_err(|e| Problem::bad_request(format!("the request body could not be read: {e}")))?;
+                .map_err(|e| {
+                    Problem::bad_request(format!("the request body could not be read: {e}"))
+                })?;
             hasher.update(&body);
             let len = body.len() as u64;
             let dest = csv_path.clone();
