@@ -133,6 +133,16 @@ fn problem(title: &str, detail: &str, kind: &str) -> serde_json::Value {
     json!({ "title": title, "detail": detail, "kind": kind })
 }
 
+/// A store hiccup after the computation: back to the queue in a second (the attempt counts).
+async fn retry_soon(store: &Store, job: &JobRow, owner: &str, detail: &str) -> &'static str {
+    let e = problem("transient error", detail, "transient");
+    let retry = FailAction::Retry {
+        run_at: now_ms() + 1000,
+    };
+    let _ = store.fail(&job.id, owner, job.attempts, &e, retry).await;
+    "retried"
+}
+
 impl Worker {
     async fn run(mut self) {
         let mut prefetched: Option<JobRow> = None;
@@ -357,44 +367,24 @@ impl Worker {
                             Ok(false) => "lease-lost",
                             Err(e) => {
                                 tracing::error!(job = %job.id, error = %e, "storing the result failed");
-                                let e = problem(
-                                    "transient error",
+                                retry_soon(
+                                    &store,
+                                    &job,
+                                    &owner,
                                     &format!("storing the result failed: {e}"),
-                                    "transient",
-                                );
-                                let _ = store
-                                    .fail(
-                                        &job.id,
-                                        &owner,
-                                        attempt,
-                                        &e,
-                                        FailAction::Retry {
-                                            run_at: now_ms() + 1000,
-                                        },
-                                    )
-                                    .await;
-                                "retried"
+                                )
+                                .await
                             }
                         }
                     }
                     Err(e) => {
-                        let e = problem(
-                            "transient error",
+                        retry_soon(
+                            &store,
+                            &job,
+                            &owner,
                             &format!("finishing the analysis failed: {e}"),
-                            "transient",
-                        );
-                        let _ = store
-                            .fail(
-                                &job.id,
-                                &owner,
-                                attempt,
-                                &e,
-                                FailAction::Retry {
-                                    run_at: now_ms() + 1000,
-                                },
-                            )
-                            .await;
-                        "retried"
+                        )
+                        .await
                     }
                 }
             }
