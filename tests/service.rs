@@ -124,6 +124,21 @@ fn data(name: &str) -> Vec<u8> {
     std::fs::read(common::data(name)).unwrap()
 }
 
+/// Submits a test-only job and returns its id.
+async fn test_job(c: &reqwest::Client, s: &Server, body: Value) -> String {
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
 async fn problem(r: reqwest::Response, status: u16) -> Value {
     assert_eq!(r.status().as_u16(), status);
     assert_eq!(r.headers()["content-type"], "application/problem+json");
@@ -747,16 +762,7 @@ async fn panicking_job_fails_and_the_worker_lives_on() {
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let c = client();
-    let r = c
-        .post(s.url("/v1/test-jobs"))
-        .json(&json!({"kind": "test-panic"}))
-        .send()
-        .await
-        .unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = test_job(&c, &s, json!({"kind": "test-panic"})).await;
     let done = wait_job(&c, &s, &id, &["failed", "succeeded"]).await;
     assert_eq!(done["state"], "failed");
     assert_eq!(done["attempts"], 1);
@@ -767,16 +773,12 @@ async fn panicking_job_fails_and_the_worker_lives_on() {
             .contains("panicked"),
         "{done}"
     );
-    let r = c
-        .post(s.url("/v1/test-jobs"))
-        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0.05}}))
-        .send()
-        .await
-        .unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = test_job(
+        &c,
+        &s,
+        json!({"kind": "test-sleep", "input": {"seconds": 0.05}}),
+    )
+    .await;
     assert_eq!(
         wait_job(&c, &s, &id, &["failed", "succeeded"]).await["state"],
         "succeeded"
@@ -915,16 +917,12 @@ async fn sigterm_lets_running_jobs_finish_and_exits_zero() {
         &[],
     );
     let c = client();
-    let r = c
-        .post(s.url("/v1/test-jobs"))
-        .json(&json!({"kind": "test-sleep", "input": {"seconds": 1.0}}))
-        .send()
-        .await
-        .unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = test_job(
+        &c,
+        &s,
+        json!({"kind": "test-sleep", "input": {"seconds": 1.0}}),
+    )
+    .await;
     wait_job(&c, &s, &id, &["running"]).await;
     let status = s.terminate();
     assert!(status.success(), "{status:?}");
@@ -941,16 +939,12 @@ async fn sigterm_lets_running_jobs_finish_and_exits_zero() {
         &[],
     );
     drop(s);
-    let r = c
-        .post(s2.url("/v1/test-jobs"))
-        .json(&json!({"kind": "test-sleep", "input": {"seconds": 30.0}}))
-        .send()
-        .await
-        .unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = test_job(
+        &c,
+        &s2,
+        json!({"kind": "test-sleep", "input": {"seconds": 30.0}}),
+    )
+    .await;
     wait_job(&c, &s2, &id, &["running"]).await;
     assert!(s2.terminate().success());
     let s3 = Server::start(dir.path(), &["--workers", "0"], &[]);
@@ -965,16 +959,12 @@ async fn transient_failures_are_retried_with_backoff_and_priorities_order_the_qu
     let s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let c = client();
     let marker = dir.path().join("marker");
-    let r = c
-        .post(s.url("/v1/test-jobs"))
-        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0.0, "fail_once_marker": marker}}))
-        .send()
-        .await
-        .unwrap();
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = test_job(
+        &c,
+        &s,
+        json!({"kind": "test-sleep", "input": {"seconds": 0.0, "fail_once_marker": marker}}),
+    )
+    .await;
     // First attempt fails transiently: back to the queue with a 1 s backoff.
     let start = Instant::now();
     let retried = loop {

@@ -135,16 +135,21 @@ pub async fn list(
     Ok(resp)
 }
 
+/// The job, or 404.
+async fn load(state: &AppState, id: &str) -> Result<JobRow, Problem> {
+    state
+        .store
+        .get_job(id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no job {id}")))
+}
+
 /// `GET /v1/jobs/{id}`.
 pub async fn get_one(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let j = state
-        .store
-        .get_job(&id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no job {id}")))?;
+    let j = load(&state, &id).await?;
     Ok(Json(job_json(&j)).into_response())
 }
 
@@ -172,11 +177,7 @@ pub async fn result(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let j = state
-        .store
-        .get_job(&id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no job {id}")))?;
+    let j = load(&state, &id).await?;
     match j.state {
         JobState::Succeeded => {
             let r =
