@@ -480,6 +480,25 @@ async fn bad_input_gives_problems_and_failed_jobs_say_where() {
         p["detail"].as_str().unwrap().contains("\"zz\" not found"),
         "{p}"
     );
+    // The same check on a small body (read whole, checked in memory before it is stored).
+    let tiny = b"x,y\n1,2\n".to_vec();
+    let p = problem(
+        upload(
+            &c,
+            &s,
+            "a",
+            "signal=a1&period_samples=2151&label=tiny.csv",
+            tiny,
+        )
+        .await,
+        422,
+    )
+    .await;
+    let d = p["detail"].as_str().unwrap();
+    assert!(
+        d.contains("tiny.csv") && d.contains("\"a1\" not found"),
+        "{p}"
+    );
     problem(
         upload(
             &c,

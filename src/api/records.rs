@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 
 use crate::analysis::{AnalysisError, AnalysisOptions, AngleSource};
-use crate::ingest::{read_header, ReadOptions};
+use crate::ingest::{read_header, read_header_from, ReadOptions};
 use crate::jobs::analyze::AnalyzeInput;
 use crate::jobs::JobKind;
 use crate::store::{now_ms, NewJob, NewRecord, RecordRow, SubmitOutcome};
@@ -24,6 +24,9 @@ use super::query_options::{apply_meta, parse_query, UploadMeta};
 use super::time_format::rfc3339;
 use super::upload::{hex, store_stream, write_durably, SMALL_BODY};
 use super::{check_asset, AppState};
+
+/// The name of an upload without a `label` in reports and messages.
+const DEFAULT_LABEL: &str = "upload.csv";
 
 /// Files removed unless the upload is accepted.
 struct Cleanup(Vec<PathBuf>);
@@ -72,6 +75,41 @@ fn is_csv(headers: &HeaderMap) -> bool {
         .is_some_and(|v| matches!(v.as_str(), "text/csv" | "application/csv" | "text/plain"))
 }
 
+/// Checks that the CSV header (read from `csv`) and the encoder file's header have the
+/// selected columns (blocking I/O).
+fn check_headers(
+    csv: impl std::io::Read,
+    label: &str,
+    options: &AnalysisOptions,
+    source: &AngleSource,
+) -> Result<(), Problem> {
+    let read = ReadOptions {
+        delimiter: options.delimiter as u8,
+        ..ReadOptions::default()
+    };
+    let mut select: Vec<&str> = options.signal.iter().map(String::as_str).collect();
+    if let Some(t) = &options.time {
+        select.push(t);
+    }
+    if let AngleSource::Column { column, .. } = source {
+        select.push(column);
+    }
+    read_header_from(csv, label, &select, &read)
+        .map_err(|e| Problem::unprocessable(e.to_string()))?;
+    if let AngleSource::File {
+        path, column, time, ..
+    } = source
+    {
+        let mut select = vec![column.as_str()];
+        if let Some(t) = time {
+            select.push(t);
+        }
+        read_header(std::path::Path::new(path), "encoder", &select, &read)
+            .map_err(|e| Problem::unprocessable(e.to_string()))?;
+    }
+    Ok(())
+}
+
 /// `POST /v1/assets/{asset}/records`: stores the CSV, validates header and options, queues
 /// the analysis and answers 202 with the job.
 pub async fn upload(
@@ -100,8 +138,11 @@ pub async fn upload(
     let encoder_path = uploads.join(format!("{record_id}.encoder.csv"));
     let mut cleanup = Cleanup(vec![csv_path.clone(), encoder_path.clone()]);
     let mut hasher = Sha256::new();
+    let mut header_checked = false;
     let (mut options, meta, bytes, has_encoder) = if is_csv(&headers) {
         let (options, meta) = parse_query(&query)?;
+        // Fail fast: the options are complete before the body is read.
+        let source = options.validate().map_err(options_problem)?;
         let bytes = if declared.is_some_and(|len| len <= SMALL_BODY) {
             // A small body: read it whole (bounded) and write the file in one blocking call
             // instead of one hand-off per file operation.
@@ -113,10 +154,19 @@ pub async fn upload(
             hasher.update(&body);
             let len = body.len() as u64;
             let dest = csv_path.clone();
-            tokio::task::spawn_blocking(move || write_durably(&dest, &body))
-                .await
-                .map_err(Problem::internal)?
-                .map_err(Problem::internal)?;
+            let label = meta
+                .label
+                .clone()
+                .unwrap_or_else(|| DEFAULT_LABEL.to_string());
+            let (o, src) = (options.clone(), source.clone());
+            // Header check from memory and the durable write, in one blocking call.
+            tokio::task::spawn_blocking(move || {
+                check_headers(&body[..], &label, &o, &src)?;
+                write_durably(&dest, &body).map_err(Problem::internal)
+            })
+            .await
+            .map_err(Problem::internal)??;
+            header_checked = true;
             len
         } else {
             let stream = request.into_body().into_data_stream();
@@ -232,45 +282,23 @@ pub async fn upload(
     let label = meta
         .label
         .clone()
-        .unwrap_or_else(|| "upload.csv".to_string());
+        .unwrap_or_else(|| DEFAULT_LABEL.to_string());
 
     // Check the header(s) now, so a wrong column name is a 422 before the job is queued.
-    let check = {
+    if !header_checked {
         let (csv_path, label, options, source) = (
             csv_path.clone(),
             label.clone(),
             options.clone(),
             source.clone(),
         );
-        tokio::task::spawn_blocking(move || -> Result<(), Problem> {
-            let read = ReadOptions {
-                delimiter: options.delimiter as u8,
-                ..ReadOptions::default()
-            };
-            let mut select: Vec<&str> = options.signal.iter().map(String::as_str).collect();
-            if let Some(t) = &options.time {
-                select.push(t);
-            }
-            if let AngleSource::Column { column, .. } = &source {
-                select.push(column);
-            }
-            read_header(&csv_path, &label, &select, &read)
-                .map_err(|e| Problem::unprocessable(e.to_string()))?;
-            if let AngleSource::File {
-                path, column, time, ..
-            } = &source
-            {
-                let mut select = vec![column.as_str()];
-                if let Some(t) = time {
-                    select.push(t);
-                }
-                read_header(std::path::Path::new(path), "encoder", &select, &read)
-                    .map_err(|e| Problem::unprocessable(e.to_string()))?;
-            }
-            Ok(())
+        tokio::task::spawn_blocking(move || {
+            let file = std::fs::File::open(&csv_path).map_err(Problem::internal)?;
+            check_headers(file, &label, &options, &source)
         })
-    };
-    check.await.map_err(Problem::internal)??;
+        .await
+        .map_err(Problem::internal)??;
+    }
 
     let measured_at = meta.measured_at.unwrap_or_else(now_ms);
     let mut canonical = serde_json::to_vec(&options).map_err(Problem::internal)?;
