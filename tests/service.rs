@@ -208,18 +208,7 @@ async fn upload_job_result_trend_end_to_end() {
     assert_eq!(rec["channel"], "a1");
     assert!((rec["asa"]["period_samples"].as_f64().unwrap() - 2151.0).abs() < 2.0);
     assert_eq!(rec["asa"]["revolutions"], 41);
-    for k in [
-        "rms_raw",
-        "rms",
-        "crest_factor",
-        "kurtosis",
-        "fm4",
-        "m6a",
-        "m8a",
-        "fm0",
-        "energy_ratio",
-        "na4",
-    ] {
+    for k in motorgear::diagnostics::indicators::INDICATOR_KEYS {
         assert!(rec["indicators"][k].is_number(), "{k}");
     }
     // The same numbers as the CLI gives for the same two files with --baseline 1.
@@ -713,25 +702,9 @@ async fn cancel_queued_and_running_jobs() {
         &[],
     );
     let c = client();
-    let submit = |seconds: f64| {
-        let c = c.clone();
-        let url = s.url("/v1/test-jobs");
-        async move {
-            let r = c
-                .post(url)
-                .json(&json!({"kind": "test-sleep", "input": {"seconds": seconds}}))
-                .send()
-                .await
-                .unwrap();
-            assert_eq!(r.status(), 202);
-            r.json::<Value>().await.unwrap()["id"]
-                .as_str()
-                .unwrap()
-                .to_string()
-        }
-    };
-    let long = submit(30.0).await;
-    let queued = submit(1.0).await;
+    let sleep = |seconds: f64| json!({"kind": "test-sleep", "input": {"seconds": seconds}});
+    let long = test_job(&c, &s, sleep(30.0)).await;
+    let queued = test_job(&c, &s, sleep(1.0)).await;
     let running = wait_job(&c, &s, &long, &["running"]).await;
     assert_eq!(running["attempts"], 1);
     // The queued one (the only worker is busy) is cancelled at once.
@@ -1004,21 +977,11 @@ async fn transient_failures_are_retried_with_backoff_and_priorities_order_the_qu
     );
 
     // With the only worker busy, a high-priority job overtakes earlier low-priority ones.
-    let submit = |seconds: f64, priority: i64| {
-        let c = c.clone();
-        let url = s.url("/v1/test-jobs");
-        async move {
-            let r = c.post(url).json(&json!({"kind": "test-sleep", "input": {"seconds": seconds}, "priority": priority})).send().await.unwrap();
-            r.json::<Value>().await.unwrap()["id"]
-                .as_str()
-                .unwrap()
-                .to_string()
-        }
-    };
-    let blocker = submit(0.5, 0).await;
+    let sleep = |seconds: f64, priority: i64| json!({"kind": "test-sleep", "input": {"seconds": seconds}, "priority": priority});
+    let blocker = test_job(&c, &s, sleep(0.5, 0)).await;
     wait_job(&c, &s, &blocker, &["running"]).await;
-    let low = submit(0.0, -5).await;
-    let high = submit(0.0, 50).await;
+    let low = test_job(&c, &s, sleep(0.0, -5)).await;
+    let high = test_job(&c, &s, sleep(0.0, 50)).await;
     let l = wait_job(&c, &s, &low, &["succeeded"]).await;
     let h = wait_job(&c, &s, &high, &["succeeded"]).await;
     assert!(

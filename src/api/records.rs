@@ -450,16 +450,25 @@ pub async fn list(
     Ok(resp)
 }
 
+fn no_record(asset: &str, id: &str) -> Problem {
+    Problem::not_found(format!("no record {id} in asset {asset:?}"))
+}
+
+/// The record with its channels, or 404.
+async fn load_record(state: &AppState, asset: &str, id: &str) -> Result<RecordRow, Problem> {
+    state
+        .store
+        .get_record(asset, id)
+        .await?
+        .ok_or_else(|| no_record(asset, id))
+}
+
 /// `GET /v1/assets/{asset}/records/{id}`: with each channel's full record object.
 pub async fn get_one(
     State(state): State<AppState>,
     Path((asset, id)): Path<(String, String)>,
 ) -> Result<Response, Problem> {
-    let r = state
-        .store
-        .get_record(&asset, &id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no record {id} in asset {asset:?}")))?;
+    let r = load_record(&state, &asset, &id).await?;
     Ok(Json(record_json(&r, true)).into_response())
 }
 
@@ -488,9 +497,7 @@ pub async fn set_baseline(
         .set_baseline(&asset, &id, patch.baseline)
         .await?
     {
-        return Err(Problem::not_found(format!(
-            "no record {id} in asset {asset:?}"
-        )));
+        return Err(no_record(&asset, &id));
     }
     get_one(State(state), Path((asset, id))).await
 }
@@ -505,7 +512,7 @@ pub async fn delete(
         .store
         .delete_record(&asset, &id)
         .await?
-        .ok_or_else(|| Problem::not_found(format!("no record {id} in asset {asset:?}")))?;
+        .ok_or_else(|| no_record(&asset, &id))?;
     for f in files {
         let _ = tokio::fs::remove_file(f).await;
     }
@@ -531,11 +538,7 @@ pub async fn spectra(
     q: Result<Query<SpectraQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Response, Problem> {
     let Query(q) = q.map_err(|e| Problem::bad_request(e.body_text()))?;
-    let r = state
-        .store
-        .get_record(&asset, &id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no record {id} in asset {asset:?}")))?;
+    let r = load_record(&state, &asset, &id).await?;
     if r.channels.is_empty() {
         return Err(Problem::conflict(format!(
             "the record's analysis has not succeeded (job {} is {})",

@@ -363,32 +363,43 @@ impl Store {
         owner: &str,
         attempt: i64,
     ) -> Result<bool, StoreError> {
-        let now = now_ms();
-        let done = sqlx::query(
+        self.fenced(
             "UPDATE jobs SET state = 'cancelled', finished_at = ?1, lease_owner = NULL, lease_until = NULL, updated_at = ?1 WHERE id = ?2 AND lease_owner = ?3 AND attempts = ?4 AND state = 'running'",
+            id,
+            owner,
+            attempt,
         )
-        .bind(now)
-        .bind(id)
-        .bind(owner)
-        .bind(attempt)
-        .execute(self.writer())
-        .await?;
-        Ok(done.rows_affected() == 1)
+        .await
     }
 
     /// Gives a running job back to the queue without counting the attempt (graceful
     /// shutdown).
     pub async fn release(&self, id: &str, owner: &str, attempt: i64) -> Result<bool, StoreError> {
-        let now = now_ms();
-        let done = sqlx::query(
+        self.fenced(
             "UPDATE jobs SET state = 'queued', attempts = attempts - 1, lease_owner = NULL, lease_until = NULL, progress = 0, progress_message = 'released at shutdown', updated_at = ?1 WHERE id = ?2 AND lease_owner = ?3 AND attempts = ?4 AND state = 'running'",
+            id,
+            owner,
+            attempt,
         )
-        .bind(now)
-        .bind(id)
-        .bind(owner)
-        .bind(attempt)
-        .execute(self.writer())
-        .await?;
+        .await
+    }
+
+    /// Runs an update fenced by lease owner and attempt (binds ?1 now, ?2 id, ?3 owner,
+    /// ?4 attempt); true when it applied.
+    async fn fenced(
+        &self,
+        sql: &'static str,
+        id: &str,
+        owner: &str,
+        attempt: i64,
+    ) -> Result<bool, StoreError> {
+        let done = sqlx::query(sql)
+            .bind(now_ms())
+            .bind(id)
+            .bind(owner)
+            .bind(attempt)
+            .execute(self.writer())
+            .await?;
         Ok(done.rows_affected() == 1)
     }
 
