@@ -655,6 +655,11 @@ async fn oversize_bodies_get_413_and_store_nothing() {
         raw.contains("application/problem+json") && raw.contains("65536"),
         "{raw}"
     );
+    // The unread body makes the server drop the connection, and it says so.
+    assert!(
+        raw.to_ascii_lowercase().contains("connection: close"),
+        "{raw}"
+    );
     // Without Expect the client may see the connection close while it still sends.
     if let Ok(r) = c
         .post(s.url("/v1/assets/a/records?signal=a1&period_samples=2151"))

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use axum::extract::{FromRequest, Multipart, Path, Query, RawQuery, Request, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
@@ -112,7 +112,29 @@ fn check_headers(
 
 /// `POST /v1/assets/{asset}/records`: stores the CSV, validates header and options, queues
 /// the analysis and answers 202 with the job.
+///
+/// A refused upload may leave part of the body unread, so its error response carries
+/// `Connection: close`: the server drops the connection after answering, and a client that
+/// reused it for its next request would see that request cut off.
 pub async fn upload(
+    state: State<AppState>,
+    asset: Path<String>,
+    query: RawQuery,
+    headers: HeaderMap,
+    request: Request,
+) -> Response {
+    match upload_checked(state, asset, query, headers, request).await {
+        Ok(resp) => resp,
+        Err(problem) => {
+            let mut resp = problem.into_response();
+            resp.headers_mut()
+                .insert(header::CONNECTION, HeaderValue::from_static("close"));
+            resp
+        }
+    }
+}
+
+async fn upload_checked(
     State(state): State<AppState>,
     Path(asset): Path<String>,
     RawQuery(query): RawQuery,
