@@ -7,11 +7,13 @@
 //!   spectra, characteristic frequencies);
 //! - [`ingest`]: streaming, parallel CSV reading with line/column errors;
 //! - [`analysis`]: one analysis of rig records end to end (options → report), shared by the
-//!   CLI and, later, the service's job workers.
+//!   CLI and, later, the service's job workers;
+//! - [`gear`]: planetary gear physics (mesh stiffness, lateral-torsional dynamics).
 
 pub mod analysis;
 pub mod api;
 pub mod diagnostics;
+pub mod gear;
 pub mod ingest;
 pub mod jobs;
 pub mod metrics;
