@@ -1,0 +1,680 @@
+//! Time integration of the lateral-torsional model: static equilibrium as the start, a
+//! settling phase, then a record sampled at the scenario's rate.
+//!
+//! # Method and step
+//! Classical fourth-order Runge-Kutta with a fixed step h ≤ 1/(f_s · substeps). The step is
+//! chosen from the model itself: the highest natural frequency ω_max of the equations
+//! linearised about the loaded equilibrium (eigenvalues of their Jacobian) must satisfy
+//! ω_max h ≤ [`MAX_OMEGA_H`] = 0.5. RK4 is stable up to ω h = 2.83 on the imaginary axis;
+//! at ω h = 0.5 its amplification for the stiffest mode is 0.99989 per step and its phase
+//! error 7e-5 rad per step, while at ω h = 1 they are 0.9939 and 5.6e-3 rad. The tooth-pair
+//! entries and exits excite every mode at once, so the stiffest ones matter: with ω h = 1
+//! the mesh force moved by 4 % of its AC RMS when the step was halved, with 0.5 by 0.1 %.
+//!
+//! # Stiffness jumps
+//! The mesh stiffness jumps when a tooth pair enters or leaves contact. A step straddling a
+//! jump would make the method first order (measured: the error only halved when h did).
+//! So every step ends just short of the next jump, predicted from each planet's roll, roll
+//! rate and roll acceleration ([`PreparedModel::time_to_next_jump`]), and the jump itself is
+//! crossed by a step of a millionth of h. Measured: halving h then cuts the difference by a
+//! factor of about 40, as a fourth-order method should at these ω h.
+//!
+//! Fixed steps also make runs bit-for-bit reproducible and keep the cost predictable.
+
+use nalgebra::DMatrix;
+
+use super::lateral_torsional::{dof, MeshState, PreparedModel, Reactions, SunInput};
+use crate::progress::Progress;
+
+/// Largest ω_max h the step selection allows (see the module docs).
+pub const MAX_OMEGA_H: f64 = 0.5;
+
+/// How to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    /// The sun's input.
+    pub input: SunInput,
+    /// Sun speed (rad/s) used for the initial state (and the prescribed speed when the input
+    /// is a speed).
+    pub sun_speed_rad_s: f64,
+    /// Simulated time before recording starts (s): start-up transients decay.
+    pub settle_s: f64,
+    /// Recorded duration (s).
+    pub duration_s: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Integration steps per output sample; `None` chooses from ω_max.
+    pub substeps: Option<u32>,
+}
+
+/// A simulation that cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// Bad settings.
+    #[error("{field}: {reason}")]
+    Settings {
+        /// Offending field.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The loaded static equilibrium could not be found.
+    #[error("no static equilibrium: {0}")]
+    Equilibrium(String),
+    /// The integration produced a non-finite state.
+    #[error("the integration diverged at t = {time_s:.6} s (non-finite state); reduce the step or check the parameters")]
+    Diverged {
+        /// Simulated time of the failure (s).
+        time_s: f64,
+    },
+    /// Cancelled on request.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// One recorded sample of everything the outputs need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// State q.
+    pub q: Vec<f64>,
+    /// Velocities q̇.
+    pub v: Vec<f64>,
+    /// Mesh states, sun-planet then ring-planet.
+    pub meshes: Vec<MeshState>,
+    /// Reactions.
+    pub reactions: Reactions,
+}
+
+/// Receives the samples of a run, in order.
+pub trait SampleSink {
+    /// One output sample at time `t` (s, from the start of the record).
+    fn sample(&mut self, t: f64, s: &SampleView<'_>);
+}
+
+/// A borrowed sample.
+#[derive(Debug, Clone, Copy)]
+pub struct SampleView<'a> {
+    /// State q.
+    pub q: &'a [f64],
+    /// Velocities q̇.
+    pub v: &'a [f64],
+    /// Mesh states, sun-planet then ring-planet.
+    pub meshes: &'a [MeshState],
+    /// Reactions (sun torque, housing acceleration).
+    pub reactions: Reactions,
+}
+
+/// What the step selection found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepChoice {
+    /// Highest natural frequency of the linearised model (Hz).
+    pub max_natural_frequency_hz: f64,
+    /// Steps per output sample.
+    pub substeps: u32,
+    /// Integration step (s).
+    pub step_s: f64,
+    /// ω_max h achieved.
+    pub omega_h: f64,
+}
+
+/// The Jacobian ∂q̈/∂q of the equations of motion over the coordinates `free` (rows and
+/// columns), at (q, v), by forward differences, with bilateral meshes. Its eigenvalues are
+/// −ω² of the linearised model.
+pub fn linearise(
+    model: &PreparedModel,
+    q: &[f64],
+    v: &[f64],
+    input: SunInput,
+    free: &[usize],
+) -> DMatrix<f64> {
+    let n = model.dofs();
+    let mut meshes = vec![MeshState::default(); 2 * model.planets()];
+    let acc = |q: &[f64], meshes: &mut [MeshState]| -> Vec<f64> {
+        let mut a = vec![0.0; n];
+        model.forces(q, v, &mut a, meshes, true);
+        model.accelerations_from_forces(q, v, input, &mut a);
+        a
+    };
+    let a0 = acc(q, &mut meshes);
+    let mut jac = DMatrix::<f64>::zeros(free.len(), free.len());
+    let mut qp = q.to_vec();
+    for (col, &j) in free.iter().enumerate() {
+        // Deflections are micrometres: a step of 1e-9 (m or rad) is far inside the linear
+        // range and far above round-off of the O(1e-6) states.
+        let h = 1e-9;
+        qp[j] = q[j] + h;
+        let ap = acc(&qp, &mut meshes);
+        qp[j] = q[j];
+        for (row, &i) in free.iter().enumerate() {
+            jac[(row, col)] = (ap[i] - a0[i]) / h;
+        }
+    }
+    jac
+}
+
+/// The loaded static equilibrium at the running speed: positions q such that every
+/// acceleration except the sun's rotation vanishes, with the velocities of the rigid running
+/// motion. The sun's angle is held at 0 (it is the input). Newton's method with a
+/// finite-difference Jacobian; the meshes are allowed to pull during the iterations.
+/// Returns the state and the Jacobian over the free coordinates.
+pub fn static_equilibrium(
+    model: &PreparedModel,
+    sun_speed_rad_s: f64,
+) -> Result<(Vec<f64>, DMatrix<f64>), SimulationError> {
+    let n = model.dofs();
+    let v = model.rigid_velocities(sun_speed_rad_s);
+    let input = SunInput::Speed(sun_speed_rad_s);
+    let mut q = vec![0.0; n];
+    let free: Vec<usize> = (0..n).filter(|&i| i != dof::SUN + 2).collect();
+    let mut meshes = vec![MeshState::default(); 2 * model.planets()];
+    let mut residual = |q: &[f64]| -> Vec<f64> {
+        let mut a = vec![0.0; n];
+        model.forces(q, &v, &mut a, &mut meshes, true);
+        model.accelerations_from_forces(q, &v, input, &mut a);
+        free.iter().map(|&i| a[i]).collect()
+    };
+    let mut jac = linearise(model, &q, &v, input, &free);
+    for _ in 0..10 {
+        let r0 = residual(&q);
+        let rhs = nalgebra::DVector::from_iterator(free.len(), r0.iter().map(|r| -r));
+        let step = jac.clone().lu().solve(&rhs).ok_or_else(|| {
+            SimulationError::Equilibrium(
+                "singular stiffness: a body is not supported (check bearing and support stiffnesses)"
+                    .into(),
+            )
+        })?;
+        let mut biggest = 0.0f64;
+        for (k, &j) in free.iter().enumerate() {
+            q[j] += step[k];
+            biggest = biggest.max(step[k].abs());
+        }
+        if !biggest.is_finite() {
+            return Err(SimulationError::Equilibrium(
+                "the Newton iteration diverged".into(),
+            ));
+        }
+        jac = linearise(model, &q, &v, input, &free);
+        if biggest < 1e-14 {
+            break;
+        }
+    }
+    // Every mesh must be loaded at equilibrium; otherwise the load direction is wrong.
+    let mut a = vec![0.0; n];
+    model.forces(&q, &v, &mut a, &mut meshes, true);
+    if let Some((i, m)) = meshes
+        .iter()
+        .enumerate()
+        .find(|(_, m)| m.deflection_m <= 0.0)
+    {
+        return Err(SimulationError::Equilibrium(format!(
+            "mesh {i} is unloaded at equilibrium (deflection {:.3e} m): the load torque must oppose the running direction",
+            m.deflection_m
+        )));
+    }
+    Ok((q, jac))
+}
+
+/// Chooses the integration step from the highest natural frequency of the linearised
+/// equations (eigenvalues of −∂q̈/∂q at the equilibrium) and the output rate.
+pub fn choose_step(
+    jacobian: &DMatrix<f64>,
+    sample_rate_hz: f64,
+    substeps: Option<u32>,
+) -> StepChoice {
+    let eig = jacobian.complex_eigenvalues();
+    let omega_max = eig.iter().map(|l| l.norm().sqrt()).fold(0.0f64, f64::max);
+    let h_out = 1.0 / sample_rate_hz;
+    let substeps = substeps
+        .unwrap_or_else(|| ((omega_max * h_out / MAX_OMEGA_H).ceil() as u32).clamp(1, 10_000));
+    let step_s = h_out / substeps as f64;
+    StepChoice {
+        max_natural_frequency_hz: omega_max / (2.0 * std::f64::consts::PI),
+        substeps,
+        step_s,
+        omega_h: omega_max * step_s,
+    }
+}
+
+fn check_settings(s: &RunSettings) -> Result<(), SimulationError> {
+    let bad =
+        |field: &'static str, reason: String| Err(SimulationError::Settings { field, reason });
+    if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 600.0) {
+        return bad(
+            "duration_s",
+            format!("must be in (0, 600] s, got {}", s.duration_s),
+        );
+    }
+    if !(s.settle_s.is_finite() && s.settle_s >= 0.0 && s.settle_s <= 60.0) {
+        return bad(
+            "settle_s",
+            format!("must be in [0, 60] s, got {}", s.settle_s),
+        );
+    }
+    if !(s.sample_rate_hz.is_finite() && s.sample_rate_hz >= 100.0 && s.sample_rate_hz <= 1e6) {
+        return bad(
+            "sample_rate_hz",
+            format!("must be in [100, 1e6] Hz, got {}", s.sample_rate_hz),
+        );
+    }
+    if s.duration_s * s.sample_rate_hz > 2e8 {
+        return bad(
+            "duration_s",
+            "duration × sample rate exceeds 2e8 samples".to_string(),
+        );
+    }
+    if !(s.sun_speed_rad_s.is_finite() && s.sun_speed_rad_s > 0.0 && s.sun_speed_rad_s < 2000.0) {
+        return bad(
+            "sun_speed_rad_s",
+            format!("must be in (0, 2000) rad/s, got {}", s.sun_speed_rad_s),
+        );
+    }
+    if s.substeps == Some(0) {
+        return bad("substeps", "must be at least 1".into());
+    }
+    Ok(())
+}
+
+/// Runs the model: equilibrium, settling, then `duration_s` of samples passed to `sink`.
+/// Returns the step actually used.
+pub fn run(
+    model: &PreparedModel,
+    settings: &RunSettings,
+    sink: &mut dyn SampleSink,
+    progress: &dyn Progress,
+) -> Result<StepChoice, SimulationError> {
+    check_settings(settings)?;
+    let (q0, jac) = static_equilibrium(model, settings.sun_speed_rad_s)?;
+    let choice = choose_step(&jac, settings.sample_rate_hz, settings.substeps);
+    let n = model.dofs();
+    let nm = 2 * model.planets();
+    let h = choice.step_s;
+    let mut q = q0;
+    let mut v = model.rigid_velocities(settings.sun_speed_rad_s);
+    let input = settings.input;
+
+    let settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
+    let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
+    let total_samples = settle_samples + record_samples;
+
+    let mut a1 = vec![0.0; n];
+    let mut a2 = vec![0.0; n];
+    let mut a3 = vec![0.0; n];
+    let mut a4 = vec![0.0; n];
+    let mut qt = vec![0.0; n];
+    let mut vt = vec![0.0; n];
+    let mut v2 = vec![0.0; n];
+    let mut v3 = vec![0.0; n];
+    let mut meshes = vec![MeshState::default(); nm];
+    let mut scratch = vec![MeshState::default(); nm];
+    let report_every = (total_samples / 200).max(1);
+
+    for sample in 0..=total_samples {
+        let reactions = model.evaluate(&q, &v, input, &mut a1, &mut meshes);
+        if sample >= settle_samples {
+            let t = (sample - settle_samples) as f64 / settings.sample_rate_hz;
+            if sample - settle_samples < record_samples {
+                sink.sample(
+                    t,
+                    &SampleView {
+                        q: &q,
+                        v: &v,
+                        meshes: &meshes,
+                        reactions,
+                    },
+                );
+            }
+        }
+        if sample == total_samples {
+            break;
+        }
+        if sample % report_every == 0 {
+            if progress.cancelled() {
+                return Err(SimulationError::Cancelled);
+            }
+            let phase = if sample < settle_samples {
+                "settling"
+            } else {
+                "integrating"
+            };
+            progress.report(sample as f64 / total_samples as f64, phase);
+        }
+        // Advance one output interval in steps of at most h, ending a step just past every
+        // mesh stiffness jump so that no step straddles one (module docs).
+        let mut remaining = 1.0 / settings.sample_rate_hz;
+        let mut first = true;
+        while remaining > 1e-15 {
+            if !first {
+                model.evaluate(&q, &v, input, &mut a1, &mut scratch);
+            }
+            first = false;
+            let mut dt = h.min(remaining);
+            if let Some(jump) = model.time_to_next_jump(&q, &v, &a1) {
+                // End the step just short of the jump, so that all four stages see the
+                // stiffness on this side of it; when the jump is that close, cross it with a
+                // step of that tiny length (its error is of the order of its length).
+                let margin = 1e-6 * h;
+                if jump > 2.0 * margin {
+                    dt = dt.min(jump - margin);
+                } else {
+                    dt = dt.min(jump + margin);
+                }
+            }
+            rk4_step(
+                model,
+                input,
+                dt,
+                &mut q,
+                &mut v,
+                &a1,
+                &mut qt,
+                &mut vt,
+                &mut v2,
+                &mut v3,
+                &mut a2,
+                &mut a3,
+                &mut a4,
+                &mut scratch,
+            );
+            remaining -= dt;
+        }
+        if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
+            return Err(SimulationError::Diverged {
+                time_s: (sample + 1) as f64 / settings.sample_rate_hz - settings.settle_s,
+            });
+        }
+    }
+    progress.report(1.0, "done");
+    Ok(choice)
+}
+
+/// One classical Runge-Kutta step of length `dt` from (q, v) with q̈ = `a1` already
+/// evaluated there.
+#[allow(clippy::too_many_arguments)]
+fn rk4_step(
+    model: &PreparedModel,
+    input: SunInput,
+    dt: f64,
+    q: &mut [f64],
+    v: &mut [f64],
+    a1: &[f64],
+    qt: &mut [f64],
+    vt: &mut [f64],
+    v2: &mut [f64],
+    v3: &mut [f64],
+    a2: &mut [f64],
+    a3: &mut [f64],
+    a4: &mut [f64],
+    scratch: &mut [MeshState],
+) {
+    let n = q.len();
+    for i in 0..n {
+        qt[i] = q[i] + 0.5 * dt * v[i];
+        vt[i] = v[i] + 0.5 * dt * a1[i];
+    }
+    v2.copy_from_slice(vt);
+    model.evaluate(qt, vt, input, a2, scratch);
+    for i in 0..n {
+        qt[i] = q[i] + 0.5 * dt * v2[i];
+        vt[i] = v[i] + 0.5 * dt * a2[i];
+    }
+    v3.copy_from_slice(vt);
+    model.evaluate(qt, vt, input, a3, scratch);
+    for i in 0..n {
+        qt[i] = q[i] + dt * v3[i];
+        vt[i] = v[i] + dt * a3[i];
+    }
+    model.evaluate(qt, vt, input, a4, scratch);
+    for i in 0..n {
+        q[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + vt[i]);
+        v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gear::lateral_torsional::{
+        ConstantStiffness, LateralTorsionalModel, MassProperties, MeshStiffnessModel, Support,
+    };
+    use std::f64::consts::PI;
+
+    /// Lin & Parker (1999) example system (physics notes §1.5) in this model's terms, with
+    /// one change: LP99 treat the carrier radius and the ring's base radius as free
+    /// parameters (their r_c cos α = 80.4 mm differs from r_bs + r_bp = 88.9 mm), while this
+    /// model's kinematics require a real gear geometry, so r_c and r_br follow from the sun
+    /// and planet base radii here.
+    pub(crate) fn lin_parker(n: usize, load_n_m: f64) -> PreparedModel {
+        lin_parker_with(n, load_n_m, &|| Box::new(ConstantStiffness(5e8)), 0.0)
+    }
+
+    /// [`lin_parker`] with other meshes and mesh damping (N s/m).
+    pub(crate) fn lin_parker_with(
+        n: usize,
+        load_n_m: f64,
+        mesh: &dyn Fn() -> Box<dyn MeshStiffnessModel>,
+        mesh_damping: f64,
+    ) -> PreparedModel {
+        let alpha = 24.6f64.to_radians();
+        let (rbs, rbp) = (0.0774 / 2.0, 0.1003 / 2.0);
+        let rbr = rbs + 2.0 * rbp;
+        let rc = (rbs + rbp) / alpha.cos();
+        // Light bearing damping (a ratio of about 0.02 on the bearing modes) as in real
+        // rolling bearings, when the meshes are damped too.
+        let bearing_damping = if mesh_damping > 0.0 { 300.0 } else { 0.0 };
+        let spring = |k: f64| Support {
+            stiffness: k,
+            damping: bearing_damping * (k / 1e8).sqrt(),
+        };
+        let meshes = || (0..n).map(|_| mesh()).collect();
+        PreparedModel::new(LateralTorsionalModel {
+            planet_angles_rad: (0..n).map(|i| 2.0 * PI * i as f64 / n as f64).collect(),
+            alpha_sun_rad: alpha,
+            alpha_ring_rad: alpha,
+            base_radius_sun_m: rbs,
+            base_radius_planet_m: rbp,
+            base_radius_ring_m: rbr,
+            carrier_radius_m: rc,
+            sun: MassProperties {
+                mass_kg: 0.4,
+                inertia_kg_m2: 0.39 * rbs * rbs,
+            },
+            carrier: MassProperties {
+                mass_kg: 5.43,
+                inertia_kg_m2: 6.29 * rc * rc,
+            },
+            ring: MassProperties {
+                mass_kg: 2.35,
+                inertia_kg_m2: 3.0 * rbr * rbr,
+            },
+            planet: MassProperties {
+                mass_kg: 0.66,
+                inertia_kg_m2: 0.61 * rbp * rbp,
+            },
+            sun_bearing: spring(1e8),
+            carrier_bearing: spring(1e8),
+            ring_support: spring(1e8),
+            ring_torsional_support: spring(1e9 * rbr * rbr),
+            planet_bearing: spring(1e8),
+            sun_meshes: meshes(),
+            ring_meshes: meshes(),
+            sun_mesh_damping: mesh_damping,
+            ring_mesh_damping: mesh_damping,
+            initial_roll_rad: vec![0.0; n],
+            load_torque_n_m: load_n_m,
+            load_damping_n_m_s: 0.0,
+            nominal_carrier_speed_rad_s: 0.0,
+        })
+        .unwrap()
+    }
+
+    pub(crate) fn frequencies_hz(model: &PreparedModel) -> Vec<f64> {
+        let n = model.dofs();
+        let free: Vec<usize> = (0..n).collect();
+        let jac = linearise(
+            model,
+            &vec![0.0; n],
+            &vec![0.0; n],
+            SunInput::Torque(0.0),
+            &free,
+        );
+        let mut f: Vec<f64> = jac
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| (-l.re).max(0.0).sqrt() / (2.0 * PI))
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    #[test]
+    fn static_equilibrium_balances_the_load_and_shares_it_equally() {
+        let load = 400.0;
+        let model = lin_parker(4, load);
+        // Slow, so that the centripetal load on the displaced planets (a relative 3e-6 of the
+        // torque at 15 Hz) does not blur the statics.
+        let omega_s = 0.1;
+        let (q, _) = static_equilibrium(&model, omega_s).unwrap();
+        let mut a = vec![0.0; model.dofs()];
+        let mut meshes = vec![MeshState::default(); 8];
+        let v = model.rigid_velocities(omega_s);
+        model.forces(&q, &v, &mut a, &mut meshes, false);
+        let r = model.accelerations_from_forces(&q, &v, SunInput::Speed(omega_s), &mut a);
+        let m = model.model();
+        // Torque ratio of the ideal stage: T_s = T_c r_bs / (r_bs + r_br).
+        let ts = load * m.base_radius_sun_m / (m.base_radius_sun_m + m.base_radius_ring_m);
+        assert!(
+            (r.sun_torque_n_m - ts).abs() / ts < 1e-6,
+            "{}",
+            r.sun_torque_n_m
+        );
+        let f_each = ts / m.base_radius_sun_m / 4.0;
+        for mesh in &meshes {
+            assert!(
+                (mesh.force_n - f_each).abs() / f_each < 1e-3,
+                "{mesh:?} vs {f_each}"
+            );
+        }
+    }
+
+    fn settings(duration_s: f64) -> RunSettings {
+        let omega_s = 2.0 * PI * 14.911;
+        RunSettings {
+            input: SunInput::Speed(omega_s),
+            sun_speed_rad_s: omega_s,
+            settle_s: 0.0,
+            duration_s,
+            sample_rate_hz: 20_000.0,
+            substeps: None,
+        }
+    }
+
+    #[test]
+    fn constant_stiffness_equilibrium_stays_put_while_running() {
+        // Starting from the loaded equilibrium of the running stage, nothing excites it: the
+        // Coriolis, centripetal and support terms are all in balance.
+        let model = lin_parker(4, 400.0);
+        let mut table = crate::gear::outputs::SimulationTable::new(4, 2000);
+        let choice = run(&model, &settings(0.1), &mut table, &crate::progress::Silent).unwrap();
+        assert!(choice.omega_h <= MAX_OMEGA_H + 1e-12);
+        let f = table.column("f_sp1").unwrap();
+        let (lo, hi) = f
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+        assert!(
+            (hi - lo) / hi < 1e-6,
+            "mesh force wandered from {lo} to {hi} N"
+        );
+        // The carrier turns at the kinematic speed.
+        let c = table.column("carrier_speed_hz").unwrap();
+        let expected = 14.911 * model.model().base_radius_sun_m
+            / (model.model().base_radius_sun_m + model.model().base_radius_ring_m);
+        assert!((c[c.len() - 1] - expected).abs() < 1e-9 * expected);
+    }
+
+    /// A mesh whose stiffness alternates between two values once per tooth (a two-level
+    /// idealisation of single/double contact).
+    struct SquareWave {
+        teeth: f64,
+        low: f64,
+        high: f64,
+    }
+
+    impl MeshStiffnessModel for SquareWave {
+        fn stiffness(&self, roll: f64) -> f64 {
+            if (self.teeth * roll / (2.0 * PI)).rem_euclid(1.0) < 0.6 {
+                self.high
+            } else {
+                self.low
+            }
+        }
+        fn next_discontinuity(&self, roll: f64) -> Option<f64> {
+            let cycles = self.teeth * roll / (2.0 * PI);
+            let base = cycles.floor();
+            let next = if cycles - base < 0.6 {
+                base + 0.6
+            } else {
+                base + 1.0
+            };
+            Some(next * 2.0 * PI / self.teeth)
+        }
+    }
+
+    #[test]
+    fn varying_stiffness_excites_the_mesh_frequency_and_halving_the_step_changes_little() {
+        let square = || {
+            Box::new(SquareWave {
+                teeth: 24.0,
+                low: 3e8,
+                high: 5e8,
+            }) as Box<dyn MeshStiffnessModel>
+        };
+        let model = lin_parker_with(4, 400.0, &square, 1500.0);
+        let mut s = settings(0.5);
+        s.settle_s = 0.1;
+        let mut table = crate::gear::outputs::SimulationTable::new(4, 10_000);
+        let choice = run(&model, &s, &mut table, &crate::progress::Silent).unwrap();
+        let f = table.column("f_sp1").unwrap().to_vec();
+        // Mesh frequency: 24 teeth times the planet's spin relative to the carrier.
+        let spin = table.column("planet_speed_hz1").unwrap();
+        let fm = 24.0 * spin.iter().sum::<f64>() / spin.len() as f64;
+        let spec = crate::diagnostics::spectrum::amplitude_spectrum(&f, 20_000.0, 10_000).unwrap();
+        let peak = spec
+            .frequency
+            .iter()
+            .zip(&spec.value)
+            .filter(|(fr, _)| **fr > 20.0)
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(fr, _)| *fr)
+            .unwrap();
+        // The stiffness steps excite every mesh harmonic; the strongest sits at a harmonic
+        // near a natural frequency. Either way it is a multiple of the mesh frequency.
+        let order = peak / fm;
+        assert!(
+            (order - order.round()).abs() * fm < 2.5,
+            "peak at {peak} Hz is not a harmonic of the mesh frequency {fm} Hz"
+        );
+        // And the fundamental stands out of its neighbourhood.
+        let bin = |f: f64| (f / spec.bin_width).round() as usize;
+        let at_fm = spec.value[bin(fm)];
+        let between = spec.value[bin(1.5 * fm)];
+        assert!(
+            at_fm > 10.0 * between,
+            "{at_fm} at f_m vs {between} between harmonics"
+        );
+
+        // Halving the step: the mesh force's RMS moves by far less than 1 %.
+        let mut s2 = s.clone();
+        s2.substeps = Some(choice.substeps * 2);
+        let mut table2 = crate::gear::outputs::SimulationTable::new(4, 10_000);
+        run(&model, &s2, &mut table2, &crate::progress::Silent).unwrap();
+        let f2 = table2.column("f_sp1").unwrap();
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        let rms_ac = (f.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / f.len() as f64).sqrt();
+        let diff =
+            (f.iter().zip(f2).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / f.len() as f64).sqrt();
+        assert!(
+            diff < 0.01 * rms_ac,
+            "step halving moved the force by {diff} N (AC RMS {rms_ac} N)"
+        );
+    }
+}
