@@ -2,7 +2,16 @@
 //! stiffness by the potential energy method with a planet tooth root crack, and the
 //! lateral-torsional model in the frame rotating with the carrier.
 //!
+//! - [`lin_parker`], [`modal`]: the linear model at mean mesh stiffness (Lin & Parker 1999)
+//!   and its natural modes;
+//! - [`lateral_torsional`]: the non-linear equations of motion used in the time domain;
+//! - [`simulation`]: static equilibrium, step choice and integration; [`outputs`]: the
+//!   recorded series.
+//!
 //! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
+
 pub mod lateral_torsional;
+pub mod lin_parker;
+pub mod modal;
 pub mod outputs;
 pub mod simulation;
