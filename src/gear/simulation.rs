@@ -527,6 +527,53 @@ mod tests {
     }
 
     #[test]
+    fn linearised_equations_of_motion_reproduce_lin_parker_1999() {
+        // The time-domain equations, linearised by finite differences at rest, against the
+        // published LP99 frequencies (Hz): rotational, translational (x2), planet (x(N-3)).
+        // LP99's rotational coordinates u = r θ make their matrices independent of the
+        // radii, which is the consistent geometry used here.
+        let cases: [(usize, &[f64], &[f64], &[f64]); 3] = [
+            (
+                3,
+                &[0.0, 1475.7, 1930.3, 2658.3, 7462.8, 11775.3],
+                &[743.2, 1102.4, 1896.0, 2276.4, 6986.3, 9647.9],
+                &[],
+            ),
+            (
+                4,
+                &[0.0, 1536.6, 1970.6, 2625.7, 7773.6, 13071.1],
+                &[727.0, 1091.0, 1892.8, 2342.5, 7189.9, 10437.6],
+                &[1808.2, 5963.8, 6981.7],
+            ),
+            (
+                5,
+                &[0.0, 1567.4, 2006.1, 2614.8, 8065.4, 14253.1],
+                &[710.0, 1072.0, 1888.1, 2425.3, 7382.4, 11172.3],
+                &[1808.2, 5963.8, 6981.7],
+            ),
+        ];
+        for (n, rot, trans, planet) in cases {
+            let mut expected: Vec<f64> = rot.to_vec();
+            for &t in trans {
+                expected.extend([t, t]);
+            }
+            for &p in planet {
+                expected.extend(std::iter::repeat_n(p, n - 3));
+            }
+            expected.sort_by(f64::total_cmp);
+            let got = frequencies_hz(&lin_parker(n, 0.0));
+            assert_eq!(got.len(), expected.len());
+            for (g, e) in got.iter().zip(&expected) {
+                if *e == 0.0 {
+                    assert!(*g < 1.0, "N={n}: rigid mode at {g} Hz");
+                } else {
+                    assert!((g - e).abs() / e < 1e-3, "N={n}: got {g}, published {e}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn static_equilibrium_balances_the_load_and_shares_it_equally() {
         let load = 400.0;
         let model = lin_parker(4, load);
