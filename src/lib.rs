@@ -20,4 +20,5 @@ pub mod metrics;
 pub mod progress;
 pub mod queue;
 pub mod serve;
+pub mod simulate;
 pub mod store;

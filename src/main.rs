@@ -1,6 +1,7 @@
-//! The `motorgear` command line: `analyze` rig records and `frequencies` of the motor-gear
-//! system. Exit status: 0 on success, 1 when the input cannot be analysed (the message names
-//! file, line, column or option), 2 for usage errors.
+//! The `motorgear` command line: `analyze` rig records, `frequencies` of the motor-gear
+//! system, `mesh-stiffness` and `simulate` of the planetary gear, `serve` the API. Exit
+//! status: 0 on success, 1 when the input cannot be processed (the message names file, line,
+//! column, option or field), 2 for usage errors.
 
 use std::process::ExitCode;
 
@@ -26,6 +27,12 @@ enum Command {
     Analyze(Box<cli::analyze::AnalyzeArgs>),
     /// Characteristic frequencies of the stage and the motor (paper eqs 8-12).
     Frequencies(cli::frequencies::FrequenciesArgs),
+    /// Time-varying mesh stiffness of a planet's mesh (potential energy method, eqs 6-7),
+    /// with an optional tooth root crack.
+    MeshStiffness(cli::mesh_stiffness::MeshStiffnessArgs),
+    /// Simulate the planetary gear (lateral-torsional model, eqs 4-7) and write its time
+    /// series as CSV.
+    Simulate(Box<cli::simulate::SimulateArgs>),
     /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends.
     Serve(motorgear::serve::ServeArgs),
 }
@@ -54,6 +61,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(a) => cli::analyze::run(*a),
         Command::Frequencies(f) => cli::frequencies::run(f),
+        Command::MeshStiffness(m) => cli::mesh_stiffness::run(m),
+        Command::Simulate(s) => cli::simulate::run(*s),
         Command::Serve(s) => serve(s),
     };
     match result {

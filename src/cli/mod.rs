@@ -2,3 +2,5 @@
 
 pub mod analyze;
 pub mod frequencies;
+pub mod mesh_stiffness;
+pub mod simulate;

@@ -4,6 +4,7 @@
 //! module; the queue, the worker and the API's job routes do not change.
 
 pub mod analyze;
+pub mod simulate;
 pub mod test_kinds;
 
 use serde::{Deserialize, Serialize};
@@ -16,6 +17,8 @@ use crate::progress::Progress;
 pub enum JobKind {
     /// Analysis of an uploaded rig record (diagnostics pipeline).
     Analyze,
+    /// Simulation of a scenario, then the diagnostics pipeline on its series.
+    Simulate,
     /// Test only (enabled by `MOTORGEAR_TEST_JOBS=1`): sleeps cooperatively.
     TestSleep,
     /// Test only: panics, to show that a panicking job fails and the worker lives on.
@@ -27,6 +30,7 @@ impl JobKind {
     pub fn name(self) -> &'static str {
         match self {
             JobKind::Analyze => "analyze",
+            JobKind::Simulate => "simulate",
             JobKind::TestSleep => "test-sleep",
             JobKind::TestPanic => "test-panic",
         }
@@ -36,6 +40,7 @@ impl JobKind {
     pub fn parse(s: &str) -> Option<JobKind> {
         Some(match s {
             "analyze" => JobKind::Analyze,
+            "simulate" => JobKind::Simulate,
             "test-sleep" => JobKind::TestSleep,
             "test-panic" => JobKind::TestPanic,
             _ => return None,
@@ -61,8 +66,12 @@ pub enum JobError {
 #[derive(Debug, Clone, PartialEq)]
 pub enum JobOutput {
     /// An analysis: one result per signal channel, finished by the worker against the
-    /// asset's history.
-    Analysis(Vec<crate::analysis::record::ChannelResult>),
+    /// asset's history, with an optional document added to the result (a simulation's
+    /// summary when the analysed record was simulated).
+    Analysis(
+        Vec<crate::analysis::record::ChannelResult>,
+        Option<serde_json::Value>,
+    ),
     /// Any other kind: its result document.
     Document(serde_json::Value),
 }
@@ -73,7 +82,12 @@ pub fn run(kind: JobKind, input: &str, progress: &dyn Progress) -> Result<JobOut
         JobKind::Analyze => {
             let input: analyze::AnalyzeInput = serde_json::from_str(input)
                 .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
-            analyze::run(&input, progress).map(JobOutput::Analysis)
+            analyze::run(&input, progress).map(|r| JobOutput::Analysis(r, None))
+        }
+        JobKind::Simulate => {
+            let input: simulate::SimulateInput = serde_json::from_str(input)
+                .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
+            simulate::run(&input, progress)
         }
         JobKind::TestSleep => test_kinds::sleep(input, progress).map(JobOutput::Document),
         JobKind::TestPanic => test_kinds::panic(input),

@@ -244,7 +244,7 @@ impl Worker {
                 let mut out = jobs::run(kind, &input, run_sink.as_ref())?;
                 // Spectra go to files here, on the blocking thread.
                 let mut paths = Vec::new();
-                if let JobOutput::Analysis(results) = &mut out {
+                if let JobOutput::Analysis(results, _) = &mut out {
                     if let Ok(i) = serde_json::from_str::<jobs::analyze::AnalyzeInput>(&input) {
                         paths = store_spectra(&data_dir, &i.record_id, results);
                     }
@@ -336,10 +336,17 @@ impl Worker {
             Ok(Ok(Ok((output, spectra_paths)))) => {
                 let finished = match output {
                     JobOutput::Document(v) => Ok((v, Vec::new())),
-                    JobOutput::Analysis(results) => {
+                    JobOutput::Analysis(results, extra) => {
                         match serde_json::from_str::<jobs::analyze::AnalyzeInput>(&job.input) {
                             Ok(input) => {
-                                finish_analysis(&store, &input, results, spectra_paths).await
+                                finish_analysis(&store, &input, results, spectra_paths)
+                                    .await
+                                    .map(|(mut result, rows)| {
+                                        if let Some(extra) = extra {
+                                            result["simulation"] = extra;
+                                        }
+                                        (result, rows)
+                                    })
                             }
                             Err(e) => Err(crate::store::StoreError::Json(e)),
                         }

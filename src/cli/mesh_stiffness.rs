@@ -1,0 +1,63 @@
+//! `motorgear mesh-stiffness --pair sun-planet --crack-level 0.25 --json`: the time-varying
+//! mesh stiffness (potential energy method, eqs 6-7) of one planet's mesh over a planet
+//! revolution relative to the carrier.
+
+use motorgear::gear::crack::ToothCrack;
+use motorgear::gear::geometry::GearParams;
+use motorgear::gear::mesh_stiffness::MeshKind;
+
+/// Arguments of `mesh-stiffness`.
+#[derive(clap::Args)]
+pub struct MeshStiffnessArgs {
+    /// The mesh: sun-planet or ring-planet.
+    #[arg(long, default_value = "sun-planet")]
+    pair: MeshKind,
+    /// Crack level 0-1: cracked fraction of the face width (the paper's measure); 0 = healthy.
+    #[arg(long, default_value_t = 0.0)]
+    crack_level: f64,
+    /// Crack depth at the cracked face relative to the deepest possible (0-1).
+    #[arg(long, default_value_t = 0.5)]
+    crack_depth_ratio: f64,
+    /// Crack angle to the tooth centre-line (degrees).
+    #[arg(long, default_value_t = 45.0)]
+    crack_angle_deg: f64,
+    /// Cracked planet tooth (0-based).
+    #[arg(long, default_value_t = 0)]
+    crack_tooth: usize,
+    /// Points over the planet revolution.
+    #[arg(long, default_value_t = 2400)]
+    points: usize,
+    /// A JSON file of gear parameters (openapi.yaml `GearParams`; omitted fields default).
+    #[arg(long, value_name = "FILE")]
+    gear: Option<std::path::PathBuf>,
+    /// Print JSON: `{"angle_rad": [...], "stiffness_n_per_m": [...], "summary": {...}}`.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `mesh-stiffness`.
+pub fn run(args: MeshStiffnessArgs) -> Result<(), String> {
+    let params: GearParams = match &args.gear {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => GearParams::default(),
+    };
+    let crack = ToothCrack {
+        planet: 0,
+        tooth: args.crack_tooth,
+        level: args.crack_level,
+        depth_ratio: args.crack_depth_ratio,
+        angle_deg: args.crack_angle_deg,
+    };
+    let doc = motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)
+        .map_err(|e| e.to_string())?;
+    if args.json {
+        println!("{}", serde_json::to_string(&doc).map_err(|e| e.to_string())?);
+    } else {
+        let s = &doc.summary;
+        println!("{}", serde_json::to_string_pretty(s).map_err(|e| e.to_string())?);
+    }
+    Ok(())
+}

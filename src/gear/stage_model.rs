@@ -1,0 +1,347 @@
+//! From a scenario's geometry and physical parameters to the lateral-torsional model: masses
+//! from the tooth blanks, supports, damping from ratios, and the time-varying mesh stiffness
+//! of every mesh (eqs 6-7) with the crack on its planet.
+
+use serde::{Deserialize, Serialize};
+
+use super::crack::ToothCrack;
+use super::geometry::StageGeometry;
+use super::lateral_torsional::{
+    LateralTorsionalModel, MassProperties, MeshStiffnessModel, ModelError, PreparedModel, Support,
+};
+use super::lin_parker::{CentralMember, LinearModel, Planet};
+use super::mesh_stiffness::{
+    planet_initial_roll_rad, MeshKind, MeshStiffness, MeshStiffnessError, MeshStiffnessOptions,
+};
+
+/// Masses, supports and damping of the stage (the tooth geometry is in `GearParams`).
+///
+/// Defaults (physics notes §6.1): carrier 2 kg and 5e-3 kg m²; the sun's blank plus a
+/// 0.3 kg, 3e-5 kg m² share of its shaft; bearings and supports 1e8 N/m and a ring
+/// torsional restraint of 1e9 N/m in translational units (Lin & Parker 1999's values);
+/// mesh damping ratio 0.05 and support damping ratio 0.02 (common practice).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GearPhysics {
+    /// Carrier mass without the planets (kg).
+    pub carrier_mass_kg: f64,
+    /// Carrier polar moment of inertia (kg m²).
+    pub carrier_inertia_kg_m2: f64,
+    /// Mass added to the sun's blank for its shaft (kg).
+    pub sun_shaft_mass_kg: f64,
+    /// Inertia added to the sun's blank for its shaft (kg m²).
+    pub sun_shaft_inertia_kg_m2: f64,
+    /// Sun bearing stiffness, radial (N/m).
+    pub sun_bearing_n_per_m: f64,
+    /// Carrier bearing stiffness, radial (N/m).
+    pub carrier_bearing_n_per_m: f64,
+    /// Ring support stiffness to the housing, radial (N/m).
+    pub ring_support_n_per_m: f64,
+    /// Ring torsional restraint in translational units, k_ru = K_θ / r_br² (N/m).
+    pub ring_torsional_n_per_m: f64,
+    /// Planet bearing stiffness, radial and tangential (N/m).
+    pub planet_bearing_n_per_m: f64,
+    /// Mesh damping ratio ζ_m: c = 2 ζ_m √(k̄ m_e), m_e the pair's equivalent mass.
+    pub mesh_damping_ratio: f64,
+    /// Support damping ratio ζ_b: c = 2 ζ_b √(k m) with the supported body's mass.
+    pub support_damping_ratio: f64,
+}
+
+impl Default for GearPhysics {
+    fn default() -> Self {
+        GearPhysics {
+            carrier_mass_kg: 2.0,
+            carrier_inertia_kg_m2: 5e-3,
+            sun_shaft_mass_kg: 0.3,
+            sun_shaft_inertia_kg_m2: 3e-5,
+            sun_bearing_n_per_m: 1e8,
+            carrier_bearing_n_per_m: 1e8,
+            ring_support_n_per_m: 1e8,
+            ring_torsional_n_per_m: 1e9,
+            planet_bearing_n_per_m: 1e8,
+            mesh_damping_ratio: 0.05,
+            support_damping_ratio: 0.02,
+        }
+    }
+}
+
+/// Why the stage model cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StageModelError {
+    /// A physical parameter is out of range.
+    #[error("physics.{field}: {reason}")]
+    Physics {
+        /// Field of [`GearPhysics`].
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The mesh stiffness could not be tabulated.
+    #[error(transparent)]
+    Mesh(#[from] MeshStiffnessError),
+    /// The assembled model is invalid.
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+}
+
+impl GearPhysics {
+    fn validate(&self) -> Result<(), StageModelError> {
+        let positive = [
+            ("carrier_mass_kg", self.carrier_mass_kg),
+            ("carrier_inertia_kg_m2", self.carrier_inertia_kg_m2),
+            ("ring_torsional_n_per_m", self.ring_torsional_n_per_m),
+            ("planet_bearing_n_per_m", self.planet_bearing_n_per_m),
+            ("sun_bearing_n_per_m", self.sun_bearing_n_per_m),
+            ("carrier_bearing_n_per_m", self.carrier_bearing_n_per_m),
+            ("ring_support_n_per_m", self.ring_support_n_per_m),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0 && v < 1e15) {
+                return Err(StageModelError::Physics {
+                    field,
+                    reason: format!("must be positive and below 1e15, got {v}"),
+                });
+            }
+        }
+        let ratios = [
+            ("mesh_damping_ratio", self.mesh_damping_ratio),
+            ("support_damping_ratio", self.support_damping_ratio),
+        ];
+        for (field, v) in ratios {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(StageModelError::Physics {
+                    field,
+                    reason: format!("a damping ratio must lie in [0, 1], got {v}"),
+                });
+            }
+        }
+        for (field, v) in [
+            ("sun_shaft_mass_kg", self.sun_shaft_mass_kg),
+            ("sun_shaft_inertia_kg_m2", self.sun_shaft_inertia_kg_m2),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(StageModelError::Physics {
+                    field,
+                    reason: format!("must be non-negative, got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A mesh stiffness table seen by the dynamics: the stiffness at a roll, and where it jumps
+/// (tooth pairs entering at the start of the path of contact and leaving at its end).
+struct TabulatedMesh {
+    table: MeshStiffness,
+    /// Roll at which tooth 0 enters (rad).
+    entry_rad: f64,
+    /// Roll between successive entries, 2π/Z_p (rad).
+    period_rad: f64,
+    /// Roll a pair spends in contact (rad): path length over the planet's base radius.
+    dwell_rad: f64,
+}
+
+impl MeshStiffnessModel for TabulatedMesh {
+    #[inline]
+    fn stiffness(&self, roll_rad: f64) -> f64 {
+        self.table.stiffness(roll_rad)
+    }
+
+    fn next_discontinuity(&self, roll_rad: f64) -> Option<f64> {
+        let next_after = |origin: f64| {
+            let k = ((roll_rad - origin) / self.period_rad).floor() + 1.0;
+            origin + k * self.period_rad
+        };
+        Some(next_after(self.entry_rad).min(next_after(self.entry_rad + self.dwell_rad)))
+    }
+}
+
+/// The stage's meshes: one sun-planet and one ring-planet table per planet.
+pub struct StageMeshes {
+    /// Sun-planet tables, by planet.
+    pub sun: Vec<MeshStiffness>,
+    /// Ring-planet tables, by planet.
+    pub ring: Vec<MeshStiffness>,
+}
+
+/// Tabulates every mesh of the stage (the crack applies to its planet only).
+pub fn stage_meshes(
+    geometry: &StageGeometry,
+    crack: Option<&ToothCrack>,
+    options: &MeshStiffnessOptions,
+) -> Result<StageMeshes, StageModelError> {
+    let mut sun = Vec::new();
+    let mut ring = Vec::new();
+    for n in 0..geometry.n_planets {
+        sun.push(MeshStiffness::new(
+            geometry,
+            MeshKind::SunPlanet,
+            n,
+            crack,
+            options,
+        )?);
+        ring.push(MeshStiffness::new(
+            geometry,
+            MeshKind::RingPlanet,
+            n,
+            crack,
+            options,
+        )?);
+    }
+    Ok(StageMeshes { sun, ring })
+}
+
+/// Mass properties of the sun (blank plus shaft), planet and ring from the geometry.
+fn masses(geometry: &StageGeometry, physics: &GearPhysics) -> [MassProperties; 3] {
+    [
+        MassProperties {
+            mass_kg: geometry.sun.mass_kg + physics.sun_shaft_mass_kg,
+            inertia_kg_m2: geometry.sun.polar_inertia_kg_m2 + physics.sun_shaft_inertia_kg_m2,
+        },
+        MassProperties {
+            mass_kg: geometry.planet.mass_kg,
+            inertia_kg_m2: geometry.planet.polar_inertia_kg_m2,
+        },
+        MassProperties {
+            mass_kg: geometry.ring.mass_kg,
+            inertia_kg_m2: geometry.ring.polar_inertia_kg_m2,
+        },
+    ]
+}
+
+/// Builds the time-domain model of the stage.
+pub fn build_model(
+    geometry: &StageGeometry,
+    physics: &GearPhysics,
+    meshes: StageMeshes,
+    load_torque_n_m: f64,
+    load_damping_n_m_s: f64,
+    nominal_carrier_speed_rad_s: f64,
+) -> Result<PreparedModel, StageModelError> {
+    physics.validate()?;
+    let [sun, planet, ring] = masses(geometry, physics);
+    let carrier = MassProperties {
+        mass_kg: physics.carrier_mass_kg,
+        inertia_kg_m2: physics.carrier_inertia_kg_m2,
+    };
+    let (rbs, rbp, rbr) = (
+        geometry.sun.base_radius_m,
+        geometry.planet.base_radius_m,
+        geometry.ring.base_radius_m,
+    );
+    let zb = physics.support_damping_ratio;
+    let support = |k: f64, m: f64| Support {
+        stiffness: k,
+        damping: 2.0 * zb * (k * m).sqrt(),
+    };
+    let k_theta = physics.ring_torsional_n_per_m * rbr * rbr;
+    // Equivalent masses of the pairs along the line of action.
+    let me = |i1: f64, r1: f64, i2: f64, r2: f64| {
+        let (a, b) = (i1 / (r1 * r1), i2 / (r2 * r2));
+        a * b / (a + b)
+    };
+    let me_sp = me(sun.inertia_kg_m2, rbs, planet.inertia_kg_m2, rbp);
+    let me_rp = me(ring.inertia_kg_m2, rbr, planet.inertia_kg_m2, rbp);
+    let k_sp = meshes.sun.first().map(|m| m.mean_stiffness()).unwrap_or(0.0);
+    let k_rp = meshes.ring.first().map(|m| m.mean_stiffness()).unwrap_or(0.0);
+    let zm = physics.mesh_damping_ratio;
+    let initial_roll_rad = (0..geometry.n_planets)
+        .map(|n| planet_initial_roll_rad(geometry, n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let wrap = |table: MeshStiffness| -> Box<dyn MeshStiffnessModel> {
+        let entry_rad = table.engagement_roll_rad(0);
+        let period_rad = table.mesh_period_roll_rad();
+        let dwell_rad = table.path_length_m() / rbp;
+        Box::new(TabulatedMesh {
+            table,
+            entry_rad,
+            period_rad,
+            dwell_rad,
+        })
+    };
+    let model = LateralTorsionalModel {
+        planet_angles_rad: geometry.planet_angles_rad.clone(),
+        alpha_sun_rad: geometry.sun_planet.operating_pressure_angle_rad,
+        alpha_ring_rad: geometry.ring_planet.operating_pressure_angle_rad,
+        base_radius_sun_m: rbs,
+        base_radius_planet_m: rbp,
+        base_radius_ring_m: rbr,
+        carrier_radius_m: geometry.centre_distance_m,
+        sun,
+        carrier,
+        ring,
+        planet,
+        sun_bearing: support(physics.sun_bearing_n_per_m, sun.mass_kg),
+        carrier_bearing: support(physics.carrier_bearing_n_per_m, carrier.mass_kg),
+        ring_support: support(physics.ring_support_n_per_m, ring.mass_kg),
+        ring_torsional_support: Support {
+            stiffness: k_theta,
+            damping: 2.0 * zb * (k_theta * ring.inertia_kg_m2).sqrt(),
+        },
+        planet_bearing: support(physics.planet_bearing_n_per_m, planet.mass_kg),
+        sun_meshes: meshes.sun.into_iter().map(wrap).collect(),
+        ring_meshes: meshes.ring.into_iter().map(wrap).collect(),
+        sun_mesh_damping: 2.0 * zm * (k_sp * me_sp).sqrt(),
+        ring_mesh_damping: 2.0 * zm * (k_rp * me_rp).sqrt(),
+        initial_roll_rad,
+        load_torque_n_m,
+        load_damping_n_m_s,
+        nominal_carrier_speed_rad_s,
+    };
+    Ok(PreparedModel::new(model)?)
+}
+
+/// The linear model at mean mesh stiffness (Lin & Parker 1999 form) of the same stage, for
+/// the modal analysis.
+pub fn linear_model(
+    geometry: &StageGeometry,
+    physics: &GearPhysics,
+    mean_sun_mesh_n_per_m: f64,
+    mean_ring_mesh_n_per_m: f64,
+) -> LinearModel {
+    let [sun, planet, ring] = masses(geometry, physics);
+    let n = geometry.n_planets;
+    let (rbs, rbp, rbr, rc) = (
+        geometry.sun.base_radius_m,
+        geometry.planet.base_radius_m,
+        geometry.ring.base_radius_m,
+        geometry.centre_distance_m,
+    );
+    LinearModel {
+        n_planets: n,
+        planet_angles_rad: geometry.planet_angles_rad.clone(),
+        sun_pressure_angle_rad: geometry.sun_planet.operating_pressure_angle_rad,
+        ring_pressure_angle_rad: geometry.ring_planet.operating_pressure_angle_rad,
+        carrier: CentralMember {
+            mass_kg: physics.carrier_mass_kg,
+            inertia_over_r2_kg: physics.carrier_inertia_kg_m2 / (rc * rc),
+            radius_m: rc,
+            bearing_n_per_m: physics.carrier_bearing_n_per_m,
+            torsional_n_per_m: 0.0,
+        },
+        ring: CentralMember {
+            mass_kg: ring.mass_kg,
+            inertia_over_r2_kg: ring.inertia_kg_m2 / (rbr * rbr),
+            radius_m: rbr,
+            bearing_n_per_m: physics.ring_support_n_per_m,
+            torsional_n_per_m: physics.ring_torsional_n_per_m,
+        },
+        sun: CentralMember {
+            mass_kg: sun.mass_kg,
+            inertia_over_r2_kg: sun.inertia_kg_m2 / (rbs * rbs),
+            radius_m: rbs,
+            bearing_n_per_m: physics.sun_bearing_n_per_m,
+            torsional_n_per_m: 0.0,
+        },
+        planet: Planet {
+            mass_kg: planet.mass_kg,
+            inertia_over_r2_kg: planet.inertia_kg_m2 / (rbp * rbp),
+            radius_m: rbp,
+            bearing_n_per_m: physics.planet_bearing_n_per_m,
+        },
+        sun_mesh_n_per_m: vec![mean_sun_mesh_n_per_m; n],
+        ring_mesh_n_per_m: vec![mean_ring_mesh_n_per_m; n],
+        carrier_speed_rad_per_s: 0.0,
+    }
+}

@@ -1,0 +1,137 @@
+//! The `simulate` job: runs a scenario, stores its time series as CSV under the data
+//! directory, and passes that CSV through the diagnostics pipeline unchanged (ASA over
+//! planet revolutions, indicators, spectra of every mesh force and the housing
+//! acceleration).
+//!
+//! A simulation attached to an asset also makes a record of it (created with the job), so
+//! simulated records form a trend like uploaded ones: the job's input then carries the
+//! fields of an analysis job's input (`record_id`, `asset`, `upload_path`, `file_label`,
+//! `options`) and its output is finished against the asset's history like an analysis.
+
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{JobError, JobOutput};
+use crate::analysis::record::{analyze_file, Outputs};
+use crate::analysis::{AnalysisError, AnalysisOptions};
+use crate::gear::scenario::Scenario;
+use crate::progress::Progress;
+use crate::simulate::{simulate, SimulateError};
+
+/// Input of a simulation job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimulateInput {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Where the series CSV is written.
+    pub upload_path: String,
+    /// Name of the series in reports.
+    pub file_label: String,
+    /// Analysis of the series.
+    pub options: AnalysisOptions,
+    /// The record made of this simulation, when attached to an asset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub record_id: Option<String>,
+    /// The asset it is attached to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub asset: Option<String>,
+}
+
+/// Progress of a sub-task mapped into [lo, hi] of the job's progress.
+struct Scaled<'a> {
+    inner: &'a dyn Progress,
+    lo: f64,
+    hi: f64,
+}
+
+impl Progress for Scaled<'_> {
+    fn report(&self, fraction: f64, phrase: &str) {
+        self.inner
+            .report(self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0), phrase);
+    }
+    fn cancelled(&self) -> bool {
+        self.inner.cancelled()
+    }
+}
+
+fn write_series(path: &Path, table: &crate::gear::outputs::SimulationTable) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = path.with_extension("csv.partial");
+    let file = std::fs::File::create(&tmp)?;
+    let mut w = BufWriter::new(file);
+    table.write_csv(&mut w)?;
+    w.flush()?;
+    w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    std::fs::rename(&tmp, path)
+}
+
+/// Runs the job.
+pub fn run(input: &SimulateInput, progress: &dyn Progress) -> Result<JobOutput, JobError> {
+    let sim = simulate(
+        &input.scenario,
+        &Scaled {
+            inner: progress,
+            lo: 0.0,
+            hi: 0.8,
+        },
+    )
+    .map_err(|e| match e {
+        SimulateError::Cancelled => JobError::Cancelled,
+        SimulateError::Invalid(m) | SimulateError::Failed(m) => JobError::Invalid(m),
+    })?;
+    progress.report(0.8, "writing the series");
+    let path = Path::new(&input.upload_path);
+    write_series(path, &sim.table)
+        .map_err(|e| JobError::Transient(format!("writing the series: {e}")))?;
+    let source = input
+        .options
+        .validate()
+        .map_err(|e| JobError::Invalid(e.to_string()))?;
+    let results = analyze_file(
+        path,
+        &input.file_label,
+        &input.options,
+        &source,
+        Outputs {
+            spectra: true,
+            waveforms: false,
+        },
+        &Scaled {
+            inner: progress,
+            lo: 0.85,
+            hi: 1.0,
+        },
+    )
+    .map_err(|e| match e {
+        AnalysisError::Cancelled => JobError::Cancelled,
+        e if e.is_input_error() => JobError::Invalid(e.to_string()),
+        e => JobError::Transient(e.to_string()),
+    })?;
+    let summary = serde_json::to_value(&sim.summary)
+        .map_err(|e| JobError::Transient(format!("serialising the summary: {e}")))?;
+    let columns: Vec<serde_json::Value> = sim
+        .table
+        .columns
+        .iter()
+        .map(|c| serde_json::json!({"name": c.name, "unit": c.unit}))
+        .collect();
+    let simulation = serde_json::json!({
+        "summary": summary,
+        "series": { "samples": sim.table.len(), "columns": columns },
+    });
+    if input.record_id.is_some() {
+        Ok(JobOutput::Analysis(results, Some(simulation)))
+    } else {
+        let reports: Vec<serde_json::Value> = results
+            .into_iter()
+            .filter_map(|r| serde_json::to_value(r.report).ok())
+            .collect();
+        let mut doc = simulation;
+        doc["records"] = serde_json::Value::Array(reports);
+        Ok(JobOutput::Document(doc))
+    }
+}

@@ -1,0 +1,284 @@
+//! A scenario end to end: geometry, mesh stiffness tables, the stage model, its natural
+//! modes, the time integration, and then the diagnostics pipeline on the simulated record,
+//! unchanged (the record is the same CSV a user would upload).
+//!
+//! Shared by `motorgear simulate` and the service's simulation jobs.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::analysis::options::{EncoderKind, Target};
+use crate::analysis::record::{analyze_file, Outputs};
+use crate::analysis::report::RecordReport;
+use crate::analysis::{AnalysisError, AnalysisOptions};
+use crate::diagnostics::frequencies::gear_frequencies;
+use crate::diagnostics::kinematics::PlanetaryStage;
+use crate::gear::geometry::StageGeometry;
+use crate::gear::lateral_torsional::SunInput;
+use crate::gear::mesh_stiffness::MeshStiffnessSummary;
+use crate::gear::modal::{modal_summary, ModeGroup};
+use crate::gear::outputs::SimulationTable;
+use crate::gear::scenario::{Scenario, SunDrive};
+use crate::gear::simulation::{run, RunSettings, SimulationError, StepChoice};
+use crate::gear::stage_model::{build_model, linear_model, stage_meshes};
+use crate::progress::Progress;
+
+/// Why a scenario did not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulateError {
+    /// The scenario is invalid (the message names the field).
+    #[error("{0}")]
+    Invalid(String),
+    /// The integration diverged or found no equilibrium: the parameters are not physical.
+    #[error("{0}")]
+    Failed(String),
+    /// Cancelled on request.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// The characteristic frequencies of the simulated stage (paper eqs 8-9), at the sun speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageFrequencies {
+    /// Sun speed (Hz).
+    pub sun_hz: f64,
+    /// Carrier speed (Hz).
+    pub carrier_hz: f64,
+    /// Planet spin relative to the carrier (Hz).
+    pub planet_relative_hz: f64,
+    /// Mesh frequency f_m (Hz), eq 8.
+    pub mesh_hz: f64,
+}
+
+/// What a run produced besides the series.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Derived geometry (radii, pressure angles, contact ratios, planet angles...).
+    pub geometry: StageGeometry,
+    /// The sun-planet mesh of the cracked planet (planet 1 when healthy).
+    pub sun_planet_mesh: MeshStiffnessSummary,
+    /// The ring-planet mesh of the same planet.
+    pub ring_planet_mesh: MeshStiffnessSummary,
+    /// Natural modes at mean mesh stiffness.
+    pub modes: Vec<ModeGroup>,
+    /// Characteristic frequencies.
+    pub frequencies: StageFrequencies,
+    /// Integration step.
+    pub step: StepSummary,
+    /// Recorded samples.
+    pub samples: usize,
+    /// Wall time of the integration (s).
+    pub integration_wall_s: f64,
+}
+
+/// The step the integrator used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepSummary {
+    /// Highest natural frequency of the linearised equations (Hz).
+    pub max_natural_frequency_hz: f64,
+    /// Steps per output sample.
+    pub substeps: u32,
+    /// Step (s).
+    pub step_s: f64,
+    /// ω_max h.
+    pub omega_h: f64,
+}
+
+impl From<StepChoice> for StepSummary {
+    fn from(c: StepChoice) -> StepSummary {
+        StepSummary {
+            max_natural_frequency_hz: c.max_natural_frequency_hz,
+            substeps: c.substeps,
+            step_s: c.step_s,
+            omega_h: c.omega_h,
+        }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationRun {
+    /// What was run.
+    pub scenario: Scenario,
+    /// Summary.
+    pub summary: SimulationSummary,
+    /// The recorded series.
+    pub table: SimulationTable,
+}
+
+/// The planet whose sun-planet mesh force the diagnostics average: the cracked one, else the
+/// first (1-based, as in the column names).
+pub fn faulty_planet(scenario: &Scenario) -> usize {
+    scenario.crack.as_ref().map(|c| c.planet + 1).unwrap_or(1)
+}
+
+/// Runs a scenario.
+pub fn simulate(scenario: &Scenario, progress: &dyn Progress) -> Result<SimulationRun, SimulateError> {
+    let invalid = |e: &dyn std::fmt::Display| SimulateError::Invalid(e.to_string());
+    progress.report(0.0, "geometry and mesh stiffness");
+    let geometry = StageGeometry::new(&scenario.gear).map_err(|e| invalid(&e))?;
+    if let Some(c) = &scenario.crack {
+        c.validate_for(&geometry).map_err(|e| invalid(&e))?;
+    }
+    let meshes = stage_meshes(&geometry, scenario.crack.as_ref(), &scenario.mesh)
+        .map_err(|e| invalid(&e))?;
+    let planet = faulty_planet(scenario) - 1;
+    let sun_planet_mesh = meshes.sun[planet].summary();
+    let ring_planet_mesh = meshes.ring[planet].summary();
+    let k_sp = meshes.sun[0].mean_stiffness();
+    let k_rp = meshes.ring[0].mean_stiffness();
+    let op = &scenario.operating;
+    if !(op.sun_speed_hz.is_finite() && op.sun_speed_hz > 0.0 && op.sun_speed_hz < 300.0) {
+        return Err(SimulateError::Invalid(format!(
+            "operating.sun_speed_hz: must be in (0, 300) Hz, got {}",
+            op.sun_speed_hz
+        )));
+    }
+    if !(op.load_torque_n_m.is_finite() && op.load_torque_n_m > 0.0 && op.load_torque_n_m < 1e5) {
+        return Err(SimulateError::Invalid(format!(
+            "operating.load_torque_n_m: must be in (0, 1e5) N m (it loads the meshes; contact needs a load), got {}",
+            op.load_torque_n_m
+        )));
+    }
+    if !(op.load_damping_n_m_s.is_finite() && op.load_damping_n_m_s >= 0.0) {
+        return Err(SimulateError::Invalid(format!(
+            "operating.load_damping_n_m_s: must be non-negative, got {}",
+            op.load_damping_n_m_s
+        )));
+    }
+    let omega_s = 2.0 * std::f64::consts::PI * op.sun_speed_hz;
+    let (rbs, rbr) = (geometry.sun.base_radius_m, geometry.ring.base_radius_m);
+    let omega_c = omega_s * rbs / (rbs + rbr);
+    let modes = modal_summary(&linear_model(&geometry, &scenario.physics, k_sp, k_rp))
+        .map_err(|e| SimulateError::Failed(format!("modal analysis: {e}")))?;
+    let model = build_model(
+        &geometry,
+        &scenario.physics,
+        meshes,
+        op.load_torque_n_m,
+        op.load_damping_n_m_s,
+        omega_c,
+    )
+    .map_err(|e| invalid(&e))?;
+    let input = match op.drive {
+        SunDrive::Speed => SunInput::Speed(omega_s),
+        SunDrive::Torque => {
+            let t = op
+                .sun_torque_n_m
+                .unwrap_or(op.load_torque_n_m * rbs / (rbs + rbr));
+            if !t.is_finite() {
+                return Err(SimulateError::Invalid(
+                    "operating.sun_torque_n_m: must be finite".into(),
+                ));
+            }
+            SunInput::Torque(t)
+        }
+    };
+    let settings = RunSettings {
+        input,
+        sun_speed_rad_s: omega_s,
+        settle_s: scenario.settle_s,
+        duration_s: scenario.duration_s,
+        sample_rate_hz: scenario.sample_rate_hz,
+        substeps: scenario.substeps,
+    };
+    let capacity = (scenario.duration_s * scenario.sample_rate_hz).clamp(0.0, 2e8) as usize;
+    let mut table = SimulationTable::new(geometry.n_planets, capacity);
+    let started = Instant::now();
+    let step = run(&model, &settings, &mut table, progress).map_err(|e| match e {
+        SimulationError::Cancelled => SimulateError::Cancelled,
+        SimulationError::Settings { field, reason } => {
+            SimulateError::Invalid(format!("{field}: {reason}"))
+        }
+        other => SimulateError::Failed(other.to_string()),
+    })?;
+    let integration_wall_s = started.elapsed().as_secs_f64();
+    let stage = stage_of(&geometry);
+    let f = gear_frequencies(&stage, op.sun_speed_hz);
+    let summary = SimulationSummary {
+        scenario: scenario.name.clone(),
+        geometry,
+        sun_planet_mesh,
+        ring_planet_mesh,
+        modes,
+        frequencies: StageFrequencies {
+            sun_hz: op.sun_speed_hz,
+            carrier_hz: f.carrier_hz,
+            planet_relative_hz: f.planet_spin_hz,
+            mesh_hz: f.mesh_hz,
+        },
+        step: step.into(),
+        samples: table.len(),
+        integration_wall_s,
+    };
+    Ok(SimulationRun {
+        scenario: scenario.clone(),
+        summary,
+        table,
+    })
+}
+
+fn stage_of(g: &StageGeometry) -> PlanetaryStage {
+    PlanetaryStage {
+        sun_teeth: g.sun.teeth as u32,
+        planet_teeth: g.planet.teeth as u32,
+        ring_teeth: g.ring.teeth as u32,
+        planets: g.n_planets as u32,
+    }
+}
+
+/// The analysis options that read a simulated record: the given signal columns, the `time`
+/// column, the sun angle as the encoder, averaged over planet revolutions (the paper's
+/// processing of the faulty planet's mesh force), with the scenario's tooth counts.
+pub fn analysis_options(scenario: &Scenario, signals: Vec<String>) -> AnalysisOptions {
+    AnalysisOptions {
+        signal: signals,
+        time: Some("time".into()),
+        encoder: Some("sun_angle".into()),
+        encoder_kind: Some(EncoderKind::Angle),
+        target: Target::Planet,
+        zs: scenario.gear.sun_teeth as u32,
+        zp: scenario.gear.planet_teeth as u32,
+        zr: scenario.gear.ring_teeth as u32,
+        planets: scenario.gear.n_planets as u32,
+        ..AnalysisOptions::default()
+    }
+}
+
+/// The signal columns the simulation report analyses: every mesh force and the housing
+/// acceleration.
+pub fn report_signals(planets: usize) -> Vec<String> {
+    let mut s: Vec<String> = (1..=planets).map(|n| format!("f_sp{n}")).collect();
+    s.extend((1..=planets).map(|n| format!("f_rp{n}")));
+    s.push("ring_ax".into());
+    s.push("ring_ay".into());
+    s
+}
+
+/// Runs the diagnostics pipeline on a simulated record written to `csv`: ASA over planet
+/// revolutions, indicators, spectra and peaks of every mesh force and of the housing
+/// acceleration.
+pub fn analyze_record(
+    csv: &Path,
+    scenario: &Scenario,
+    progress: &dyn Progress,
+) -> Result<Vec<RecordReport>, AnalysisError> {
+    let opts = analysis_options(scenario, report_signals(scenario.gear.n_planets));
+    let source = opts.validate()?;
+    let results = analyze_file(
+        csv,
+        &csv.display().to_string(),
+        &opts,
+        &source,
+        Outputs {
+            spectra: true,
+            waveforms: false,
+        },
+        progress,
+    )?;
+    Ok(results.into_iter().map(|r| r.report).collect())
+}
