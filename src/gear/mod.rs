@@ -3,3 +3,5 @@
 //! lateral-torsional model in the frame rotating with the carrier.
 //!
 //! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
+
+pub mod geometry;
