@@ -59,7 +59,14 @@ impl GeometryError {
 /// b = 25 mm, h_a* = 1, c* = 0.25, x_p = x_r = 0.10 (ring mesh at the standard centre distance
 /// 19 m), x_s solved so the sun mesh shares that centre distance (≈ 0.447), steel. The bores
 /// (sun 7 mm, planet 10 mm radius) keep Sainsot's h_fi = r_f/r_int at 2.03 (sun) and 2.71
-/// (planet), inside his 1.4–7 range.
+/// (planet), inside his 1.4–7 range. The ring outer radius (92.5 mm) only sets the ring's
+/// inertia. The ring is fixed (the stage's only arrangement here).
+///
+/// Two computed tip corrections make this design consistent (see [`StageGeometry`]): the
+/// assemblable angles leave an 86.4° gap in which the k_y-shortened planet tip circles would
+/// overlap by 0.23 mm, so the planet tips are shortened by a further 0.43 mm; and the nominal
+/// ring tip would start contact below the planet's form circle, so it is raised by 0.25 mm.
+/// Resulting contact ratios: 1.209 (sun-planet), 1.610 (ring-planet).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GearParams {
@@ -590,7 +597,7 @@ impl StageGeometry {
 
         // The sun mesh must share it.
         let cos_ws = m * (zs + zp) as f64 * alpha.cos() / (2.0 * aw);
-        if !(cos_ws < 1.0) {
+        if cos_ws.is_nan() || cos_ws >= 1.0 {
             return Err(GeometryError::new(
                 "x_ring",
                 format!(
@@ -832,7 +839,7 @@ impl StageGeometry {
             contact_ratio: (rp_end - rp_start) / p_b,
         };
         for (name, mesh) in [("sun-planet", &sun_planet), ("ring-planet", &ring_planet)] {
-            if !(mesh.contact_ratio >= 1.0) {
+            if mesh.contact_ratio.is_nan() || mesh.contact_ratio < 1.0 {
                 let why = if planet_tip_reduction_m > 0.0 {
                     format!(
                         " (the planet tips were shortened by {planet_tip_reduction_m:.3e} m to \

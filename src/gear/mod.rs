@@ -4,4 +4,7 @@
 //!
 //! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
 
+pub mod crack;
 pub mod geometry;
+pub mod mesh_stiffness;
+pub mod tooth_compliance;

@@ -1,0 +1,410 @@
+//! Tooth root crack on a planet tooth and the stiffness of the cracked tooth.
+//!
+//! The paper's crack level is the effective crack length (the crack's extent projected on the
+//! tooth width at the root) divided by the face width; the crack is non-uniform along the width
+//! (its ref \[27\], Chen, Zhai, Shao, Wang & Sun 2016). Here:
+//!
+//! - Shape (Chen & Shao 2011, partial-width form): a straight crack from the root of the
+//!   cantilever at angle ν to the tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) for
+//!   z < W_c = level · L and none beyond; q₀ = `depth_ratio` · q_max with
+//!   q_max = h_root / sin ν (the crack tip reaching the centre-line).
+//! - Section (Tian 2004 / Wu 2008, notes §2.5): a section of healthy half-thickness h ≥ h_q keeps
+//!   h_q = h_root − q sin ν on its cracked side: A = (h + h_q) dz, I = (h + h_q)³ dz/12
+//!   ([`CrackedSection`]); applied from the root, root-to-base segment included.
+//! - Width (slice method, Chen, Zhai et al. 2016): the face width is cut into slices; slice i is
+//!   a thin pair whose cracked tooth has the local depth q(z_i) at the slice centre; its
+//!   bending + shear + axial stack (cracked planet tooth + healthy mate, both for width Δz) is in
+//!   series, the slices act in parallel. Hertz and both fillet-foundation terms are taken for the
+//!   full width, in series with the sliced part (the fillet is a property of the gear body, and
+//!   the load-independent Hertz term does not see the crack).
+//!
+//! The section model is symmetric in the two flanks (the moment stays referred to the original
+//! centre-line), so one cracked planet tooth weakens both its sun mesh and its ring mesh, at
+//! their own engagement times (Liang, Zuo & Pandey 2014).
+
+use serde::{Deserialize, Serialize};
+
+use super::geometry::StageGeometry;
+use super::tooth_compliance::{CrackedSection, ExternalTooth, Material};
+
+/// A root crack on one planet tooth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ToothCrack {
+    /// Planet carrying the crack (0-based).
+    pub planet: usize,
+    /// Cracked tooth of that planet (0-based planet tooth index, numbering of
+    /// [`super::mesh_stiffness`]).
+    pub tooth: usize,
+    /// Crack level 0..=1: cracked fraction of the face width, W_c / L (the paper's measure).
+    pub level: f64,
+    /// Crack depth at the cracked face relative to q_max = h_root / sin ν, in [0, 1).
+    /// Default 0.5.
+    pub depth_ratio: f64,
+    /// ν, the crack's angle to the tooth centre-line (degrees, in (0, 90)). Default 45.
+    pub angle_deg: f64,
+}
+
+impl Default for ToothCrack {
+    fn default() -> Self {
+        ToothCrack {
+            planet: 0,
+            tooth: 0,
+            level: 0.0,
+            depth_ratio: 0.5,
+            angle_deg: 45.0,
+        }
+    }
+}
+
+/// Why a crack description is rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid crack parameter {field}: {message}")]
+pub struct CrackError {
+    /// Field of [`ToothCrack`] that has to change.
+    pub field: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn crack_error(field: &'static str, message: impl Into<String>) -> CrackError {
+    CrackError {
+        field,
+        message: message.into(),
+    }
+}
+
+/// How the crack depth varies along the face width.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum DepthProfile {
+    /// Chen & Shao partial-width crack: q(z) = q₀ √(1 − z/W_c) for z < W_c, W_c = fraction · L.
+    Parabolic {
+        /// W_c / L, the crack level.
+        cracked_fraction: f64,
+    },
+    /// Uniform depth over the whole width (Wu 2008 through-width crack).
+    Uniform,
+}
+
+impl DepthProfile {
+    /// q(z)/q₀ at z/L = `z_over_width` ∈ [0, 1].
+    pub fn relative_depth(&self, z_over_width: f64) -> f64 {
+        match *self {
+            DepthProfile::Parabolic { cracked_fraction } => {
+                if cracked_fraction <= 0.0 || z_over_width >= cracked_fraction {
+                    0.0
+                } else {
+                    (1.0 - z_over_width / cracked_fraction).max(0.0).sqrt()
+                }
+            }
+            DepthProfile::Uniform => 1.0,
+        }
+    }
+}
+
+/// A crack resolved on a given tooth: depth at the cracked face, angle, profile.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CrackShape {
+    /// q₀, depth at the cracked face (m).
+    pub depth_m: f64,
+    /// ν (rad).
+    pub angle_rad: f64,
+    /// Depth along the width.
+    pub profile: DepthProfile,
+}
+
+impl CrackShape {
+    /// The remaining half-thickness h_q = h_root − q sin ν at z/L (`None`: no crack there).
+    pub fn section_at(&self, tooth: &ExternalTooth, z_over_width: f64) -> Option<CrackedSection> {
+        let q = self.depth_m * self.profile.relative_depth(z_over_width);
+        (q > 0.0).then(|| CrackedSection {
+            remaining_half_thickness_m: tooth.root_half_thickness_m() - q * self.angle_rad.sin(),
+        })
+    }
+}
+
+impl ToothCrack {
+    /// Checks the ranges: level ∈ [0, 1], depth_ratio ∈ [0, 1), angle_deg ∈ (0, 90).
+    pub fn validate(&self) -> Result<(), CrackError> {
+        if !(self.level.is_finite() && (0.0..=1.0).contains(&self.level)) {
+            return Err(crack_error(
+                "level",
+                format!("must lie in [0, 1], got {}", self.level),
+            ));
+        }
+        if !(self.depth_ratio.is_finite() && self.depth_ratio >= 0.0 && self.depth_ratio < 1.0) {
+            return Err(crack_error(
+                "depth_ratio",
+                format!("must lie in [0, 1), got {}", self.depth_ratio),
+            ));
+        }
+        if !(self.angle_deg.is_finite() && self.angle_deg > 0.0 && self.angle_deg < 90.0) {
+            return Err(crack_error(
+                "angle_deg",
+                format!("must lie in (0, 90) degrees, got {}", self.angle_deg),
+            ));
+        }
+        Ok(())
+    }
+
+    /// [`ToothCrack::validate`] plus the planet and tooth indices against the stage.
+    pub fn validate_for(&self, geometry: &StageGeometry) -> Result<(), CrackError> {
+        self.validate()?;
+        if self.planet >= geometry.n_planets {
+            return Err(crack_error(
+                "planet",
+                format!(
+                    "planet {} does not exist (the stage has {})",
+                    self.planet, geometry.n_planets
+                ),
+            ));
+        }
+        if self.tooth >= geometry.planet.teeth {
+            return Err(crack_error(
+                "tooth",
+                format!(
+                    "tooth {} does not exist (planets have {} teeth)",
+                    self.tooth, geometry.planet.teeth
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether the crack changes anything (level > 0 and depth > 0).
+    pub fn is_effective(&self) -> bool {
+        self.level > 0.0 && self.depth_ratio > 0.0
+    }
+
+    /// q_max = h_root / sin ν on this tooth (m).
+    pub fn max_depth_m(&self, tooth: &ExternalTooth) -> f64 {
+        tooth.root_half_thickness_m() / self.angle_deg.to_radians().sin()
+    }
+
+    /// The crack resolved on `tooth` with its parabolic width profile.
+    pub fn shape(&self, tooth: &ExternalTooth) -> CrackShape {
+        CrackShape {
+            depth_m: self.depth_ratio * self.max_depth_m(tooth),
+            angle_rad: self.angle_deg.to_radians(),
+            profile: DepthProfile::Parabolic {
+                cracked_fraction: self.level,
+            },
+        }
+    }
+}
+
+/// Effective bending + shear + axial compliance (m/N) of a pair whose `tooth` carries `crack`,
+/// by the slice method: Σ over `slices` slices of 1/(c_tooth,i + c_mate,i), inverted, where
+/// slice i (width Δz = L/slices) uses the local depth at its centre and c_mate,i =
+/// `mate_beam_compliance_m_per_n` · slices (the mate's full-width beam compliance scaled to
+/// Δz: compliance goes as 1/width). Add the Hertz and fillet terms (full width) in series.
+/// `None` if the contact is not on the tooth's involute or `slices` is 0.
+pub fn sliced_beam_compliance_m_per_n(
+    tooth: &ExternalTooth,
+    material: &Material,
+    width_m: f64,
+    contact_pressure_angle_rad: f64,
+    mate_beam_compliance_m_per_n: f64,
+    crack: &CrackShape,
+    slices: usize,
+) -> Option<f64> {
+    if slices == 0 {
+        return None;
+    }
+    let dz = width_m / slices as f64;
+    let mate = mate_beam_compliance_m_per_n * slices as f64;
+    let healthy = tooth
+        .beam_compliance_closed_form(material, dz, contact_pressure_angle_rad)?
+        .beam_m_per_n();
+    let mut stiffness = 0.0;
+    for i in 0..slices {
+        let z = (i as f64 + 0.5) / slices as f64;
+        let c = match crack.section_at(tooth, z) {
+            Some(section) => tooth
+                .beam_compliance_numerical(material, dz, contact_pressure_angle_rad, Some(section))?
+                .beam_m_per_n(),
+            None => healthy,
+        };
+        stiffness += 1.0 / (c + mate);
+    }
+    Some(1.0 / stiffness)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::geometry::GearParams;
+    use super::*;
+
+    fn planet_tooth() -> (StageGeometry, ExternalTooth) {
+        let g = StageGeometry::new(&GearParams::default()).unwrap_or_else(|e| panic!("{e}"));
+        let Some(t) = ExternalTooth::from_gear(&g.planet) else {
+            panic!("planet is external")
+        };
+        (g, t)
+    }
+
+    const STEEL: Material = Material {
+        youngs_modulus_pa: 206e9,
+        poisson_ratio: 0.3,
+    };
+
+    #[test]
+    fn validation_names_the_field() {
+        let (g, _) = planet_tooth();
+        let d = ToothCrack::default;
+        let cases = [
+            (ToothCrack { level: -0.1, ..d() }, "level"),
+            (ToothCrack { level: 1.5, ..d() }, "level"),
+            (
+                ToothCrack {
+                    level: f64::NAN,
+                    ..d()
+                },
+                "level",
+            ),
+            (
+                ToothCrack {
+                    depth_ratio: 1.0,
+                    ..d()
+                },
+                "depth_ratio",
+            ),
+            (
+                ToothCrack {
+                    depth_ratio: -0.2,
+                    ..d()
+                },
+                "depth_ratio",
+            ),
+            (
+                ToothCrack {
+                    angle_deg: 0.0,
+                    ..d()
+                },
+                "angle_deg",
+            ),
+            (
+                ToothCrack {
+                    angle_deg: 90.0,
+                    ..d()
+                },
+                "angle_deg",
+            ),
+            (ToothCrack { planet: 4, ..d() }, "planet"),
+            (ToothCrack { tooth: 24, ..d() }, "tooth"),
+        ];
+        for (c, field) in cases {
+            assert_eq!(
+                c.validate_for(&g).err().map(|e| e.field),
+                Some(field),
+                "{c:?}"
+            );
+        }
+        assert!(ToothCrack {
+            level: 1.0,
+            depth_ratio: 0.0,
+            ..d()
+        }
+        .validate_for(&g)
+        .is_ok());
+        let c: ToothCrack =
+            serde_json::from_str(r#"{"level": 0.25}"#).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((c.depth_ratio, c.angle_deg, c.level), (0.5, 45.0, 0.25));
+        assert!(serde_json::from_str::<ToothCrack>(r#"{"lvl": 0.25}"#).is_err());
+    }
+
+    #[test]
+    fn parabolic_profile() {
+        let p = DepthProfile::Parabolic {
+            cracked_fraction: 0.5,
+        };
+        assert_eq!(p.relative_depth(0.0), 1.0);
+        assert!((p.relative_depth(0.25) - 0.5f64.sqrt()).abs() < 1e-15);
+        assert_eq!(p.relative_depth(0.5), 0.0);
+        assert_eq!(p.relative_depth(0.9), 0.0);
+        let none = DepthProfile::Parabolic {
+            cracked_fraction: 0.0,
+        };
+        assert_eq!(none.relative_depth(0.0), 0.0);
+    }
+
+    fn sliced(t: &ExternalTooth, crack: &ToothCrack, slices: usize) -> f64 {
+        sliced_beam_compliance_m_per_n(t, &STEEL, 0.025, 0.35, 1e-10, &crack.shape(t), slices)
+            .unwrap_or(f64::NAN)
+    }
+
+    #[test]
+    fn compliance_grows_with_level_and_depth() {
+        let (_, t) = planet_tooth();
+        let base = ToothCrack::default();
+        let healthy = sliced(
+            &t,
+            &ToothCrack {
+                level: 0.0,
+                ..base.clone()
+            },
+            40,
+        );
+        let mut last = healthy;
+        for level in [0.1, 0.25, 0.5, 0.75, 1.0] {
+            let c = sliced(
+                &t,
+                &ToothCrack {
+                    level,
+                    ..base.clone()
+                },
+                40,
+            );
+            assert!(c > last, "level {level}");
+            last = c;
+        }
+        let mut last = healthy;
+        for depth_ratio in [0.1, 0.25, 0.5, 0.75, 0.9] {
+            let c = sliced(
+                &t,
+                &ToothCrack {
+                    level: 0.5,
+                    depth_ratio,
+                    ..base.clone()
+                },
+                40,
+            );
+            assert!(c > last, "depth {depth_ratio}");
+            last = c;
+        }
+    }
+
+    #[test]
+    fn slices_converge() {
+        let (_, t) = planet_tooth();
+        let crack = ToothCrack {
+            level: 0.5,
+            ..ToothCrack::default()
+        };
+        let healthy = sliced(&t, &ToothCrack::default(), 1);
+        let inc = |n| sliced(&t, &crack, n) - healthy;
+        let (c40, c400) = (inc(40), inc(400));
+        // 40 slices carry the crack's added compliance to within 1 % of 400 slices.
+        assert!(((c40 - c400) / c400).abs() < 0.01, "{c40} {c400}");
+    }
+
+    #[test]
+    fn uniform_slices_equal_the_through_width_section() {
+        let (_, t) = planet_tooth();
+        let mate = 2.5e-10;
+        for ratio in [0.25, 0.5, 0.75] {
+            let shape = CrackShape {
+                depth_m: ratio * t.root_half_thickness_m() / 45f64.to_radians().sin(),
+                angle_rad: 45f64.to_radians(),
+                profile: DepthProfile::Uniform,
+            };
+            let s = sliced_beam_compliance_m_per_n(&t, &STEEL, 0.025, 0.35, mate, &shape, 40)
+                .unwrap_or(f64::NAN);
+            let whole = t
+                .beam_compliance_numerical(&STEEL, 0.025, 0.35, shape.section_at(&t, 0.0))
+                .map_or(f64::NAN, |c| c.beam_m_per_n())
+                + mate;
+            assert!(((s - whole) / whole).abs() < 1e-12, "{s} {whole}");
+        }
+    }
+}
