@@ -2,16 +2,26 @@
 //! stiffness by the potential energy method with a planet tooth root crack, and the
 //! lateral-torsional model in the frame rotating with the carrier.
 //!
+//! - [`geometry`]: the profile-shifted stage; [`tooth_compliance`], [`crack`],
+//!   [`mesh_stiffness`]: the potential energy method with a root crack (eqs 6-7);
 //! - [`lin_parker`], [`modal`]: the linear model at mean mesh stiffness (Lin & Parker 1999)
 //!   and its natural modes;
 //! - [`lateral_torsional`]: the non-linear equations of motion used in the time domain;
 //! - [`simulation`]: static equilibrium, step choice and integration; [`outputs`]: the
-//!   recorded series.
+//!   recorded series; [`scenario`], [`stage_model`]: what a user runs and how it becomes a
+//!   model.
 //!
 //! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
 
+pub mod crack;
+pub mod geometry;
 pub mod lateral_torsional;
 pub mod lin_parker;
+pub mod mesh_stiffness;
+pub mod mesh_stiffness_report;
 pub mod modal;
 pub mod outputs;
+pub mod scenario;
 pub mod simulation;
+pub mod stage_model;
+pub mod tooth_compliance;
