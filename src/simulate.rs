@@ -117,7 +117,10 @@ pub fn faulty_planet(scenario: &Scenario) -> usize {
 }
 
 /// Runs a scenario.
-pub fn simulate(scenario: &Scenario, progress: &dyn Progress) -> Result<SimulationRun, SimulateError> {
+pub fn simulate(
+    scenario: &Scenario,
+    progress: &dyn Progress,
+) -> Result<SimulationRun, SimulateError> {
     let invalid = |e: &dyn std::fmt::Display| SimulateError::Invalid(e.to_string());
     progress.report(0.0, "geometry and mesh stiffness");
     let geometry = StageGeometry::new(&scenario.gear).map_err(|e| invalid(&e))?;
@@ -185,6 +188,7 @@ pub fn simulate(scenario: &Scenario, progress: &dyn Progress) -> Result<Simulati
         duration_s: scenario.duration_s,
         sample_rate_hz: scenario.sample_rate_hz,
         substeps: scenario.substeps,
+        anti_alias: scenario.anti_alias,
     };
     let capacity = (scenario.duration_s * scenario.sample_rate_hz).clamp(0.0, 2e8) as usize;
     let mut table = SimulationTable::new(geometry.n_planets, capacity);

@@ -51,13 +51,20 @@ pub fn run(args: MeshStiffnessArgs) -> Result<(), String> {
         depth_ratio: args.crack_depth_ratio,
         angle_deg: args.crack_angle_deg,
     };
-    let doc = motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)
-        .map_err(|e| e.to_string())?;
+    let doc =
+        motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)
+            .map_err(|e| e.to_string())?;
     if args.json {
-        println!("{}", serde_json::to_string(&doc).map_err(|e| e.to_string())?);
+        println!(
+            "{}",
+            serde_json::to_string(&doc).map_err(|e| e.to_string())?
+        );
     } else {
         let s = &doc.summary;
-        println!("{}", serde_json::to_string_pretty(s).map_err(|e| e.to_string())?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(s).map_err(|e| e.to_string())?
+        );
     }
     Ok(())
 }

@@ -42,12 +42,11 @@ pub struct SimulateArgs {
 
 fn load(args: &SimulateArgs) -> Result<Scenario, String> {
     let base = match (&args.preset, &args.scenario) {
-        (Some(p), _) => preset(p).ok_or_else(|| {
-            format!("unknown preset `{p}`; presets: {}", PRESETS.join(", "))
-        })?,
+        (Some(p), _) => preset(p)
+            .ok_or_else(|| format!("unknown preset `{p}`; presets: {}", PRESETS.join(", ")))?,
         (None, Some(path)) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
         }
         (None, None) => Scenario::default(),

@@ -13,6 +13,7 @@
 //!
 //! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
 
+pub mod anti_alias;
 pub mod crack;
 pub mod geometry;
 pub mod lateral_torsional;

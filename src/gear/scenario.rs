@@ -91,6 +91,9 @@ pub struct Scenario {
     /// Integration steps per output sample; `null` = chosen from the highest natural
     /// frequency (see `gear::simulation`).
     pub substeps: Option<u32>,
+    /// Low-pass (8th-order Butterworth at 0.35 × sample rate) every recorded signal before
+    /// sampling, as an acquisition system would (see `gear::anti_alias`).
+    pub anti_alias: bool,
 }
 
 impl Default for Scenario {
@@ -106,6 +109,7 @@ impl Default for Scenario {
             settle_s: 0.2,
             sample_rate_hz: 20_000.0,
             substeps: None,
+            anti_alias: true,
         }
     }
 }
@@ -190,8 +194,9 @@ fn set_path(doc: &mut Value, key: &str, value: Value) -> Result<(), OverrideErro
         if node.is_null() {
             // An absent optional section (e.g. `crack`): start from its defaults.
             *node = match parts[..i] {
-                ["crack"] => serde_json::to_value(ToothCrack::default())
-                    .map_err(|e| err(e.to_string()))?,
+                ["crack"] => {
+                    serde_json::to_value(ToothCrack::default()).map_err(|e| err(e.to_string()))?
+                }
                 _ => Value::Object(Default::default()),
             };
         }
@@ -209,7 +214,9 @@ fn set_path(doc: &mut Value, key: &str, value: Value) -> Result<(), OverrideErro
             return Ok(());
         }
         // Checked just above.
-        node = map.get_mut(*part).ok_or_else(|| err("unreachable".into()))?;
+        node = map
+            .get_mut(*part)
+            .ok_or_else(|| err("unreachable".into()))?;
     }
     Ok(())
 }
@@ -241,7 +248,11 @@ mod tests {
     fn overrides_set_nested_fields_and_reject_unknown_ones() {
         let s = preset("g0").unwrap();
         let t = s
-            .with_overrides(["operating.load_torque_n_m=200", "crack.level=0.5", "duration_s=1"])
+            .with_overrides([
+                "operating.load_torque_n_m=200",
+                "crack.level=0.5",
+                "duration_s=1",
+            ])
             .unwrap();
         assert_eq!(t.operating.load_torque_n_m, 200.0);
         assert_eq!(t.crack.unwrap().level, 0.5);

@@ -45,6 +45,8 @@ pub struct RunSettings {
     pub sample_rate_hz: f64,
     /// Integration steps per output sample; `None` chooses from ω_max.
     pub substeps: Option<u32>,
+    /// Low-pass the recorded signals before sampling them (see `anti_alias`).
+    pub anti_alias: bool,
 }
 
 /// A simulation that cannot run.
@@ -308,21 +310,88 @@ pub fn run(
     let mut scratch = vec![MeshState::default(); nm];
     let report_every = (total_samples / 200).max(1);
 
+    // The recorded signals pass the anti-alias filter at the internal rate (every
+    // sub-interval boundary); the stiffnesses are instantaneous values and are not filtered.
+    let np = model.planets();
+    let channels = 4 + np + 2 * nm + 3;
+    let internal_rate = settings.sample_rate_hz * choice.substeps as f64;
+    let mut filter = settings.anti_alias.then(|| {
+        super::anti_alias::AntiAlias::new(
+            super::anti_alias::CUTOFF_FRACTION * settings.sample_rate_hz,
+            internal_rate,
+            channels,
+        )
+    });
+    let mut record = vec![0.0; channels];
+    let mut qf = q.clone();
+    let mut vf = v.clone();
+    let mut mf = meshes.clone();
+    let gather = |record: &mut [f64], q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions| {
+        record[0] = q[dof::SUN + 2];
+        record[1] = q[dof::CARRIER + 2];
+        record[2] = v[dof::SUN + 2];
+        record[3] = v[dof::CARRIER + 2];
+        for p in 0..np {
+            record[4 + p] = v[dof::PLANETS + 3 * p + 2];
+        }
+        for (i, mesh) in m.iter().enumerate() {
+            record[4 + np + 2 * i] = mesh.force_n;
+            record[4 + np + 2 * i + 1] = mesh.deflection_m;
+        }
+        let k = 4 + np + 2 * m.len();
+        record[k] = r.ring_acceleration_m_s2[0];
+        record[k + 1] = r.ring_acceleration_m_s2[1];
+        record[k + 2] = r.sun_torque_n_m;
+    };
+    let sub_h = 1.0 / internal_rate;
+
+    // With the anti-alias filter, each internal sub-interval contributes the *average* of
+    // every recorded signal over it (integrate-and-dump, by the same Runge-Kutta quadrature
+    // as the states, so a force jump is weighted by exactly where in the interval it falls;
+    // point samples would quantise every jump to the internal grid and leave a
+    // tooth-dependent error that survives synchronous averaging), then the low-pass.
+    let mut avg = vec![0.0; channels];
+    let mut rec1 = vec![0.0; channels];
     for sample in 0..=total_samples {
         let reactions = model.evaluate(&q, &v, input, &mut a1, &mut meshes);
-        if sample >= settle_samples {
+        gather(&mut rec1, &q, &v, &meshes, &reactions);
+        if sample >= settle_samples && sample - settle_samples < record_samples {
             let t = (sample - settle_samples) as f64 / settings.sample_rate_hz;
-            if sample - settle_samples < record_samples {
-                sink.sample(
-                    t,
-                    &SampleView {
-                        q: &q,
-                        v: &v,
-                        meshes: &meshes,
-                        reactions,
+            let view = if filter.is_some() {
+                // Filtered copies of the recorded quantities.
+                qf.copy_from_slice(&q);
+                vf.copy_from_slice(&v);
+                mf.copy_from_slice(&meshes);
+                qf[dof::SUN + 2] = record[0];
+                qf[dof::CARRIER + 2] = record[1];
+                vf[dof::SUN + 2] = record[2];
+                vf[dof::CARRIER + 2] = record[3];
+                for p in 0..np {
+                    vf[dof::PLANETS + 3 * p + 2] = record[4 + p];
+                }
+                for (i, mesh) in mf.iter_mut().enumerate() {
+                    mesh.force_n = record[4 + np + 2 * i];
+                    mesh.deflection_m = record[4 + np + 2 * i + 1];
+                }
+                let k = 4 + np + 2 * nm;
+                SampleView {
+                    q: &qf,
+                    v: &vf,
+                    meshes: &mf,
+                    reactions: Reactions {
+                        ring_acceleration_m_s2: [record[k], record[k + 1]],
+                        sun_torque_n_m: record[k + 2],
                     },
-                );
-            }
+                }
+            } else {
+                SampleView {
+                    q: &q,
+                    v: &v,
+                    meshes: &meshes,
+                    reactions,
+                }
+            };
+            sink.sample(t, &view);
         }
         if sample == total_samples {
             break;
@@ -338,44 +407,65 @@ pub fn run(
             };
             progress.report(sample as f64 / total_samples as f64, phase);
         }
-        // Advance one output interval in steps of at most h, ending a step just past every
-        // mesh stiffness jump so that no step straddles one (module docs).
-        let mut remaining = 1.0 / settings.sample_rate_hz;
-        let mut first = true;
-        while remaining > 1e-15 {
-            if !first {
-                model.evaluate(&q, &v, input, &mut a1, &mut scratch);
+        // Advance one output interval: `substeps` sub-intervals of the internal grid, each in
+        // steps that end just short of every mesh stiffness jump (module docs).
+        for sub in 0..choice.substeps {
+            if sub > 0 {
+                let r = model.evaluate(&q, &v, input, &mut a1, &mut scratch);
+                gather(&mut rec1, &q, &v, &scratch, &r);
             }
-            first = false;
-            let mut dt = h.min(remaining);
-            if let Some(jump) = model.time_to_next_jump(&q, &v, &a1) {
-                // End the step just short of the jump, so that all four stages see the
-                // stiffness on this side of it; when the jump is that close, cross it with a
-                // step of that tiny length (its error is of the order of its length).
-                let margin = 1e-6 * h;
-                if jump > 2.0 * margin {
-                    dt = dt.min(jump - margin);
-                } else {
-                    dt = dt.min(jump + margin);
+            avg.iter_mut().for_each(|x| *x = 0.0);
+            let mut remaining = sub_h;
+            let mut first = true;
+            while remaining > 1e-15 {
+                if !first {
+                    let r = model.evaluate(&q, &v, input, &mut a1, &mut scratch);
+                    gather(&mut rec1, &q, &v, &scratch, &r);
                 }
+                first = false;
+                let mut dt = remaining;
+                if let Some(jump) = model.time_to_next_jump(&q, &v, &a1) {
+                    // End the step just short of the jump, so that all four stages see the
+                    // stiffness on this side of it; when the jump is that close, cross it
+                    // with a step of that tiny length (its error is of its length's order).
+                    let margin = 1e-6 * h;
+                    if jump > 2.0 * margin {
+                        dt = dt.min(jump - margin);
+                    } else {
+                        dt = dt.min(jump + margin);
+                    }
+                }
+                let quad = filter.is_some().then_some(Quadrature {
+                    gather: &gather,
+                    first: &rec1,
+                    sum: &mut avg,
+                    stage: &mut record,
+                });
+                rk4_step(
+                    model,
+                    input,
+                    dt,
+                    &mut q,
+                    &mut v,
+                    &a1,
+                    &mut qt,
+                    &mut vt,
+                    &mut v2,
+                    &mut v3,
+                    &mut a2,
+                    &mut a3,
+                    &mut a4,
+                    &mut scratch,
+                    quad,
+                );
+                remaining -= dt;
             }
-            rk4_step(
-                model,
-                input,
-                dt,
-                &mut q,
-                &mut v,
-                &a1,
-                &mut qt,
-                &mut vt,
-                &mut v2,
-                &mut v3,
-                &mut a2,
-                &mut a3,
-                &mut a4,
-                &mut scratch,
-            );
-            remaining -= dt;
+            if let Some(f) = filter.as_mut() {
+                for (r, a) in record.iter_mut().zip(&avg) {
+                    *r = a / sub_h;
+                }
+                f.push(&mut record);
+            }
         }
         if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
             return Err(SimulationError::Diverged {
@@ -387,8 +477,31 @@ pub fn run(
     Ok(choice)
 }
 
+/// Writes the recorded quantities of a state into a record vector.
+type Gather<'a> = &'a dyn Fn(&mut [f64], &[f64], &[f64], &[MeshState], &Reactions);
+
+/// Accumulates ∫ record dt over a Runge-Kutta step with the method's own weights.
+struct Quadrature<'a> {
+    gather: Gather<'a>,
+    /// The record at the step's start.
+    first: &'a [f64],
+    /// Running integral.
+    sum: &'a mut [f64],
+    /// Scratch for one stage's record.
+    stage: &'a mut [f64],
+}
+
+impl Quadrature<'_> {
+    fn add(&mut self, weight: f64, q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions) {
+        (self.gather)(self.stage, q, v, m, r);
+        for (s, x) in self.sum.iter_mut().zip(self.stage.iter()) {
+            *s += weight * x;
+        }
+    }
+}
+
 /// One classical Runge-Kutta step of length `dt` from (q, v) with q̈ = `a1` already
-/// evaluated there.
+/// evaluated there; with `quad`, also the step's contribution to the recorded integrals.
 #[allow(clippy::too_many_arguments)]
 fn rk4_step(
     model: &PreparedModel,
@@ -405,25 +518,40 @@ fn rk4_step(
     a3: &mut [f64],
     a4: &mut [f64],
     scratch: &mut [MeshState],
+    mut quad: Option<Quadrature<'_>>,
 ) {
     let n = q.len();
+    if let Some(qd) = quad.as_mut() {
+        for (s, x) in qd.sum.iter_mut().zip(qd.first.iter()) {
+            *s += dt / 6.0 * x;
+        }
+    }
     for i in 0..n {
         qt[i] = q[i] + 0.5 * dt * v[i];
         vt[i] = v[i] + 0.5 * dt * a1[i];
     }
     v2.copy_from_slice(vt);
-    model.evaluate(qt, vt, input, a2, scratch);
+    let r = model.evaluate(qt, vt, input, a2, scratch);
+    if let Some(qd) = quad.as_mut() {
+        qd.add(dt / 3.0, qt, vt, scratch, &r);
+    }
     for i in 0..n {
         qt[i] = q[i] + 0.5 * dt * v2[i];
         vt[i] = v[i] + 0.5 * dt * a2[i];
     }
     v3.copy_from_slice(vt);
-    model.evaluate(qt, vt, input, a3, scratch);
+    let r = model.evaluate(qt, vt, input, a3, scratch);
+    if let Some(qd) = quad.as_mut() {
+        qd.add(dt / 3.0, qt, vt, scratch, &r);
+    }
     for i in 0..n {
         qt[i] = q[i] + dt * v3[i];
         vt[i] = v[i] + dt * a3[i];
     }
-    model.evaluate(qt, vt, input, a4, scratch);
+    let r = model.evaluate(qt, vt, input, a4, scratch);
+    if let Some(qd) = quad.as_mut() {
+        qd.add(dt / 6.0, qt, vt, scratch, &r);
+    }
     for i in 0..n {
         q[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + vt[i]);
         v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
@@ -532,7 +660,9 @@ mod tests {
         // published LP99 frequencies (Hz): rotational, translational (x2), planet (x(N-3)).
         // LP99's rotational coordinates u = r θ make their matrices independent of the
         // radii, which is the consistent geometry used here.
-        let cases: [(usize, &[f64], &[f64], &[f64]); 3] = [
+        // (N, rotational, translational, planet)
+        type Case<'a> = (usize, &'a [f64], &'a [f64], &'a [f64]);
+        let cases: [Case; 3] = [
             (
                 3,
                 &[0.0, 1475.7, 1930.3, 2658.3, 7462.8, 11775.3],
@@ -612,6 +742,7 @@ mod tests {
             duration_s,
             sample_rate_hz: 20_000.0,
             substeps: None,
+            anti_alias: false,
         }
     }
 

@@ -130,30 +130,91 @@ impl GearPhysics {
     }
 }
 
-/// A mesh stiffness table seen by the dynamics: the stiffness at a roll, and where it jumps
-/// (tooth pairs entering at the start of the path of contact and leaving at its end).
-struct TabulatedMesh {
-    table: MeshStiffness,
-    /// Roll at which tooth 0 enters (rad).
+/// Points per segment of [`TabulatedMesh`].
+const SEGMENT_POINTS: usize = 64;
+
+/// A mesh stiffness as the dynamics sees it: the total stiffness of the pairs in contact,
+/// resampled over one planet revolution on segments that end exactly at the jumps (a tooth
+/// pair entering at the start of the path of contact, one leaving at its end), so linear
+/// interpolation never smears a jump and a lookup costs a few nanoseconds (the dynamics
+/// calls it eight times per stage evaluation, millions of times per simulated second).
+///
+/// Within each mesh period P = 2π/Z_p (from the entry roll of tooth 0, e₀) there are two
+/// segments: [0, x) and [x, P), x = (dwell mod P), dwell = path length / r_bp.
+pub(crate) struct TabulatedMesh {
     entry_rad: f64,
-    /// Roll between successive entries, 2π/Z_p (rad).
     period_rad: f64,
-    /// Roll a pair spends in contact (rad): path length over the planet's base radius.
-    dwell_rad: f64,
+    inv_period: f64,
+    /// x / P.
+    split: f64,
+    teeth: usize,
+    /// Per period j: the segment [0, x) then [x, P), `SEGMENT_POINTS + 1` samples each.
+    table: Vec<f64>,
+}
+
+impl TabulatedMesh {
+    pub(crate) fn new(mesh: &MeshStiffness, planet_base_radius_m: f64) -> TabulatedMesh {
+        let entry_rad = mesh.engagement_roll_rad(0);
+        let period_rad = mesh.mesh_period_roll_rad();
+        let dwell_rad = mesh.path_length_m() / planet_base_radius_m;
+        let x = dwell_rad.rem_euclid(period_rad);
+        let split = x / period_rad;
+        let teeth = (std::f64::consts::TAU / period_rad).round() as usize;
+        let n = SEGMENT_POINTS;
+        let mut table = Vec::with_capacity(teeth * 2 * (n + 1));
+        // One-sided limits at the segment ends: sample a hair inside.
+        let inset = 1e-9 * period_rad;
+        for j in 0..teeth {
+            let start = entry_rad + j as f64 * period_rad;
+            for (a, b) in [(0.0, x), (x, period_rad)] {
+                for i in 0..=n {
+                    let r = start + a + (b - a) * i as f64 / n as f64;
+                    let r = r.clamp(start + a + inset, start + b - inset);
+                    table.push(mesh.stiffness(r));
+                }
+            }
+        }
+        TabulatedMesh {
+            entry_rad,
+            period_rad,
+            inv_period: 1.0 / period_rad,
+            split,
+            teeth,
+            table,
+        }
+    }
 }
 
 impl MeshStiffnessModel for TabulatedMesh {
     #[inline]
     fn stiffness(&self, roll_rad: f64) -> f64 {
-        self.table.stiffness(roll_rad)
+        let t = (roll_rad - self.entry_rad) * self.inv_period;
+        let jf = t.floor();
+        let f = t - jf;
+        let j = (jf as i64).rem_euclid(self.teeth as i64) as usize;
+        let n = SEGMENT_POINTS;
+        let (seg, u) = if f < self.split {
+            (2 * j, f / self.split)
+        } else {
+            (2 * j + 1, (f - self.split) / (1.0 - self.split))
+        };
+        let pos = u * n as f64;
+        let i = (pos as usize).min(n - 1);
+        let w = pos - i as f64;
+        let base = seg * (n + 1) + i;
+        self.table[base] + w * (self.table[base + 1] - self.table[base])
     }
 
     fn next_discontinuity(&self, roll_rad: f64) -> Option<f64> {
-        let next_after = |origin: f64| {
-            let k = ((roll_rad - origin) / self.period_rad).floor() + 1.0;
-            origin + k * self.period_rad
+        let t = (roll_rad - self.entry_rad) * self.inv_period;
+        let jf = t.floor();
+        let f = t - jf;
+        let next = if f < self.split {
+            jf + self.split
+        } else {
+            jf + 1.0
         };
-        Some(next_after(self.entry_rad).min(next_after(self.entry_rad + self.dwell_rad)))
+        Some(self.entry_rad + next * self.period_rad)
     }
 }
 
@@ -243,22 +304,22 @@ pub fn build_model(
     };
     let me_sp = me(sun.inertia_kg_m2, rbs, planet.inertia_kg_m2, rbp);
     let me_rp = me(ring.inertia_kg_m2, rbr, planet.inertia_kg_m2, rbp);
-    let k_sp = meshes.sun.first().map(|m| m.mean_stiffness()).unwrap_or(0.0);
-    let k_rp = meshes.ring.first().map(|m| m.mean_stiffness()).unwrap_or(0.0);
+    let k_sp = meshes
+        .sun
+        .first()
+        .map(|m| m.mean_stiffness())
+        .unwrap_or(0.0);
+    let k_rp = meshes
+        .ring
+        .first()
+        .map(|m| m.mean_stiffness())
+        .unwrap_or(0.0);
     let zm = physics.mesh_damping_ratio;
     let initial_roll_rad = (0..geometry.n_planets)
         .map(|n| planet_initial_roll_rad(geometry, n))
         .collect::<Result<Vec<_>, _>>()?;
     let wrap = |table: MeshStiffness| -> Box<dyn MeshStiffnessModel> {
-        let entry_rad = table.engagement_roll_rad(0);
-        let period_rad = table.mesh_period_roll_rad();
-        let dwell_rad = table.path_length_m() / rbp;
-        Box::new(TabulatedMesh {
-            table,
-            entry_rad,
-            period_rad,
-            dwell_rad,
-        })
+        Box::new(TabulatedMesh::new(&table, rbp))
     };
     let model = LateralTorsionalModel {
         planet_angles_rad: geometry.planet_angles_rad.clone(),
@@ -343,5 +404,48 @@ pub fn linear_model(
         sun_mesh_n_per_m: vec![mean_sun_mesh_n_per_m; n],
         ring_mesh_n_per_m: vec![mean_ring_mesh_n_per_m; n],
         carrier_speed_rad_per_s: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gear::geometry::GearParams;
+
+    #[test]
+    fn resampled_mesh_matches_the_tables_and_jumps_where_they_jump() {
+        let g = StageGeometry::new(&GearParams::default()).unwrap();
+        let crack = ToothCrack {
+            level: 0.75,
+            ..ToothCrack::default()
+        };
+        for kind in [MeshKind::SunPlanet, MeshKind::RingPlanet] {
+            let mesh =
+                MeshStiffness::new(&g, kind, 0, Some(&crack), &MeshStiffnessOptions::default())
+                    .unwrap();
+            let fast = TabulatedMesh::new(&mesh, g.planet.base_radius_m);
+            // Away from the jumps the two agree closely everywhere on the revolution.
+            let mut worst = 0.0f64;
+            for i in 0..20_000 {
+                let r = -3.0 + 9.0 * i as f64 / 20_000.0;
+                let next = fast.next_discontinuity(r).unwrap();
+                let prev = next - fast.period_rad;
+                if (next - r).abs() < 1e-6 || (r - prev).abs() < 1e-6 {
+                    continue;
+                }
+                let (a, b) = (mesh.stiffness(r), fast.stiffness(r));
+                worst = worst.max((a - b).abs() / a);
+            }
+            assert!(worst < 2e-4, "{kind:?}: worst relative difference {worst}");
+            // At a predicted jump the tables jump too, by the same amount.
+            let j = fast.next_discontinuity(0.3).unwrap();
+            let (before, after) = (mesh.stiffness(j - 1e-7), mesh.stiffness(j + 1e-7));
+            assert!(
+                (before - after).abs() > 0.05 * before,
+                "{kind:?}: no jump at {j}"
+            );
+            assert!((fast.stiffness(j - 1e-7) - before).abs() < 1e-3 * before);
+            assert!((fast.stiffness(j + 1e-7) - after).abs() < 1e-3 * after);
+        }
     }
 }

@@ -48,8 +48,10 @@ struct Scaled<'a> {
 
 impl Progress for Scaled<'_> {
     fn report(&self, fraction: f64, phrase: &str) {
-        self.inner
-            .report(self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0), phrase);
+        self.inner.report(
+            self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0),
+            phrase,
+        );
     }
     fn cancelled(&self) -> bool {
         self.inner.cancelled()

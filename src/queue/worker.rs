@@ -338,16 +338,14 @@ impl Worker {
                     JobOutput::Document(v) => Ok((v, Vec::new())),
                     JobOutput::Analysis(results, extra) => {
                         match serde_json::from_str::<jobs::analyze::AnalyzeInput>(&job.input) {
-                            Ok(input) => {
-                                finish_analysis(&store, &input, results, spectra_paths)
-                                    .await
-                                    .map(|(mut result, rows)| {
-                                        if let Some(extra) = extra {
-                                            result["simulation"] = extra;
-                                        }
-                                        (result, rows)
-                                    })
-                            }
+                            Ok(input) => finish_analysis(&store, &input, results, spectra_paths)
+                                .await
+                                .map(|(mut result, rows)| {
+                                    if let Some(extra) = extra {
+                                        result["simulation"] = extra;
+                                    }
+                                    (result, rows)
+                                }),
                             Err(e) => Err(crate::store::StoreError::Json(e)),
                         }
                     }
