@@ -21,7 +21,7 @@ use crate::gear::mesh_stiffness::MeshStiffnessSummary;
 use crate::gear::modal::{modal_summary, ModeGroup};
 use crate::gear::outputs::SimulationTable;
 use crate::gear::scenario::{Scenario, SunDrive};
-use crate::gear::simulation::{run, RunSettings, SimulationError, StepChoice};
+use crate::gear::simulation::{check_settings, run, RunSettings, SimulationError, StepChoice};
 use crate::gear::stage_model::{build_model, linear_model, stage_meshes};
 use crate::progress::Progress;
 
@@ -116,24 +116,7 @@ pub fn faulty_planet(scenario: &Scenario) -> usize {
     scenario.crack.as_ref().map(|c| c.planet + 1).unwrap_or(1)
 }
 
-/// Runs a scenario.
-pub fn simulate(
-    scenario: &Scenario,
-    progress: &dyn Progress,
-) -> Result<SimulationRun, SimulateError> {
-    let invalid = |e: &dyn std::fmt::Display| SimulateError::Invalid(e.to_string());
-    progress.report(0.0, "geometry and mesh stiffness");
-    let geometry = StageGeometry::new(&scenario.gear).map_err(|e| invalid(&e))?;
-    if let Some(c) = &scenario.crack {
-        c.validate_for(&geometry).map_err(|e| invalid(&e))?;
-    }
-    let meshes = stage_meshes(&geometry, scenario.crack.as_ref(), &scenario.mesh)
-        .map_err(|e| invalid(&e))?;
-    let planet = faulty_planet(scenario) - 1;
-    let sun_planet_mesh = meshes.sun[planet].summary();
-    let ring_planet_mesh = meshes.ring[planet].summary();
-    let k_sp = meshes.sun[0].mean_stiffness();
-    let k_rp = meshes.ring[0].mean_stiffness();
+fn check_operating(scenario: &Scenario) -> Result<(), SimulateError> {
     let op = &scenario.operating;
     if !(op.sun_speed_hz.is_finite() && op.sun_speed_hz > 0.0 && op.sun_speed_hz < 300.0) {
         return Err(SimulateError::Invalid(format!(
@@ -153,6 +136,65 @@ pub fn simulate(
             op.load_damping_n_m_s
         )));
     }
+    if let Some(t) = op.sun_torque_n_m {
+        if !t.is_finite() {
+            return Err(SimulateError::Invalid(
+                "operating.sun_torque_n_m: must be finite".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The cheap checks of a scenario (everything but the integration): geometry, crack,
+/// physics, operating point, run settings. The service runs them before it answers 202.
+pub fn validate(scenario: &Scenario) -> Result<(), SimulateError> {
+    let invalid = |e: &dyn std::fmt::Display| SimulateError::Invalid(e.to_string());
+    let geometry = StageGeometry::new(&scenario.gear).map_err(|e| invalid(&e))?;
+    if let Some(c) = &scenario.crack {
+        c.validate_for(&geometry).map_err(|e| invalid(&e))?;
+    }
+    scenario.physics.validate().map_err(|e| invalid(&e))?;
+    check_operating(scenario)?;
+    let omega_s = 2.0 * std::f64::consts::PI * scenario.operating.sun_speed_hz;
+    check_settings(&RunSettings {
+        input: SunInput::Speed(omega_s),
+        sun_speed_rad_s: omega_s,
+        settle_s: scenario.settle_s,
+        duration_s: scenario.duration_s,
+        sample_rate_hz: scenario.sample_rate_hz,
+        substeps: scenario.substeps,
+        anti_alias: scenario.anti_alias,
+    })
+    .map_err(|e| invalid(&e))?;
+    if scenario.mesh.table_points > 1_000_000 || scenario.mesh.crack_slices > 10_000 {
+        return Err(SimulateError::Invalid(
+            "mesh.table_points (at most 1e6) or mesh.crack_slices (at most 1e4) too large".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Runs a scenario.
+pub fn simulate(
+    scenario: &Scenario,
+    progress: &dyn Progress,
+) -> Result<SimulationRun, SimulateError> {
+    let invalid = |e: &dyn std::fmt::Display| SimulateError::Invalid(e.to_string());
+    progress.report(0.0, "geometry and mesh stiffness");
+    let geometry = StageGeometry::new(&scenario.gear).map_err(|e| invalid(&e))?;
+    if let Some(c) = &scenario.crack {
+        c.validate_for(&geometry).map_err(|e| invalid(&e))?;
+    }
+    let meshes = stage_meshes(&geometry, scenario.crack.as_ref(), &scenario.mesh)
+        .map_err(|e| invalid(&e))?;
+    let planet = faulty_planet(scenario) - 1;
+    let sun_planet_mesh = meshes.sun[planet].summary();
+    let ring_planet_mesh = meshes.ring[planet].summary();
+    let k_sp = meshes.sun[0].mean_stiffness();
+    let k_rp = meshes.ring[0].mean_stiffness();
+    let op = &scenario.operating;
+    check_operating(scenario)?;
     let omega_s = 2.0 * std::f64::consts::PI * op.sun_speed_hz;
     let (rbs, rbr) = (geometry.sun.base_radius_m, geometry.ring.base_radius_m);
     let omega_c = omega_s * rbs / (rbs + rbr);
@@ -169,17 +211,10 @@ pub fn simulate(
     .map_err(|e| invalid(&e))?;
     let input = match op.drive {
         SunDrive::Speed => SunInput::Speed(omega_s),
-        SunDrive::Torque => {
-            let t = op
-                .sun_torque_n_m
-                .unwrap_or(op.load_torque_n_m * rbs / (rbs + rbr));
-            if !t.is_finite() {
-                return Err(SimulateError::Invalid(
-                    "operating.sun_torque_n_m: must be finite".into(),
-                ));
-            }
-            SunInput::Torque(t)
-        }
+        SunDrive::Torque => SunInput::Torque(
+            op.sun_torque_n_m
+                .unwrap_or(op.load_torque_n_m * rbs / (rbs + rbr)),
+        ),
     };
     let settings = RunSettings {
         input,

@@ -1099,3 +1099,160 @@ async fn multipart_upload_with_options_part_and_separate_encoder_file() {
     )
     .await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn simulations_run_as_jobs_attach_to_assets_and_serve_their_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(dir.path(), &["--workers", "2"], &[]);
+    let c = client();
+    let submit = |body: Value| {
+        let c = c.clone();
+        let url = s.url("/v1/simulations");
+        async move { c.post(url).json(&body).send().await.unwrap() }
+    };
+    // A healthy baseline and a cracked record on one asset, short records.
+    let mut ids = Vec::new();
+    for (preset, baseline, at) in [
+        ("g0", true, "2026-01-01T00:00:00Z"),
+        ("g75", false, "2026-02-01T00:00:00Z"),
+    ] {
+        let r = submit(json!({
+            "preset": preset,
+            "set": {"duration_s": 1.0, "settle_s": 0.1},
+            "asset": "sim-rig",
+            "baseline": baseline,
+            "measured_at": at,
+        }))
+        .await;
+        assert_eq!(r.status().as_u16(), 202);
+        assert!(r.headers().contains_key("location"));
+        let body: Value = r.json().await.unwrap();
+        assert_eq!(body["kind"], "simulate");
+        assert!(body["record_id"].is_string());
+        let id = body["id"].as_str().unwrap().to_string();
+        // One after the other, so the cracked record's result sees the baseline.
+        let j = wait_job(&c, &s, &id, &["succeeded", "failed"]).await;
+        assert_eq!(j["state"], "succeeded", "{j}");
+        ids.push(id);
+    }
+    let result = get_json(&c, &s.url(&format!("/v1/jobs/{}/result", ids[1]))).await;
+    let summary = &result["simulation"]["summary"];
+    assert!((summary["frequencies"]["mesh_hz"].as_f64().unwrap() - 160.2435).abs() < 1e-3);
+    assert!(summary["step"]["omega_h"].as_f64().unwrap() <= 0.5 + 1e-9);
+    let f_sp1 = result["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["channel"] == "f_sp1")
+        .unwrap();
+    // IRatio against the healthy simulated baseline: the crack raises FM4 and M6A.
+    assert!(
+        f_sp1["iratio_percent"]["fm4"].as_f64().unwrap() > 50.0,
+        "{f_sp1}"
+    );
+    assert!(f_sp1["iratio_percent"]["m6a"].as_f64().unwrap() > 50.0);
+
+    // The trend of the asset holds both simulated records.
+    let trend = get_json(
+        &c,
+        &s.url("/v1/assets/sim-rig/trend?indicator=fm4&channel=f_sp1"),
+    )
+    .await;
+    assert_eq!(trend["points"].as_array().unwrap().len(), 2, "{trend}");
+
+    // The series downloads as the CSV `motorgear analyze` reads.
+    let r = c
+        .get(s.url(&format!("/v1/simulations/{}/series", ids[0])))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    assert!(r.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("text/csv"));
+    let text = r.text().await.unwrap();
+    assert!(text.starts_with("time,sun_angle,carrier_angle,f_sp1,"));
+    assert_eq!(text.lines().count(), 20_001);
+
+    // Unattached: the result document carries the reports directly.
+    let r = submit(json!({"preset": "g25", "set": {"duration_s": 0.5, "settle_s": 0.05}})).await;
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let j = wait_job(&c, &s, &id, &["succeeded", "failed"]).await;
+    assert_eq!(j["state"], "succeeded", "{j}");
+    let doc = get_json(&c, &s.url(&format!("/v1/jobs/{id}/result"))).await;
+    assert!(doc["records"].as_array().unwrap().len() >= 10);
+    assert!(doc["simulation"]["series"]["samples"].as_u64().unwrap() == 10_000);
+
+    // Bad scenarios are refused before any job exists, naming the field.
+    let p = problem(submit(json!({"preset": "g9"})).await, 422).await;
+    assert_eq!(p["field"], "preset");
+    let p = problem(
+        submit(json!({"preset": "g0", "set": {"crack.level": 2}})).await,
+        422,
+    )
+    .await;
+    assert!(p["detail"].as_str().unwrap().contains("level"), "{p}");
+    let p = problem(
+        submit(json!({"scenario": {"gear": {"module_m": -1}}})).await,
+        422,
+    )
+    .await;
+    assert!(p["detail"].as_str().unwrap().contains("module_m"), "{p}");
+    let p = problem(submit(json!({"scenario": {"duration_s": 1e6}})).await, 422).await;
+    assert_eq!(p["field"], "duration_s");
+    let p = problem(submit(json!({"presets": "g0"})).await, 400).await;
+    assert!(p["detail"].as_str().unwrap().contains("presets"), "{p}");
+    // The series of a job that is not a simulation is 404.
+    let r = c
+        .get(s.url("/v1/simulations/nope/series"))
+        .send()
+        .await
+        .unwrap();
+    problem(r, 404).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn mesh_stiffness_route_matches_the_cli_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(dir.path(), &["--workers", "0"], &[]);
+    let c = client();
+    let healthy = get_json(&c, &s.url("/v1/mesh-stiffness?points=480")).await;
+    let cracked = get_json(
+        &c,
+        &s.url("/v1/mesh-stiffness?pair=sun-planet&crack_level=0.5&points=480"),
+    )
+    .await;
+    let h: Vec<f64> = serde_json::from_value(healthy["stiffness_n_per_m"].clone()).unwrap();
+    let k: Vec<f64> = serde_json::from_value(cracked["stiffness_n_per_m"].clone()).unwrap();
+    assert_eq!(h.len(), 480);
+    assert_eq!(cracked["angle_rad"].as_array().unwrap().len(), 480);
+    assert!(h.iter().zip(&k).all(|(a, b)| b <= a));
+    assert!(h.iter().zip(&k).any(|(a, b)| b < &(a * 0.99)));
+    let ring = get_json(&c, &s.url("/v1/mesh-stiffness?pair=ring-planet&points=10")).await;
+    assert_eq!(ring["pair"], "ring-planet");
+    let r = c
+        .get(s.url("/v1/mesh-stiffness?pair=sun-ring"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(problem(r, 422).await["field"], "pair");
+    let r = c
+        .get(s.url("/v1/mesh-stiffness?crack_level=1.5"))
+        .send()
+        .await
+        .unwrap();
+    assert!(problem(r, 422).await["detail"]
+        .as_str()
+        .unwrap()
+        .contains("level"));
+    let r = c
+        .get(s.url("/v1/mesh-stiffness?points=abc"))
+        .send()
+        .await
+        .unwrap();
+    problem(r, 400).await;
+}

@@ -10,9 +10,11 @@ pub mod auth;
 pub mod health;
 pub mod idempotency;
 pub mod jobs;
+pub mod mesh_stiffness;
 pub mod problem;
 pub mod query_options;
 pub mod records;
+pub mod simulations;
 pub mod time_format;
 pub mod upload;
 
@@ -96,6 +98,13 @@ fn definitions() -> Vec<Def> {
             get(records::spectra),
         ),
         ("/v1/assets/{asset}/trend", &["GET"], get(assets::trend)),
+        ("/v1/simulations", &["POST"], post(simulations::submit)),
+        (
+            "/v1/simulations/{id}/series",
+            &["GET"],
+            get(simulations::series),
+        ),
+        ("/v1/mesh-stiffness", &["GET"], get(mesh_stiffness::get)),
     ]
 }
 

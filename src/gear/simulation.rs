@@ -237,7 +237,8 @@ pub fn choose_step(
     }
 }
 
-fn check_settings(s: &RunSettings) -> Result<(), SimulationError> {
+/// Checks the run settings' ranges.
+pub fn check_settings(s: &RunSettings) -> Result<(), SimulationError> {
     let bad =
         |field: &'static str, reason: String| Err(SimulationError::Settings { field, reason });
     if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 600.0) {

@@ -85,7 +85,8 @@ pub enum StageModelError {
 }
 
 impl GearPhysics {
-    fn validate(&self) -> Result<(), StageModelError> {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), StageModelError> {
         let positive = [
             ("carrier_mass_kg", self.carrier_mass_kg),
             ("carrier_inertia_kg_m2", self.carrier_inertia_kg_m2),

@@ -132,8 +132,9 @@ pub fn run(input: &SimulateInput, progress: &dyn Progress) -> Result<JobOutput, 
             .into_iter()
             .filter_map(|r| serde_json::to_value(r.report).ok())
             .collect();
-        let mut doc = simulation;
-        doc["records"] = serde_json::Value::Array(reports);
-        Ok(JobOutput::Document(doc))
+        Ok(JobOutput::Document(serde_json::json!({
+            "simulation": simulation,
+            "records": reports,
+        })))
     }
 }
