@@ -148,7 +148,11 @@ pub(crate) struct TabulatedMesh {
     inv_period: f64,
     /// x / P.
     split: f64,
+    inv_split: f64,
+    inv_rest: f64,
     teeth: usize,
+    teeth_f: f64,
+    inv_teeth: f64,
     /// Per period j: the segment [0, x) then [x, P), `SEGMENT_POINTS + 1` samples each.
     table: Vec<f64>,
 }
@@ -180,7 +184,11 @@ impl TabulatedMesh {
             period_rad,
             inv_period: 1.0 / period_rad,
             split,
+            inv_split: 1.0 / split,
+            inv_rest: 1.0 / (1.0 - split),
             teeth,
+            teeth_f: teeth as f64,
+            inv_teeth: 1.0 / teeth as f64,
             table,
         }
     }
@@ -189,15 +197,17 @@ impl TabulatedMesh {
 impl MeshStiffnessModel for TabulatedMesh {
     #[inline]
     fn stiffness(&self, roll_rad: f64) -> f64 {
+        // Mesh periods since tooth 0's entry, wrapped to one revolution without a division.
         let t = (roll_rad - self.entry_rad) * self.inv_period;
-        let jf = t.floor();
-        let f = t - jf;
-        let j = (jf as i64).rem_euclid(self.teeth as i64) as usize;
+        let w = t - (t * self.inv_teeth).floor() * self.teeth_f;
+        let jf = w.floor();
+        let f = w - jf;
+        let j = (jf as usize).min(self.teeth - 1);
         let n = SEGMENT_POINTS;
         let (seg, u) = if f < self.split {
-            (2 * j, f / self.split)
+            (2 * j, f * self.inv_split)
         } else {
-            (2 * j + 1, (f - self.split) / (1.0 - self.split))
+            (2 * j + 1, (f - self.split) * self.inv_rest)
         };
         let pos = u * n as f64;
         let i = (pos as usize).min(n - 1);
