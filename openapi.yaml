@@ -17,6 +17,12 @@ info:
     The query parameters of an upload are the flags of `motorgear analyze` in snake_case
     (`--period-samples 2151` becomes `period_samples=2151`), with the same defaults.
 
+    Simulations (`POST /v1/simulations`, as `motorgear simulate`) run a scenario of the
+    lateral-torsional stage model as a job, keep its time series as CSV and analyse it like
+    an upload; attached to an asset, the simulated record joins the asset's trend.
+    `GET /v1/mesh-stiffness` (as `motorgear mesh-stiffness`) gives a mesh's time-varying
+    stiffness. Units are SI, named in the field names (`_m`, `_hz`, `_n_per_m`, ...).
+
     Every error is an RFC 9457 problem document (`application/problem+json`).
   license:
     name: see the repository
@@ -34,6 +40,8 @@ tags:
     description: assets and their fault trends
   - name: records
     description: uploads (measurements) of an asset and their analyses
+  - name: simulations
+    description: simulated records of the gear stage and its mesh stiffness
 
 paths:
   /healthz:
@@ -134,7 +142,7 @@ paths:
             $ref: '#/components/schemas/JobState'
         - name: kind
           in: query
-          description: Only jobs of this kind (`analyze`, `test-sleep`, `test-panic`).
+          description: Only jobs of this kind (`analyze`, `simulate`, `test-sleep`, `test-panic`).
           schema:
             type: string
           example: analyze
@@ -227,9 +235,10 @@ paths:
       summary: Result of a succeeded job
       description: |
         The result document of a succeeded job; it never changes (`Cache-Control:
-        max-age=31536000, immutable`). An analysis job gives `JobResult`, a `test-sleep` job
-        `TestSleepResult`. A job that is queued, running, cancelled or failed gives 409 (for
-        a failed job the detail carries the job's error detail).
+        max-age=31536000, immutable`). An analysis job gives `JobResult`, a simulation job
+        `SimulationResult` (or `SimulationAnalysisResult` when attached to an asset), a
+        `test-sleep` job `TestSleepResult`. A job that is queued, running, cancelled or
+        failed gives 409 (for a failed job the detail carries the job's error detail).
       parameters:
         - $ref: '#/components/parameters/JobId'
       responses:
@@ -246,6 +255,8 @@ paths:
               schema:
                 anyOf:
                   - $ref: '#/components/schemas/JobResult'
+                  - $ref: '#/components/schemas/SimulationAnalysisResult'
+                  - $ref: '#/components/schemas/SimulationResult'
                   - $ref: '#/components/schemas/TestSleepResult'
         '401':
           $ref: '#/components/responses/Unauthorized'
@@ -699,6 +710,247 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '404':
           $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/simulations:
+    post:
+      tags: [simulations]
+      operationId: submitSimulation
+      summary: Simulate a scenario and queue the analysis of its series
+      description: |
+        Queues a `simulate` job (3 attempts). The job integrates the lateral-torsional model
+        of the planetary stage for the scenario, writes the recorded time series as CSV
+        (`series_url`, available once the job has succeeded), and passes that CSV through
+        the diagnostics pipeline unchanged: ASA over planet revolutions (encoder
+        `sun_angle`, kind `angle`, target `planet`, the scenario's tooth counts) of every
+        mesh force `f_sp1..N`, `f_rp1..N` and of the housing acceleration `ring_ax`,
+        `ring_ay`. Answers 202 with the job, `series_url`, `faulty_planet`, `record_id` (with
+        `asset`) and `Location: /v1/jobs/{id}`. The result (`GET /v1/jobs/{id}/result`) is a
+        `SimulationResult`, or a `SimulationAnalysisResult` with `asset`.
+
+        The scenario is `scenario` (members not given take the `Scenario` defaults), or the
+        preset `preset` (`g0` healthy; `g25`, `g50`, `g75` a root crack of level 25, 50 or
+        75 % on tooth 0 of planet 1: the paper's decoupled cases, sun driven at 14.911 Hz,
+        35 % load), or with neither the defaults (healthy, named `custom`). `set` then
+        overrides members by dotted key, as the CLI's `--set`
+        (`{"crack.level": 0.5, "operating.load_torque_n_m": 200}`); setting a member of an
+        absent `crack` creates the crack with its defaults first.
+
+        With `asset`, the series also becomes a record of that asset, created at once (with
+        `measured_at`, `baseline` and `label`; its `upload_bytes` is 0) and analysed like an
+        upload: NA4 and IRatio against the asset's history, so it joins the asset's records
+        and trend. Deleting the record deletes the series too.
+
+        Checked before answering: a body that is not JSON (or over 1 MiB), unknown members,
+        ill-typed members and a malformed `asset` (`field` `asset`) give 400. `preset`
+        together with `scenario`, an unknown preset (`field` `preset`), a `scenario` that
+        does not deserialise (an unknown or ill-typed member; `field` `scenario`), an
+        override that cannot be applied (`field` `set.<key>`), `duration_s` above the
+        service's limit of 60 s (`field` `duration_s`), a malformed `measured_at` (`field`
+        `measured_at`), and a geometry, crack, physics, operating point or run setting out of
+        range or inconsistent (the detail names the member) give 422. What needs the mesh
+        tables (`mesh.table_points` below 16, `mesh.crack_slices` 0, `mesh.spacing_errors_m`,
+        `mesh.nominal_force_n`) and an integration that diverges fail the job instead
+        (error kind `invalid`).
+
+        `Idempotency-Key` (scoped to this route): a retry with the same key and the same
+        resolved scenario (after preset and overrides), `asset`, `measured_at`, `baseline`,
+        `label` and `priority` returns the first job (202, `Idempotent-Replayed: true`; that
+        body has `series_url` but neither `faulty_planet` nor `record_id`) and queues
+        nothing; the same key with a different request is a 422.
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SimulationRequest'
+            examples:
+              preset:
+                summary: A cracked preset, shortened, attached to an asset
+                value:
+                  preset: g75
+                  set:
+                    duration_s: 1.0
+                    settle_s: 0.1
+                  asset: sim-rig
+                  measured_at: '2026-02-01T00:00:00Z'
+              scenario:
+                summary: A scenario document
+                value:
+                  scenario:
+                    name: heavy-load
+                    operating:
+                      load_torque_n_m: 250
+                    crack:
+                      planet: 1
+                      level: 0.5
+                    duration_s: 2
+      responses:
+        '202':
+          description: Queued (or replayed); poll the `Location`.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+            Idempotent-Replayed:
+              $ref: '#/components/headers/IdempotentReplayed'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SimulationAccepted'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/simulations/{id}/series:
+    get:
+      tags: [simulations]
+      operationId: getSimulationSeries
+      summary: Time series of a simulation (CSV)
+      description: |
+        The recorded time series of a succeeded `simulate` job, streamed as CSV
+        (`Content-Type: text/csv; charset=utf-8`, `Content-Disposition: attachment;
+        filename="simulation.csv"`): the file `motorgear analyze` reads (`--signal f_sp1
+        --encoder sun_angle --encoder-kind angle --target planet`). A header row, then one
+        row per sample (round(`duration_s` × `sample_rate_hz`) rows, recorded after
+        `settle_s`), every value in its shortest round-trip decimal form. N is the number of
+        planets (`gear.n_planets`); the columns, in this order (also listed with their units
+        in the result's `simulation.series.columns`):
+
+        | column | unit | meaning |
+        |---|---|---|
+        | `time` | s | from the start of the record (after settling) |
+        | `sun_angle` | rad | sun shaft angle, unwrapped: the encoder |
+        | `carrier_angle` | rad | carrier angle, unwrapped |
+        | `f_sp1..N` | N | sun-planet mesh force of planet n (planet 1 is the cracked one by default) |
+        | `f_rp1..N` | N | ring-planet mesh force |
+        | `ring_ax`, `ring_ay` | m/s² | ring (housing) acceleration in the housing frame |
+        | `sun_speed_hz`, `carrier_speed_hz` | Hz | absolute shaft speeds |
+        | `planet_speed_hz1..N` | Hz | planet spin relative to the carrier, positive in its running direction |
+        | `dte_sp1..N`, `dte_rp1..N` | m | dynamic transmission error: mesh deflection along the line of action |
+        | `k_sp1..N`, `k_rp1..N` | N/m | mesh stiffness at that instant |
+        | `sun_torque` | N m | torque on the sun from its input (the drive's torque for a prescribed speed) |
+
+        404 when the id is not a `simulate` job, or when its series was deleted (with the
+        record of a simulation attached to an asset). 409 while the job is queued or
+        running, and when it failed or was cancelled.
+      parameters:
+        - $ref: '#/components/parameters/JobId'
+      responses:
+        '200':
+          description: The series.
+          headers:
+            Content-Disposition:
+              description: Always `attachment; filename="simulation.csv"`.
+              schema:
+                type: string
+                const: 'attachment; filename="simulation.csv"'
+          content:
+            text/csv:
+              schema:
+                type: string
+              example: |
+                time,sun_angle,carrier_angle,f_sp1,f_sp2,f_sp3,f_sp4,f_rp1,f_rp2,f_rp3,f_rp4,ring_ax,ring_ay,sun_speed_hz,carrier_speed_hz,planet_speed_hz1,planet_speed_hz2,planet_speed_hz3,planet_speed_hz4,dte_sp1,dte_sp2,dte_sp3,dte_sp4,dte_rp1,dte_rp2,dte_rp3,dte_rp4,k_sp1,k_sp2,k_sp3,k_sp4,k_rp1,k_rp2,k_rp3,k_rp4,sun_torque
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '409':
+          $ref: '#/components/responses/Conflict'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/mesh-stiffness:
+    get:
+      tags: [simulations]
+      operationId: getMeshStiffness
+      summary: Time-varying mesh stiffness of a planet's mesh
+      description: |
+        The total mesh stiffness of planet 1's (index 0) sun-planet or ring-planet mesh over
+        one planet revolution relative to the carrier (potential energy method, paper eqs
+        6-7), healthy or with a root crack on one of that planet's teeth, for the default
+        stage (the `GearParams` defaults: the paper's PG1, 13/24/62, four planets) with the
+        default `MeshStiffnessOptions`; the same document as `motorgear mesh-stiffness
+        --json`. Computed on request. The parameters are the CLI's flags in snake_case.
+
+        Unknown parameters and values of the wrong type (`points=abc`, a negative
+        `crack_tooth`) give 400. A `pair` other than the two meshes (`field` `pair`),
+        `points` outside 2 to 100000 (`field` `points`) and crack values out of range
+        (`field` `crack`, the detail naming the parameter) give 422.
+      parameters:
+        - name: pair
+          in: query
+          description: The mesh.
+          schema:
+            type: string
+            enum: [sun-planet, ring-planet]
+            default: sun-planet
+        - name: crack_level
+          in: query
+          description: |
+            Crack level (fraction): the cracked fraction of the face width, W_c / L (the
+            paper's measure); 0 is healthy.
+          schema:
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0
+        - name: crack_depth_ratio
+          in: query
+          description: |
+            Crack depth at the cracked face relative to the deepest possible, q_max = h_root /
+            sin ν (fraction; 0 is healthy).
+          schema:
+            type: number
+            minimum: 0
+            exclusiveMaximum: 1
+            default: 0.5
+        - name: crack_angle_deg
+          in: query
+          description: ν, the crack's angle to the tooth centre-line (degrees).
+          schema:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 90
+            default: 45
+        - name: crack_tooth
+          in: query
+          description: The cracked planet tooth (0-based, below Z_p = 24).
+          schema:
+            type: integer
+            minimum: 0
+            maximum: 23
+            default: 0
+        - name: points
+          in: query
+          description: Evenly spaced planet rolls over the revolution, from 0.
+          schema:
+            type: integer
+            minimum: 2
+            maximum: 100000
+            default: 2400
+      responses:
+        '200':
+          description: The curve and its summary.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MeshStiffnessReport'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -1165,7 +1417,9 @@ components:
             status: 403
             detail: this token has the read scope; writes need a write token
     NotFound:
-      description: No such job, asset, record, channel or spectrum (or the route is disabled).
+      description: |
+        No such job, asset, record, channel, spectrum, simulation or simulation series (or the
+        route is disabled).
       content:
         application/problem+json:
           schema:
@@ -1211,8 +1465,9 @@ components:
     Unprocessable:
       description: |
         Well-formed but not acceptable: contradicting options, a CSV header without a
-        selected column, an unknown test job kind, or an Idempotency-Key reused with a
-        different request.
+        selected column, an unknown test job kind, an invalid simulation scenario, preset or
+        override, a mesh-stiffness parameter out of range, or an Idempotency-Key reused with
+        a different request.
       content:
         application/problem+json:
           schema:
@@ -1333,7 +1588,7 @@ components:
         kind:
           type: string
           description: Job kind.
-          enum: [analyze, test-sleep, test-panic]
+          enum: [analyze, simulate, test-sleep, test-panic]
         state:
           $ref: '#/components/schemas/JobState'
         priority:
@@ -1343,7 +1598,9 @@ components:
           description: Higher runs first.
         asset:
           type: [string, 'null']
-          description: The asset of an analysis job; null for test jobs.
+          description: |
+            The asset of an analysis job or of a simulation attached to one; null for test
+            jobs and unattached simulations.
         attempts:
           type: integer
           description: Attempts started so far.
@@ -1562,7 +1819,7 @@ components:
           description: Marked as a healthy baseline record.
         upload_bytes:
           type: integer
-          description: Size of the upload (bytes; CSV and encoder CSV).
+          description: Size of the upload (bytes; CSV and encoder CSV); 0 for a simulated record.
         created_at:
           type: string
           format: date-time
@@ -1982,7 +2239,9 @@ components:
       properties:
         file:
           type: string
-          description: The upload's label (`upload.csv` when none was given).
+          description: |
+            The upload's label (`upload.csv` when none was given); for a simulation its
+            `label` (default `simulation <scenario name>`).
         channel:
           type: string
           description: Signal column.
@@ -2206,3 +2465,875 @@ components:
         encoder_kind: pulse-times
         ppr: 60
         target: planet
+
+    # Simulations (POST /v1/simulations, GET /v1/simulations/{id}/series) and
+    # GET /v1/mesh-stiffness.
+    SimulationRequest:
+      type: object
+      description: |
+        Body of `POST /v1/simulations`. Every member is optional: `{}` simulates the default
+        (healthy) scenario. Unknown members are a 400.
+      additionalProperties: false
+      properties:
+        preset:
+          type: [string, 'null']
+          enum: [g0, g25, g50, g75, null]
+          default: null
+          description: |
+            A preset to start from (another value is a 422): the paper's decoupled cases
+            (table 5), `g0` healthy, `gN` a root crack of level N % on tooth 0 of planet 1
+            (index 0), sun driven at 14.911 Hz, 35 % load (144.8 N m). Not with `scenario`.
+        scenario:
+          description: |
+            A scenario (members not given take their defaults); not with `preset`. Errors in
+            it are a 422 with `field` `scenario`.
+          default: null
+          anyOf:
+            - $ref: '#/components/schemas/Scenario'
+            - type: 'null'
+        set:
+          type: object
+          additionalProperties: true
+          default: {}
+          description: |
+            Overrides applied last, as the CLI's `--set`: dotted keys into the scenario
+            document, values any JSON (`{"crack.level": 0.5, "gear.module_m": 0.003}`). An
+            unknown key or a value of the wrong type is a 422 with `field` `set.<key>`.
+          example:
+            crack.level: 0.5
+            operating.load_torque_n_m: 200
+        asset:
+          type: [string, 'null']
+          pattern: '^[A-Za-z0-9_\-][A-Za-z0-9._\-]{0,127}$'
+          default: null
+          description: |
+            Attach the simulated record to this asset (created if new): it then appears in
+            the asset's records and trend. 1 to 128 letters, digits, `.`, `_` or `-`, not
+            starting with `.` (400 otherwise).
+        measured_at:
+          type: [string, 'null']
+          format: date-time
+          default: null
+          description: |
+            Measurement time of the attached record, RFC 3339 (422 when malformed); default
+            the time the request is received. Ignored without `asset`.
+        baseline:
+          type: boolean
+          default: false
+          description: Mark the attached record as a healthy baseline record.
+        label:
+          type: [string, 'null']
+          default: null
+          description: |
+            Label of the attached record, and the `file` of the record objects (default
+            `simulation <scenario name>`).
+        priority:
+          type: integer
+          default: 0
+          description: Queue priority, higher runs first (clamped to -100..100).
+
+    SimulationAccepted:
+      description: |
+        The simulation job, with the URL of its series and, when attached to an asset, the id
+        of the record made of it.
+      allOf:
+        - $ref: '#/components/schemas/Job'
+        - type: object
+          required: [series_url]
+          properties:
+            series_url:
+              type: string
+              description: The series (CSV) once the job has succeeded, `/v1/simulations/{id}/series`.
+              example: /v1/simulations/01936f3e-8a4b-7c2d-9e1f-0a1b2c3d4e5f/series
+            faulty_planet:
+              type: integer
+              minimum: 1
+              description: |
+                The planet (1-based, as in the column names) whose mesh forces carry the
+                crack: the cracked one, else 1. Absent on a replay.
+            record_id:
+              type: string
+              description: |
+                The record (UUIDv7), `/v1/assets/{asset}/records/{record_id}`; only with
+                `asset`, and absent on a replay.
+
+    Scenario:
+      type: object
+      description: |
+        A simulation scenario (also the `--scenario` file of `motorgear simulate`): tooth
+        geometry and material, masses and supports, mesh stiffness tabulation, operating
+        point, crack, duration and sampling. Every member has a default (the default
+        scenario is the preset `g0` named `custom`); a document names only what it changes.
+        Unknown members are errors. SI units throughout, named in the member names.
+      additionalProperties: false
+      properties:
+        name:
+          type: string
+          default: custom
+          description: Name (a preset's name, or the user's).
+        gear:
+          $ref: '#/components/schemas/GearParams'
+        physics:
+          $ref: '#/components/schemas/GearPhysics'
+        mesh:
+          $ref: '#/components/schemas/MeshStiffnessOptions'
+        operating:
+          $ref: '#/components/schemas/OperatingPoint'
+        crack:
+          description: A planet tooth root crack, or null (healthy).
+          default: null
+          anyOf:
+            - $ref: '#/components/schemas/ToothCrack'
+            - type: 'null'
+        duration_s:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 60
+          default: 3
+          description: |
+            Recorded duration (s). The service accepts up to 60 s (422 beyond; the CLI up to
+            600 s); duration × sample rate at most 2e8 samples.
+        settle_s:
+          type: number
+          minimum: 0
+          maximum: 60
+          default: 0.2
+          description: Simulated time before recording (s), so the start transient decays.
+        sample_rate_hz:
+          type: number
+          minimum: 100
+          maximum: 1000000
+          default: 20000
+          description: Output sample rate (Hz).
+        substeps:
+          type: [integer, 'null']
+          minimum: 1
+          maximum: 4294967295
+          default: null
+          description: |
+            Integration steps per output sample; null: chosen from the highest natural
+            frequency of the linearised equations.
+        anti_alias:
+          type: boolean
+          default: true
+          description: |
+            Low-pass every recorded signal (8th-order Butterworth at 0.35 × the sample rate)
+            before sampling, as an acquisition system would. When on, at least 64 output
+            samples are simulated before the record starts (the filter's warm-up), whatever
+            `settle_s` says.
+
+    GearParams:
+      type: object
+      description: |
+        Design parameters of the single planetary stage (ring fixed). The defaults are the
+        paper's PG1 (table 1: Z_s 13, Z_p 24, Z_r 62, four planets) with m = 2.5 mm, α = 20°,
+        b = 25 mm, h_a* = 1, c* = 0.25, x_p = x_r = 0.10, x_s solved (≈ 0.447), steel. Every
+        member has a default; unknown members are errors. Beyond the ranges given here, the
+        derived geometry is checked (pointed tips, interference, clearances, assembly),
+        naming the member to change.
+      additionalProperties: false
+      properties:
+        sun_teeth:
+          type: integer
+          minimum: 6
+          default: 13
+          description: Sun teeth Z_s.
+        planet_teeth:
+          type: integer
+          minimum: 6
+          default: 24
+          description: Planet teeth Z_p.
+        ring_teeth:
+          type: integer
+          minimum: 10
+          default: 62
+          description: Ring teeth Z_r, at least Z_p + 4.
+        n_planets:
+          type: integer
+          minimum: 1
+          default: 4
+          description: Number of planets N (at most Z_s + Z_r without `planet_angles_deg`).
+        module_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.0025
+          description: Module m (m).
+        pressure_angle_deg:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 45
+          default: 20
+          description: Reference pressure angle α (degrees).
+        face_width_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.025
+          description: Face width b (m).
+        addendum_coefficient:
+          type: number
+          exclusiveMinimum: 0
+          default: 1
+          description: Addendum coefficient h_a* (dimensionless, in modules).
+        clearance_coefficient:
+          type: number
+          minimum: 0
+          default: 0.25
+          description: Bottom clearance coefficient c* (dimensionless, in modules).
+        x_sun:
+          type: [number, 'null']
+          default: null
+          description: |
+            Sun profile shift coefficient x_s (dimensionless); null: solved so the
+            sun-planet operating centre distance equals the ring-planet one.
+        x_planet:
+          type: number
+          default: 0.1
+          description: Planet profile shift coefficient x_p (dimensionless).
+        x_ring:
+          type: number
+          default: 0.1
+          description: |
+            Ring profile shift coefficient x_r (dimensionless; positive moves the cutter
+            radially outwards, widening the ring's tooth space).
+        planet_gap_coefficient:
+          type: number
+          minimum: 0
+          default: 0.25
+          description: |
+            Minimum radial clearance between adjacent planets' tip circles (in modules);
+            planet tips are shortened as far as needed to keep it.
+        sun_bore_radius_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.007
+          description: Sun bore radius r_int (m), inner radius of the sun blank.
+        planet_bore_radius_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.01
+          description: Planet bore radius r_int (m), inner radius of the planet blank.
+        ring_outer_radius_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.0925
+          description: Ring outer radius (m), outer radius of the ring blank (sets its inertia).
+        youngs_modulus_pa:
+          type: number
+          exclusiveMinimum: 0
+          default: 206000000000
+          description: Young's modulus E (Pa).
+        poisson_ratio:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 0.5
+          default: 0.3
+          description: Poisson's ratio ν (dimensionless).
+        density_kg_per_m3:
+          type: number
+          exclusiveMinimum: 0
+          default: 7850
+          description: Density (kg/m³).
+        planet_angles_deg:
+          type: [array, 'null']
+          items:
+            type: number
+          default: null
+          description: |
+            Planet angles ψ_n (degrees), carrier frame, in the sun's forward direction, one
+            per planet; null: the assemblable angles 2πk_n/(Z_s + Z_r) nearest to equal
+            spacing. Non-assemblable angles are accepted (flagged in the geometry).
+
+    GearPhysics:
+      type: object
+      description: |
+        Masses, supports and damping of the stage (the tooth geometry is in `GearParams`).
+        Defaults: carrier 2 kg and 5e-3 kg m²; the sun's blank plus a 0.3 kg, 3e-5 kg m²
+        share of its shaft; bearings and supports 1e8 N/m, ring torsional restraint 1e9 N/m
+        (Lin & Parker 1999); mesh damping ratio 0.05, support damping ratio 0.02. Every member
+        has a default; unknown members are errors. Stiffnesses, carrier mass and inertia must
+        be positive and below 1e15.
+      additionalProperties: false
+      properties:
+        carrier_mass_kg:
+          type: number
+          exclusiveMinimum: 0
+          default: 2
+          description: Carrier mass without the planets (kg).
+        carrier_inertia_kg_m2:
+          type: number
+          exclusiveMinimum: 0
+          default: 0.005
+          description: Carrier polar moment of inertia (kg m²).
+        sun_shaft_mass_kg:
+          type: number
+          minimum: 0
+          default: 0.3
+          description: Mass added to the sun's blank for its shaft (kg).
+        sun_shaft_inertia_kg_m2:
+          type: number
+          minimum: 0
+          default: 0.00003
+          description: Inertia added to the sun's blank for its shaft (kg m²).
+        sun_bearing_n_per_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 100000000
+          description: Sun bearing stiffness, radial (N/m).
+        carrier_bearing_n_per_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 100000000
+          description: Carrier bearing stiffness, radial (N/m).
+        ring_support_n_per_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 100000000
+          description: Ring support stiffness to the housing, radial (N/m).
+        ring_torsional_n_per_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 1000000000
+          description: Ring torsional restraint in translational units, k_ru = K_θ / r_br² (N/m).
+        planet_bearing_n_per_m:
+          type: number
+          exclusiveMinimum: 0
+          default: 100000000
+          description: Planet bearing stiffness, radial and tangential (N/m).
+        mesh_damping_ratio:
+          type: number
+          minimum: 0
+          maximum: 1
+          default: 0.05
+          description: Mesh damping ratio ζ_m (dimensionless); c = 2 ζ_m √(k̄ m_e), m_e the pair's equivalent mass.
+        support_damping_ratio:
+          type: number
+          minimum: 0
+          maximum: 1
+          default: 0.02
+          description: Support damping ratio ζ_b (dimensionless); c = 2 ζ_b √(k m) with the supported body's mass.
+
+    MeshStiffnessOptions:
+      type: object
+      description: |
+        How the mesh stiffness is tabulated. Every member has a default; unknown members are
+        errors. Apart from the upper bounds, these are checked when the job runs (the job
+        fails with error kind `invalid`).
+      additionalProperties: false
+      properties:
+        table_points:
+          type: integer
+          minimum: 16
+          maximum: 1000000
+          default: 256
+          description: |
+            Points of the single-pair stiffness tables over the path of contact (linear
+            interpolation between them).
+        crack_slices:
+          type: integer
+          minimum: 1
+          maximum: 10000
+          default: 40
+          description: Slices of the face width for the cracked tooth (slice method).
+        spacing_errors_m:
+          type: array
+          items:
+            type: number
+            minimum: 0
+          default: []
+          description: |
+            Spacing error E_j (m, ≥ 0: the gap the pair must close before it carries load)
+            of the pair in which planet tooth j is engaged, one per planet tooth (Z_p values),
+            or empty for none (eq 7).
+        nominal_force_n:
+          type: number
+          exclusiveMinimum: 0
+          default: 1100
+          description: |
+            Line-of-action force F (N) used in eq 7 for the tabulated stiffness (only matters
+            with spacing errors).
+
+    SunDrive:
+      type: string
+      enum: [speed, torque]
+      default: speed
+      description: |
+        How the sun is driven: `speed` turns it at exactly `sun_speed_hz` (the paper's
+        "decoupled with motor": the gear alone, driven directly); `torque` applies a
+        constant torque `sun_torque_n_m`, and the stage settles where the carrier load (with
+        its viscous part) balances it.
+
+    OperatingPoint:
+      type: object
+      description: |
+        The operating point. The defaults are the paper's (section 4): the motor, and so the
+        sun, at 14.911 Hz, and 35 % of the rated output torque, 144.8 N m, on the carrier.
+        Every member has a default; unknown members are errors.
+      additionalProperties: false
+      properties:
+        drive:
+          $ref: '#/components/schemas/SunDrive'
+        sun_speed_hz:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 300
+          default: 14.911
+          description: 'Sun speed (Hz): prescribed for `speed`, the initial speed for `torque`.'
+        sun_torque_n_m:
+          type: [number, 'null']
+          default: null
+          description: |
+            Torque on the sun (N m) for the `torque` drive; null: the torque that balances
+            the load at `sun_speed_hz`.
+        load_torque_n_m:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 100000
+          default: 144.8
+          description: Load torque on the carrier (N m), opposing its rotation (contact needs a load).
+        load_damping_n_m_s:
+          type: number
+          minimum: 0
+          default: 20
+          description: |
+            Viscous part of the load (N m s/rad) about the nominal carrier speed: makes the
+            torque drive speed-stable.
+
+    ToothCrack:
+      type: object
+      description: |
+        A root crack on one planet tooth: a straight crack from the root at angle ν to the
+        tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) over the cracked part W_c = level ·
+        L of the face width, q₀ = depth_ratio · q_max, q_max = h_root / sin ν. Every member
+        has a default; unknown members are errors. Effective when level > 0 and depth_ratio
+        > 0.
+      additionalProperties: false
+      properties:
+        planet:
+          type: integer
+          minimum: 0
+          default: 0
+          description: Planet carrying the crack (0-based; below `n_planets`).
+        tooth:
+          type: integer
+          minimum: 0
+          default: 0
+          description: Cracked tooth of that planet (0-based planet tooth index; below `planet_teeth`).
+        level:
+          type: number
+          minimum: 0
+          maximum: 1
+          default: 0
+          description: "Crack level (fraction): cracked fraction of the face width, W_c / L (the paper's measure)."
+        depth_ratio:
+          type: number
+          minimum: 0
+          exclusiveMaximum: 1
+          default: 0.5
+          description: Crack depth at the cracked face relative to q_max (fraction).
+        angle_deg:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 90
+          default: 45
+          description: ν, the crack's angle to the tooth centre-line (degrees).
+
+    StiffnessStats:
+      type: object
+      description: Minimum, maximum and mean of a stiffness (N/m).
+      required: [min_n_per_m, max_n_per_m, mean_n_per_m]
+      properties:
+        min_n_per_m:
+          type: number
+          description: Minimum (N/m).
+        max_n_per_m:
+          type: number
+          description: Maximum (N/m).
+        mean_n_per_m:
+          type: number
+          description: Mean (N/m).
+
+    ComponentStiffness:
+      type: object
+      description: Component stiffnesses of one tooth (N/m); null where the compliance is zero (the ring's fillet).
+      required: [bending_n_per_m, shear_n_per_m, axial_n_per_m, fillet_n_per_m]
+      properties:
+        bending_n_per_m:
+          type: [number, 'null']
+          description: Bending k_b (N/m).
+        shear_n_per_m:
+          type: [number, 'null']
+          description: Shear k_s (N/m).
+        axial_n_per_m:
+          type: [number, 'null']
+          description: Axial compression k_a (N/m).
+        fillet_n_per_m:
+          type: [number, 'null']
+          description: Fillet foundation k_f (N/m).
+
+    CrackReduction:
+      type: object
+      description: The stiffness loss caused by the crack while the cracked tooth is engaged (reductions are fractions).
+      required:
+        - crack
+        - engagement_start_roll_rad
+        - engagement_end_roll_rad
+        - max_reduction
+        - mean_reduction
+        - single_tooth_zone_mean_reduction
+        - single_tooth_zone_max_reduction
+        - single_pair_max_reduction
+      properties:
+        crack:
+          $ref: '#/components/schemas/ToothCrack'
+        engagement_start_roll_rad:
+          type: number
+          description: Planet roll at which the cracked tooth enters this mesh (rad, in [0, 2π)).
+        engagement_end_roll_rad:
+          type: number
+          description: Roll at which it leaves (rad; may exceed 2π).
+        max_reduction:
+          type: number
+          description: Largest relative reduction of the total mesh stiffness, max(1 − K_cracked/K_healthy).
+        mean_reduction:
+          type: number
+          description: Relative reduction of the mean total stiffness over the engagement.
+        single_tooth_zone_mean_reduction:
+          type: number
+          description: |
+            Mean relative reduction over the part of the engagement where the fewest pairs
+            are in contact (the single-tooth zone when 1 < ε < 2).
+        single_tooth_zone_max_reduction:
+          type: number
+          description: Largest relative reduction in that zone.
+        single_pair_max_reduction:
+          type: number
+          description: Largest relative reduction of the cracked pair's own stiffness along the path.
+
+    MeshStiffnessSummary:
+      type: object
+      description: Contact ratio, stiffness ranges, crack reduction and pitch-point terms of one mesh.
+      required:
+        - kind
+        - planet
+        - contact_ratio
+        - mesh_period_roll_rad
+        - path_length_m
+        - single_pair
+        - healthy
+        - revolution
+        - sainsot_in_range
+        - pitch_point
+        - crack
+      properties:
+        kind:
+          type: string
+          enum: [sun-planet, ring-planet]
+          description: The mesh.
+        planet:
+          type: integer
+          minimum: 0
+          description: Planet index (0-based).
+        contact_ratio:
+          type: number
+          description: Transverse contact ratio ε (dimensionless).
+        mesh_period_roll_rad:
+          type: number
+          description: Mesh period in planet roll, 2π/Z_p (rad).
+        path_length_m:
+          type: number
+          description: Length of the path of contact (m).
+        single_pair:
+          description: Healthy single-pair stiffness over the path of contact.
+          allOf:
+            - $ref: '#/components/schemas/StiffnessStats'
+        healthy:
+          description: Healthy total mesh stiffness over one mesh period.
+          allOf:
+            - $ref: '#/components/schemas/StiffnessStats'
+        revolution:
+          description: Total mesh stiffness over one planet revolution, crack included.
+          allOf:
+            - $ref: '#/components/schemas/StiffnessStats'
+        sainsot_in_range:
+          type: boolean
+          description: Whether Sainsot's fillet-foundation fit range holds for the planet and (sun mesh) the sun.
+        pitch_point:
+          type: object
+          description: Single-pair stiffness and its terms at the pitch point (healthy).
+          required: [position_m, hertz_n_per_m, planet, mate, single_pair_n_per_m]
+          properties:
+            position_m:
+              type: number
+              description: Position of the pitch point along the path of contact (m).
+            hertz_n_per_m:
+              type: number
+              description: Hertz contact stiffness k_h (N/m), once per pair.
+            planet:
+              description: Planet tooth terms.
+              allOf:
+                - $ref: '#/components/schemas/ComponentStiffness'
+            mate:
+              description: Sun or ring tooth terms (ring, no fillet term).
+              allOf:
+                - $ref: '#/components/schemas/ComponentStiffness'
+            single_pair_n_per_m:
+              type: number
+              description: The healthy single-pair stiffness K_j (N/m), eq 6.
+        crack:
+          description: The crack's effect, when this planet carries an effective crack; null otherwise.
+          anyOf:
+            - $ref: '#/components/schemas/CrackReduction'
+            - type: 'null'
+
+    MeshStiffnessReport:
+      type: object
+      description: |
+        The mesh stiffness of one planet's mesh over one planet revolution, as
+        `GET /v1/mesh-stiffness` and `motorgear mesh-stiffness --json` give it.
+      required: [pair, angle_rad, stiffness_n_per_m, summary]
+      properties:
+        pair:
+          type: string
+          enum: [sun-planet, ring-planet]
+          description: The mesh.
+        angle_rad:
+          type: array
+          items:
+            type: number
+          description: Planet roll relative to the carrier (rad), `points` evenly spaced values from 0 over one revolution.
+        stiffness_n_per_m:
+          type: array
+          items:
+            type: number
+          description: Total mesh stiffness (N/m) at each roll (eq 7 over the pairs in contact).
+        summary:
+          $ref: '#/components/schemas/MeshStiffnessSummary'
+
+    SimulationSummary:
+      type: object
+      description: What a simulation run produced besides the series.
+      required:
+        - scenario
+        - geometry
+        - sun_planet_mesh
+        - ring_planet_mesh
+        - modes
+        - frequencies
+        - step
+        - samples
+        - integration_wall_s
+      properties:
+        scenario:
+          type: string
+          description: The scenario's `name`.
+        geometry:
+          type: object
+          description: |
+            The stage geometry derived from `gear`: `params` (the `GearParams` used),
+            `module_m` (m), `pressure_angle_rad` (rad), `face_width_m` (m),
+            `youngs_modulus_pa` (Pa), `poisson_ratio`, `x_sun` (the sun profile shift used,
+            solved or given), `centre_distance_m` (operating centre distance shared by both
+            meshes, m), `tip_shortening_coefficient`, `planet_tip_reduction_m` (m),
+            `ring_tip_enlargement_m` (m), `base_pitch_m` (m); per gear `sun`, `planet`, `ring`
+            (teeth, profile shift, base/reference/tip/root/form radii in m, half tooth angle
+            and fillet half-angle in rad, tip thickness in m, blank radii in m, `mass_kg`,
+            `polar_inertia_kg_m2`); per mesh `sun_planet`, `ring_planet` (operating pressure
+            angle in rad, pitch radii, path of contact and line of action lengths in m,
+            contact ratio); `n_planets`, `planet_angles_rad` (rad), `assemblable`,
+            `sun_mesh_phase` and `ring_mesh_phase` (mesh cycles), `min_planet_tip_gap_m` (m,
+            null for one planet).
+        sun_planet_mesh:
+          description: The sun-planet mesh of the faulty planet (the cracked one, planet 1 when healthy).
+          allOf:
+            - $ref: '#/components/schemas/MeshStiffnessSummary'
+        ring_planet_mesh:
+          description: The ring-planet mesh of the same planet.
+          allOf:
+            - $ref: '#/components/schemas/MeshStiffnessSummary'
+        modes:
+          type: array
+          description: |
+            Natural frequencies of the linearised stage at mean mesh stiffness and zero
+            carrier speed, ascending, one per distinct frequency.
+          items:
+            type: object
+            required: [frequency_hz, kind, multiplicity]
+            properties:
+              frequency_hz:
+                type: number
+                description: Mean frequency of the group (Hz); 0 for rigid-body modes.
+              kind:
+                type: string
+                enum: [rigid, rotational, translational, planet, mixed]
+                description: |
+                  Lin & Parker 1999 mode type: `rigid` zero frequency, `rotational` central
+                  members only rotate, `translational` they only translate, `planet` only the
+                  planets move, `mixed` none of these.
+              multiplicity:
+                type: integer
+                minimum: 1
+                description: Number of modes with this frequency.
+        frequencies:
+          type: object
+          description: Characteristic frequencies of the stage at the sun speed (paper eqs 8-9).
+          required: [sun_hz, carrier_hz, planet_relative_hz, mesh_hz]
+          properties:
+            sun_hz:
+              type: number
+              description: Sun speed (Hz).
+            carrier_hz:
+              type: number
+              description: Carrier speed (Hz).
+            planet_relative_hz:
+              type: number
+              description: Planet spin relative to the carrier (Hz).
+            mesh_hz:
+              type: number
+              description: Mesh frequency f_m (Hz), eq 8.
+        step:
+          type: object
+          description: The integration step used.
+          required: [max_natural_frequency_hz, substeps, step_s, omega_h]
+          properties:
+            max_natural_frequency_hz:
+              type: number
+              description: Highest natural frequency of the linearised equations (Hz).
+            substeps:
+              type: integer
+              minimum: 1
+              description: Integration steps per output sample.
+            step_s:
+              type: number
+              description: Step h (s).
+            omega_h:
+              type: number
+              description: ω_max h (dimensionless, rad).
+        samples:
+          type: integer
+          description: Recorded samples (rows of the series).
+        integration_wall_s:
+          type: number
+          description: Wall time of the integration (s).
+
+    Simulation:
+      type: object
+      description: The simulation part of a simulation job's result.
+      required: [summary, series]
+      properties:
+        summary:
+          $ref: '#/components/schemas/SimulationSummary'
+        series:
+          type: object
+          description: The recorded series (download it from `/v1/simulations/{id}/series`).
+          required: [samples, columns]
+          properties:
+            samples:
+              type: integer
+              description: Rows (samples).
+            columns:
+              type: array
+              description: The CSV columns, in order (see the series route for their meaning).
+              items:
+                type: object
+                required: [name, unit]
+                properties:
+                  name:
+                    type: string
+                    description: CSV header name.
+                    example: f_sp1
+                  unit:
+                    type: string
+                    description: SI unit (`s`, `rad`, `N`, `m/s^2`, `Hz`, `m`, `N/m`, `N m`).
+                    example: N
+
+    SimulationChannelReport:
+      type: object
+      description: |
+        The record object of one analysed channel of an unattached simulation: a
+        `RecordReport` not placed in any asset's history, so `baseline` is false,
+        `indicators.na4` is null, `iratio_percent` and `iratio_undefined` are empty objects,
+        and the channel's `spectra` are included.
+      required:
+        - file
+        - channel
+        - baseline
+        - samples
+        - fs_hz
+        - duration_s
+        - asa
+        - indicators
+        - iratio_percent
+        - iratio_undefined
+        - peaks
+        - warnings
+        - spectra
+      properties:
+        file:
+          type: string
+          description: The request's `label` (default `simulation <scenario name>`).
+        channel:
+          type: string
+          description: Signal column (`f_sp1..N`, `f_rp1..N`, `ring_ax`, `ring_ay`).
+        baseline:
+          type: boolean
+          const: false
+        samples:
+          type: integer
+          description: Data rows (samples).
+        fs_hz:
+          type: [number, 'null']
+          description: Sample rate (Hz), from the time column.
+        duration_s:
+          type: [number, 'null']
+          description: samples / fs (s).
+        asa:
+          $ref: '#/components/schemas/AsaReport'
+        indicators:
+          $ref: '#/components/schemas/Indicators'
+        iratio_percent:
+          type: object
+          maxProperties: 0
+          description: Empty (no history).
+        iratio_undefined:
+          type: object
+          maxProperties: 0
+          description: Empty (no history).
+        peaks:
+          type: array
+          description: Largest peaks of the amplitude spectrum (Hz) and of the ASA's order spectrum.
+          items:
+            $ref: '#/components/schemas/Peak'
+        warnings:
+          type: array
+          items:
+            type: string
+        spectra:
+          $ref: '#/components/schemas/Spectra'
+
+    SimulationResult:
+      type: object
+      description: |
+        Result of a simulation job not attached to an asset: the simulation and one record
+        object per analysed channel, in the order `f_sp1..N`, `f_rp1..N`, `ring_ax`,
+        `ring_ay`.
+      required: [simulation, records]
+      properties:
+        simulation:
+          $ref: '#/components/schemas/Simulation'
+        records:
+          type: array
+          items:
+            $ref: '#/components/schemas/SimulationChannelReport'
+
+    SimulationAnalysisResult:
+      description: |
+        Result of a simulation job attached to an asset: the analysis result of its record
+        (as `JobResult`, NA4 and IRatio against the asset's history; spectra stored with the
+        record, `/v1/assets/{asset}/records/{record_id}/spectra`) plus the simulation.
+      allOf:
+        - $ref: '#/components/schemas/JobResult'
+        - type: object
+          required: [simulation]
+          properties:
+            simulation:
+              $ref: '#/components/schemas/Simulation'

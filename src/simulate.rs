@@ -284,6 +284,9 @@ pub fn analysis_options(scenario: &Scenario, signals: Vec<String>) -> AnalysisOp
         zp: scenario.gear.planet_teeth as u32,
         zr: scenario.gear.ring_teeth as u32,
         planets: scenario.gear.n_planets as u32,
+        // Spectra up to 2.5 kHz: the first 15 mesh harmonics and their sidebands, and a
+        // result document of bounded size (the series itself is downloadable).
+        max_frequency_hz: Some(2500.0),
         ..AnalysisOptions::default()
     }
 }

@@ -484,7 +484,6 @@ fn scenario_overrides_are_checked_and_printed() {
 }
 
 #[test]
-#[ignore = "bug: with settle_s = 0 and the anti-alias filter on, the first recorded row is all zeros (src/gear/simulation.rs emits `record` before the filter has been fed)"]
 fn first_row_without_settling_is_the_running_state() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("s0.csv");

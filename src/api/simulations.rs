@@ -179,6 +179,12 @@ pub async fn submit(
         SubmitOutcome::Replayed(row) => {
             let mut body = job_json(&row);
             body["series_url"] = json!(format!("/v1/simulations/{}/series", row.id));
+            if let Ok(first) = serde_json::from_str::<SimulateInput>(&row.input) {
+                body["faulty_planet"] = json!(crate::simulate::faulty_planet(&first.scenario));
+                if let Some(id) = first.record_id {
+                    body["record_id"] = json!(id);
+                }
+            }
             Ok(submitted(&row.id, body, true))
         }
         SubmitOutcome::KeyConflict => Err(Problem::unprocessable(

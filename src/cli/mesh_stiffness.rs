@@ -55,16 +55,10 @@ pub fn run(args: MeshStiffnessArgs) -> Result<(), String> {
         motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)
             .map_err(|e| e.to_string())?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&doc).map_err(|e| e.to_string())?
-        );
+        super::emit(&serde_json::to_string(&doc).map_err(|e| e.to_string())?)?;
     } else {
         let s = &doc.summary;
-        println!(
-            "{}",
-            serde_json::to_string_pretty(s).map_err(|e| e.to_string())?
-        );
+        super::emit(&serde_json::to_string_pretty(s).map_err(|e| e.to_string())?)?;
     }
     Ok(())
 }

@@ -4,3 +4,15 @@ pub mod analyze;
 pub mod frequencies;
 pub mod mesh_stiffness;
 pub mod simulate;
+
+/// Writes `text` and a newline to stdout; a reader that closed the pipe early (`| head`)
+/// ends the output quietly instead of a panic.
+pub fn emit(text: &str) -> Result<(), String> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(format!("writing to stdout: {e}")),
+    }
+}

@@ -66,10 +66,7 @@ fn load(args: &SimulateArgs) -> Result<Scenario, String> {
 pub fn run(args: SimulateArgs) -> Result<(), String> {
     let scenario = load(&args)?;
     if args.print_scenario {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&scenario).map_err(|e| e.to_string())?
-        );
+        super::emit(&serde_json::to_string_pretty(&scenario).map_err(|e| e.to_string())?)?;
         return Ok(());
     }
     if args.out.is_none() && !args.json {
@@ -99,10 +96,7 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
             }
             obj.insert("faulty_planet_sun_mesh_force".into(), d);
         }
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
-        );
+        super::emit(&serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?)?;
     } else {
         let s = &run.summary;
         eprintln!(

@@ -118,7 +118,7 @@ pub struct MeshStiffnessOptions {
 impl Default for MeshStiffnessOptions {
     fn default() -> Self {
         MeshStiffnessOptions {
-            table_points: 1024,
+            table_points: 256,
             crack_slices: 40,
             spacing_errors_m: Vec::new(),
             nominal_force_n: 1100.0,

@@ -26,6 +26,10 @@ use nalgebra::DMatrix;
 use super::lateral_torsional::{dof, MeshState, PreparedModel, Reactions, SunInput};
 use crate::progress::Progress;
 
+/// Output samples simulated before recording when the anti-alias filter is on (3.2 ms at
+/// 20 kHz, about thirty group delays of the filter).
+pub const FILTER_WARM_UP_SAMPLES: u64 = 64;
+
 /// Largest ω_max h the step selection allows (see the module docs).
 pub const MAX_OMEGA_H: f64 = 0.5;
 
@@ -295,7 +299,13 @@ pub fn run(
     let mut v = model.rigid_velocities(settings.sun_speed_rad_s);
     let input = settings.input;
 
-    let settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
+    // With the anti-alias filter, at least `FILTER_WARM_UP_SAMPLES` are simulated before the
+    // record starts, so its first row is already filtered (the filter starts from rest at the
+    // first state and needs a few group delays to follow the angle ramps).
+    let mut settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
+    if settings.anti_alias {
+        settle_samples = settle_samples.max(FILTER_WARM_UP_SAMPLES);
+    }
     let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
     let total_samples = settle_samples + record_samples;
 
