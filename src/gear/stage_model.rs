@@ -194,15 +194,37 @@ impl TabulatedMesh {
     }
 }
 
+impl TabulatedMesh {
+    /// Splits a roll into (period index within the revolution, fraction of the period).
+    /// No `floor` (a library call on baseline x86-64, and this runs millions of times per
+    /// simulated second): the count is shifted to be positive and truncated instead.
+    #[inline]
+    fn locate(&self, roll_rad: f64) -> (usize, f64) {
+        // A multiple of the revolution, so the shift does not move the tooth index.
+        const SHIFT_REVOLUTIONS: f64 = 1_048_576.0;
+        let t = (roll_rad - self.entry_rad) * self.inv_period + SHIFT_REVOLUTIONS * self.teeth_f;
+        if !(0.0..4.0e15).contains(&t) {
+            return (0, 0.0);
+        }
+        // Signed conversions are single instructions; t is positive here.
+        let k = t as i64;
+        let f = t - k as f64;
+        let teeth = self.teeth as i64;
+        let q = ((k as f64) * self.inv_teeth) as i64;
+        let mut j = k - q * teeth;
+        if j < 0 {
+            j += teeth;
+        } else if j >= teeth {
+            j -= teeth;
+        }
+        (j as usize, f)
+    }
+}
+
 impl MeshStiffnessModel for TabulatedMesh {
     #[inline]
     fn stiffness(&self, roll_rad: f64) -> f64 {
-        // Mesh periods since tooth 0's entry, wrapped to one revolution without a division.
-        let t = (roll_rad - self.entry_rad) * self.inv_period;
-        let w = t - (t * self.inv_teeth).floor() * self.teeth_f;
-        let jf = w.floor();
-        let f = w - jf;
-        let j = (jf as usize).min(self.teeth - 1);
+        let (j, f) = self.locate(roll_rad);
         let n = SEGMENT_POINTS;
         let (seg, u) = if f < self.split {
             (2 * j, f * self.inv_split)
@@ -216,16 +238,15 @@ impl MeshStiffnessModel for TabulatedMesh {
         self.table[base] + w * (self.table[base + 1] - self.table[base])
     }
 
+    #[inline]
     fn next_discontinuity(&self, roll_rad: f64) -> Option<f64> {
-        let t = (roll_rad - self.entry_rad) * self.inv_period;
-        let jf = t.floor();
-        let f = t - jf;
-        let next = if f < self.split {
-            jf + self.split
+        let (_, f) = self.locate(roll_rad);
+        let ahead = if f < self.split {
+            self.split - f
         } else {
-            jf + 1.0
+            1.0 - f
         };
-        Some(self.entry_rad + next * self.period_rad)
+        Some(roll_rad + ahead * self.period_rad)
     }
 }
 
