@@ -186,6 +186,7 @@ pub fn simulate(
     if let Some(c) = &scenario.crack {
         c.validate_for(&geometry).map_err(|e| invalid(&e))?;
     }
+    scenario.physics.validate().map_err(|e| invalid(&e))?;
     let meshes = stage_meshes(&geometry, scenario.crack.as_ref(), &scenario.mesh)
         .map_err(|e| invalid(&e))?;
     let planet = faulty_planet(scenario) - 1;

@@ -213,7 +213,7 @@ pub fn static_equilibrium(
         .find(|(_, m)| m.deflection_m <= 0.0)
     {
         return Err(SimulationError::Equilibrium(format!(
-            "mesh {i} is unloaded at equilibrium (deflection {:.3e} m): the load torque must oppose the running direction",
+            "mesh {i} is unloaded at equilibrium (deflection {:.3e} m): the load torque is too small to keep every mesh in contact, or does not oppose the running direction",
             m.deflection_m
         )));
     }

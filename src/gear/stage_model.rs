@@ -162,8 +162,12 @@ impl TabulatedMesh {
         let entry_rad = mesh.engagement_roll_rad(0);
         let period_rad = mesh.mesh_period_roll_rad();
         let dwell_rad = mesh.path_length_m() / planet_base_radius_m;
-        let x = dwell_rad.rem_euclid(period_rad);
-        let split = x / period_rad;
+        // An integer contact ratio puts the exit on the entry: then one segment per period.
+        let mut split = dwell_rad.rem_euclid(period_rad) / period_rad;
+        if !(1e-6..=1.0 - 1e-6).contains(&split) {
+            split = 1.0;
+        }
+        let x = split * period_rad;
         let teeth = (std::f64::consts::TAU / period_rad).round() as usize;
         let n = SEGMENT_POINTS;
         let mut table = Vec::with_capacity(teeth * 2 * (n + 1));
@@ -174,7 +178,11 @@ impl TabulatedMesh {
             for (a, b) in [(0.0, x), (x, period_rad)] {
                 for i in 0..=n {
                     let r = start + a + (b - a) * i as f64 / n as f64;
-                    let r = r.clamp(start + a + inset, start + b - inset);
+                    let r = if b - a > 4.0 * inset {
+                        r.clamp(start + a + inset, start + b - inset)
+                    } else {
+                        r
+                    };
                     table.push(mesh.stiffness(r));
                 }
             }
@@ -185,7 +193,11 @@ impl TabulatedMesh {
             inv_period: 1.0 / period_rad,
             split,
             inv_split: 1.0 / split,
-            inv_rest: 1.0 / (1.0 - split),
+            inv_rest: if split < 1.0 {
+                1.0 / (1.0 - split)
+            } else {
+                0.0
+            },
             teeth,
             teeth_f: teeth as f64,
             inv_teeth: 1.0 / teeth as f64,
