@@ -78,19 +78,6 @@ pub enum SimulationError {
     Cancelled,
 }
 
-/// One recorded sample of everything the outputs need.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sample {
-    /// State q.
-    pub q: Vec<f64>,
-    /// Velocities q̇.
-    pub v: Vec<f64>,
-    /// Mesh states, sun-planet then ring-planet.
-    pub meshes: Vec<MeshState>,
-    /// Reactions.
-    pub reactions: Reactions,
-}
-
 /// Receives the samples of a run, in order.
 pub trait SampleSink {
     /// One output sample at time `t` (s, from the start of the record).
@@ -446,6 +433,8 @@ pub fn run(
                         dt = dt.min(jump + margin);
                     }
                 }
+                // `record` is free as the stages' scratch here: it holds the filter's output
+                // only from the push after the last sub-interval to the next sample's output.
                 let quad = filter.is_some().then_some(Quadrature {
                     gather: &gather,
                     first: &rec1,
