@@ -272,7 +272,7 @@ async fn upload_job_result_trend_end_to_end() {
     let list = recs["records"].as_array().unwrap();
     assert_eq!(list.len(), 2);
     assert_eq!(list[0]["baseline"], true);
-    assert_eq!(list[0]["measured_at"], "2026-01-05T08:00:00Z");
+    assert_eq!(list[0]["measured_at"], "2026-01-05T08:00:00.000Z");
     assert!(list[1]["indicators"]["fm4"].is_number());
     let broken_id = list[1]["id"].as_str().unwrap().to_string();
     let r = c

@@ -3,11 +3,22 @@
 use time::format_description::well_known::Rfc3339;
 use time::OffsetDateTime;
 
-/// Formats epoch milliseconds as RFC 3339 (UTC).
+/// Formats epoch milliseconds as RFC 3339 (UTC) with exactly three fractional digits, so
+/// that timestamps sort as strings in time order (`.43Z` would sort after `.431Z`).
 pub fn rfc3339(ms: i64) -> String {
     OffsetDateTime::from_unix_timestamp_nanos(i128::from(ms) * 1_000_000)
-        .ok()
-        .and_then(|t| t.format(&Rfc3339).ok())
+        .map(|t| {
+            format!(
+                "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:03}Z",
+                t.year(),
+                u8::from(t.month()),
+                t.day(),
+                t.hour(),
+                t.minute(),
+                t.second(),
+                t.millisecond()
+            )
+        })
         .unwrap_or_default()
 }
 
@@ -26,7 +37,10 @@ mod tests {
     #[test]
     fn round_trip() {
         let ms = parse_rfc3339("2026-12-13T10:00:00.250Z").unwrap();
-        assert_eq!(rfc3339(ms), "2026-12-13T10:00:00.25Z");
+        assert_eq!(rfc3339(ms), "2026-12-13T10:00:00.250Z");
+        assert_eq!(rfc3339(ms - 250), "2026-12-13T10:00:00.000Z");
+        // Fixed width: string order is time order.
+        assert!(rfc3339(ms + 180) < rfc3339(ms + 181));
         assert_eq!(
             parse_rfc3339("2026-12-13T11:00:00+01:00").unwrap(),
             ms - 250
