@@ -855,4 +855,64 @@ mod tests {
             "step halving moved the force by {diff} N (AC RMS {rms_ac} N)"
         );
     }
+
+    #[test]
+    fn torque_drive_accelerates_the_train_as_a_rigid_body_would() {
+        // More sun torque than the load needs: the whole train accelerates. Power balance
+        // of the rigid train gives Ω̇ = (T_s R − T_c) / J_eq with R = ω_s/Ω and J_eq the
+        // inertia reduced to the carrier, including the planets' orbit (m_p r_c²) and spin
+        // (I_p (1 − r_br/r_bp)²). The planets' share only appears through the Euler terms
+        // of eq 4, so this checks them.
+        let load = 400.0;
+        let model = lin_parker_with(4, load, &|| Box::new(ConstantStiffness(5e8)), 1500.0);
+        let m = model.model();
+        let (rbs, rbr, rbp, rc) = (
+            m.base_radius_sun_m,
+            m.base_radius_ring_m,
+            m.base_radius_planet_m,
+            m.carrier_radius_m,
+        );
+        let r = (rbs + rbr) / rbs;
+        let spin = 1.0 - rbr / rbp;
+        let j_eq = m.carrier.inertia_kg_m2
+            + 4.0 * (m.planet.mass_kg * rc * rc + m.planet.inertia_kg_m2 * spin * spin)
+            + m.sun.inertia_kg_m2 * r * r;
+        let t_sun = 1.5 * load / r;
+        let expected = (t_sun * r - load) / j_eq;
+        let omega_s = 2.0 * PI * 14.911;
+        let s = RunSettings {
+            input: SunInput::Torque(t_sun),
+            sun_speed_rad_s: omega_s,
+            settle_s: 0.0,
+            duration_s: 0.2,
+            sample_rate_hz: 20_000.0,
+            substeps: None,
+            anti_alias: false,
+        };
+        let mut table = crate::gear::outputs::SimulationTable::new(4, 4000);
+        run(&model, &s, &mut table, &crate::progress::Silent).unwrap();
+        // Least-squares slope of the carrier speed (rad/s per s).
+        let t = table.column("time").unwrap();
+        let w: Vec<f64> = table
+            .column("carrier_speed_hz")
+            .unwrap()
+            .iter()
+            .map(|f| 2.0 * PI * f)
+            .collect();
+        let n = t.len() as f64;
+        let (mt, mw) = (t.iter().sum::<f64>() / n, w.iter().sum::<f64>() / n);
+        let slope = t
+            .iter()
+            .zip(&w)
+            .map(|(a, b)| (a - mt) * (b - mw))
+            .sum::<f64>()
+            / t.iter().map(|a| (a - mt).powi(2)).sum::<f64>();
+        assert!(
+            (slope - expected).abs() < 0.01 * expected,
+            "carrier acceleration {slope} rad/s², rigid train {expected} rad/s²"
+        );
+        // Without the planets' share the prediction would be far off: the test can tell.
+        let without = (t_sun * r - load) / (m.carrier.inertia_kg_m2 + m.sun.inertia_kg_m2 * r * r);
+        assert!((without - expected).abs() > 0.05 * expected);
+    }
 }
