@@ -20,6 +20,33 @@ pub struct Silent;
 
 impl Progress for Silent {}
 
+/// A sub-task's progress mapped into the share [lo, hi] of the caller's progress; the
+/// cancellation request passes through unchanged.
+pub struct Scaled<'a> {
+    inner: &'a dyn Progress,
+    lo: f64,
+    hi: f64,
+}
+
+impl<'a> Scaled<'a> {
+    /// Reports fraction f of the sub-task as lo + (hi − lo) f of `inner`.
+    pub fn new(inner: &'a dyn Progress, lo: f64, hi: f64) -> Scaled<'a> {
+        Scaled { inner, lo, hi }
+    }
+}
+
+impl Progress for Scaled<'_> {
+    fn report(&self, fraction: f64, phrase: &str) {
+        self.inner.report(
+            self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0),
+            phrase,
+        );
+    }
+    fn cancelled(&self) -> bool {
+        self.inner.cancelled()
+    }
+}
+
 /// A cancellation flag that can be shared with another thread.
 #[derive(Debug, Default)]
 pub struct CancelFlag(AtomicBool);

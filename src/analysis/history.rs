@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::progress::Progress;
+use crate::progress::{Progress, Scaled};
 
 use super::error::AnalysisError;
 use super::options::AnalysisOptions;
@@ -37,11 +37,11 @@ pub fn analyze_records(
     }
     let mut per_file = Vec::with_capacity(files.len());
     for (i, (path, label)) in files.iter().enumerate() {
-        let scaled = Scaled {
-            inner: progress,
-            offset: i as f64 / files.len() as f64,
-            scale: 1.0 / files.len() as f64,
-        };
+        let scaled = Scaled::new(
+            progress,
+            i as f64 / files.len() as f64,
+            (i + 1) as f64 / files.len() as f64,
+        );
         per_file.push(analyze_file(path, label, opts, &source, outputs, &scaled)?);
     }
     Ok(combine(per_file, baseline, files))
@@ -90,22 +90,5 @@ fn combine(
                 .collect(),
             channels: channel_baselines,
         },
-    }
-}
-
-/// Maps a file's progress into its share of the whole run.
-struct Scaled<'a> {
-    inner: &'a dyn Progress,
-    offset: f64,
-    scale: f64,
-}
-
-impl Progress for Scaled<'_> {
-    fn report(&self, fraction: f64, phrase: &str) {
-        self.inner
-            .report(self.offset + self.scale * fraction.clamp(0.0, 1.0), phrase);
-    }
-    fn cancelled(&self) -> bool {
-        self.inner.cancelled()
     }
 }

@@ -17,7 +17,7 @@ use super::{JobError, JobOutput};
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::{AnalysisError, AnalysisOptions};
 use crate::gear::scenario::Scenario;
-use crate::progress::Progress;
+use crate::progress::{Progress, Scaled};
 use crate::simulate::{simulate, SimulateError};
 
 /// Input of a simulation job.
@@ -39,25 +39,6 @@ pub struct SimulateInput {
     pub asset: Option<String>,
 }
 
-/// Progress of a sub-task mapped into [lo, hi] of the job's progress.
-struct Scaled<'a> {
-    inner: &'a dyn Progress,
-    lo: f64,
-    hi: f64,
-}
-
-impl Progress for Scaled<'_> {
-    fn report(&self, fraction: f64, phrase: &str) {
-        self.inner.report(
-            self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0),
-            phrase,
-        );
-    }
-    fn cancelled(&self) -> bool {
-        self.inner.cancelled()
-    }
-}
-
 fn write_series(path: &Path, table: &crate::gear::outputs::SimulationTable) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
@@ -73,15 +54,7 @@ fn write_series(path: &Path, table: &crate::gear::outputs::SimulationTable) -> s
 
 /// Runs the job.
 pub fn run(input: &SimulateInput, progress: &dyn Progress) -> Result<JobOutput, JobError> {
-    let sim = simulate(
-        &input.scenario,
-        &Scaled {
-            inner: progress,
-            lo: 0.0,
-            hi: 0.8,
-        },
-    )
-    .map_err(|e| match e {
+    let sim = simulate(&input.scenario, &Scaled::new(progress, 0.0, 0.8)).map_err(|e| match e {
         SimulateError::Cancelled => JobError::Cancelled,
         SimulateError::Invalid(m) | SimulateError::Failed(m) => JobError::Invalid(m),
     })?;
@@ -102,11 +75,7 @@ pub fn run(input: &SimulateInput, progress: &dyn Progress) -> Result<JobOutput, 
             spectra: true,
             waveforms: false,
         },
-        &Scaled {
-            inner: progress,
-            lo: 0.85,
-            hi: 1.0,
-        },
+        &Scaled::new(progress, 0.85, 1.0),
     )
     .map_err(|e| match e {
         AnalysisError::Cancelled => JobError::Cancelled,
