@@ -41,7 +41,7 @@ tags:
   - name: records
     description: uploads (measurements) of an asset and their analyses
   - name: simulations
-    description: simulated records of the gear stage and its mesh stiffness
+    description: simulated records of the gear stage (alone or driven by the motor), fault campaigns, mesh stiffness
 
 paths:
   /healthz:
@@ -142,7 +142,7 @@ paths:
             $ref: '#/components/schemas/JobState'
         - name: kind
           in: query
-          description: Only jobs of this kind (`analyze`, `simulate`, `test-sleep`, `test-panic`).
+          description: Only jobs of this kind (`analyze`, `simulate`, `campaign`, `test-sleep`, `test-panic`).
           schema:
             type: string
           example: analyze
@@ -237,7 +237,7 @@ paths:
         The result document of a succeeded job; it never changes (`Cache-Control:
         max-age=31536000, immutable`). An analysis job gives `JobResult`, a simulation job
         `SimulationResult` (or `SimulationAnalysisResult` when attached to an asset), a
-        `test-sleep` job `TestSleepResult`. A job that is queued, running, cancelled or
+        campaign job `CampaignResult`, a `test-sleep` job `TestSleepResult`. A job that is queued, running, cancelled or
         failed gives 409 (for a failed job the detail carries the job's error detail).
       parameters:
         - $ref: '#/components/parameters/JobId'
@@ -257,6 +257,7 @@ paths:
                   - $ref: '#/components/schemas/JobResult'
                   - $ref: '#/components/schemas/SimulationAnalysisResult'
                   - $ref: '#/components/schemas/SimulationResult'
+                  - $ref: '#/components/schemas/CampaignResult'
                   - $ref: '#/components/schemas/TestSleepResult'
         '401':
           $ref: '#/components/responses/Unauthorized'
@@ -732,7 +733,10 @@ paths:
         The scenario is `scenario` (members not given take the `Scenario` defaults), or the
         preset `preset` (`g0` healthy; `g25`, `g50`, `g75` a root crack of level 25, 50 or
         75 % on tooth 0 of planet 1: the paper's decoupled cases, sun driven at 14.911 Hz,
-        35 % load), or with neither the defaults (healthy, named `custom`). `set` then
+        35 % load; `b0g0`, `b1g0`, `b1g25`, `b1g75`, `b0g25`, `b0g75` the coupled cases,
+        the sun driven by the induction motor through a shaft, with 0 or 1 broken rotor
+        bar), or with neither the defaults (healthy, decoupled, named `custom`). A scenario
+        with a `motor` is coupled: the motor's permeance network sets the speed. `set` then
         overrides members by dotted key, as the CLI's `--set`
         (`{"crack.level": 0.5, "operating.load_torque_n_m": 200}`); setting a member of an
         absent `crack` creates the crack with its defaults first.
@@ -838,7 +842,15 @@ paths:
         | `planet_speed_hz1..N` | Hz | planet spin relative to the carrier, positive in its running direction |
         | `dte_sp1..N`, `dte_rp1..N` | m | dynamic transmission error: mesh deflection along the line of action |
         | `k_sp1..N`, `k_rp1..N` | N/m | mesh stiffness at that instant |
-        | `sun_torque` | N m | torque on the sun from its input (the drive's torque for a prescribed speed) |
+        | `sun_torque` | N m | torque on the sun from its input (the drive's torque for a prescribed speed); coupled: the electromagnetic torque on the rotor |
+
+        Coupled scenarios (with `motor`) add five columns at the end:
+
+        | column | unit | meaning |
+        |---|---|---|
+        | `i_a`, `i_b`, `i_c` | A | line currents (delta: i_A = i_ab − i_ca) |
+        | `torque_em` | N m | electromagnetic torque |
+        | `motor_speed_hz` | Hz | rotor speed |
 
         404 when the id is not a `simulate` job, or when its series was deleted (with the
         record of a simulation attached to an asset). 409 while the job is queued or
@@ -866,6 +878,72 @@ paths:
           $ref: '#/components/responses/NotFound'
         '409':
           $ref: '#/components/responses/Conflict'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /v1/campaigns:
+    post:
+      tags: [simulations]
+      operationId: submitCampaign
+      summary: Run a fault campaign (the paper's tables 3-5)
+      description: |
+        Queues a `campaign` job (3 attempts): several scenarios run in parallel on the job's
+        own threads (`threads`, default the available cores), each simulated and its faulty
+        planet's sun-planet mesh force passed through the diagnostics pipeline unchanged (ASA
+        over planet revolutions). Answers 202 with the job and `Location: /v1/jobs/{id}`; the
+        result (`GET /v1/jobs/{id}/result`) is a `CampaignResult`: FM4, M6A and Kurtosis per
+        scenario with their IRatio (eq 14) against the group's healthy case (`b0g0` coupled,
+        `g0` decoupled), the motor current signature of the coupled scenarios, and every
+        scenario's summary and spectra.
+
+        Exactly one of `paper: true` (the nine scenarios b0g0, b1g0, b1g25, b1g75, b0g25,
+        b0g75, g0, g25, g75), `presets` or `scenarios`. Checked before answering: a body
+        that is not JSON or has unknown members is a 400; none or several of the three, an
+        unknown preset (`field` `presets[i]`), a scenario that does not deserialise (`field`
+        `scenarios[i]`) or is out of range (the detail names `scenarios[i]` and the
+        member), two scenarios with the same name, more than 16 scenarios, or a duration
+        over 60 s give 422.
+
+        `Idempotency-Key` (scoped to this route): a retry with the same key and the same
+        resolved campaign and priority returns the first job.
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/CampaignRequest'
+            examples:
+              paper:
+                summary: The paper's campaign
+                value:
+                  paper: true
+              short:
+                summary: Three coupled presets, 4 s each
+                value:
+                  presets: [b0g0, b1g0, b0g25]
+                  duration_s: 4
+      responses:
+        '202':
+          description: Queued (or replayed); poll the `Location`.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+            Idempotent-Replayed:
+              $ref: '#/components/headers/IdempotentReplayed'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '403':
+          $ref: '#/components/responses/Forbidden'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -1588,7 +1666,7 @@ components:
         kind:
           type: string
           description: Job kind.
-          enum: [analyze, simulate, test-sleep, test-panic]
+          enum: [analyze, simulate, campaign, test-sleep, test-panic]
         state:
           $ref: '#/components/schemas/JobState'
         priority:
@@ -2468,6 +2546,215 @@ components:
 
     # Simulations (POST /v1/simulations, GET /v1/simulations/{id}/series) and
     # GET /v1/mesh-stiffness.
+    CampaignRequest:
+      type: object
+      description: Body of `POST /v1/campaigns`. Unknown members are a 400.
+      additionalProperties: false
+      properties:
+        paper:
+          type: boolean
+          default: false
+          description: The paper's nine scenarios.
+        presets:
+          type: array
+          default: []
+          items:
+            type: string
+            enum: [g0, g25, g50, g75, b0g0, b1g0, b1g25, b1g75, b0g25, b0g75]
+          description: Presets to run, in table order.
+        scenarios:
+          type: array
+          default: []
+          items:
+            $ref: '#/components/schemas/Scenario'
+          description: Scenarios to run, in table order (names must differ).
+        duration_s:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 60
+          default: null
+          description: |
+            Recorded duration of every scenario (s); null: 8 s for `paper` and `presets`
+            (resolves the (1 ± 2s)f₁ sidebands), each scenario's own for `scenarios`.
+        threads:
+          type: [integer, 'null']
+          minimum: 1
+          maximum: 256
+          default: null
+          description: Worker threads of the job; null = the available cores.
+        spectrum_max_hz:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          default: null
+          description: Upper frequency of the returned spectra (Hz); null = 1000.
+        priority:
+          type: integer
+          default: 0
+          description: Queue priority, higher runs first (clamped to -100..100).
+
+    CampaignRow:
+      type: object
+      description: One scenario of a table.
+      required: [scenario, fm4, m6a, kurtosis, iratio_percent, iratio_reference, revolutions]
+      properties:
+        scenario:
+          type: string
+        fm4:
+          type: [number, 'null']
+          description: FM4 of the difference signal (eq 13).
+        m6a:
+          type: [number, 'null']
+          description: M6A of the difference signal (eq 13).
+        kurtosis:
+          type: [number, 'null']
+          description: Kurtosis of the synchronous average (eq 13).
+        iratio_percent:
+          type: object
+          description: IRatio (eq 14, %) of `fm4`, `m6a`, `kurtosis`; null where undefined.
+          properties:
+            fm4:
+              type: [number, 'null']
+            m6a:
+              type: [number, 'null']
+            kurtosis:
+              type: [number, 'null']
+        iratio_reference:
+          type: [string, 'null']
+          description: The reference scenario X₀ (the group's first healthy gear and cage).
+        iratio_undefined:
+          type: string
+          description: Why the IRatio is null (no reference in the group).
+        revolutions:
+          type: integer
+          description: Planet revolutions averaged.
+        sun_speed_hz:
+          type: [number, 'null']
+          description: Mean sun speed over the averaged revolutions (Hz).
+        motor:
+          $ref: '#/components/schemas/MotorSignature'
+
+    SpectralLine:
+      type: object
+      properties:
+        frequency_hz:
+          type: number
+          description: Frequency (Hz).
+        amplitude:
+          type: number
+          description: Amplitude (signal units, peak).
+        order_of_rotor_speed:
+          type: number
+          description: Frequency over the rotor speed f_r.
+
+    MotorSignature:
+      type: object
+      description: |
+        What the motor's signals show (coupled scenarios): slip, the (1 ± 2s)f₁ sidebands
+        and slot harmonics of the line current i_a against its fundamental, the speed
+        ripple and the strongest electromagnetic torque lines.
+      properties:
+        rotor_speed_hz:
+          type: number
+          description: Mean rotor speed f_r (Hz).
+        slip:
+          type: number
+          description: Slip s = 1 − p f_r/f₁.
+        supply_hz:
+          type: number
+          description: Supply frequency f₁ (Hz).
+        fundamental_a:
+          type: number
+          description: Line current at f₁ (A, peak).
+        sideband_hz:
+          type: array
+          items:
+            type: number
+          description: (1 − 2s) f₁ and (1 + 2s) f₁ (Hz).
+        sideband_db:
+          type: array
+          items:
+            type: [number, 'null']
+          description: |
+            Their levels against the fundamental (dB); null when the record is too short to
+            separate them from f₁ (2 s f₁ under three frequency bins).
+        bin_width_hz:
+          type: number
+          description: Frequency resolution of the current spectrum (Hz).
+        principal_slot_harmonic_hz:
+          type: number
+          description: R f_r − f₁ (Hz, eq 11).
+        principal_slot_harmonic_db:
+          type: number
+          description: Its level against the fundamental (dB).
+        upper_slot_harmonic_hz:
+          type: number
+          description: R f_r + f₁ (Hz), zero-sequence, absent from delta line currents.
+        upper_slot_harmonic_db:
+          type: number
+          description: Its level against the fundamental (dB).
+        speed_ripple:
+          $ref: '#/components/schemas/SpectralLine'
+        torque_lines:
+          type: array
+          items:
+            $ref: '#/components/schemas/SpectralLine'
+          description: The strongest torque lines above 1 Hz (up to `spectrum_max_hz`).
+
+    CompactSpectrum:
+      type: object
+      description: An amplitude spectrum from 0 Hz (Hann, amplitude-corrected, one segment).
+      properties:
+        bin_width_hz:
+          type: number
+          description: Bin spacing (Hz).
+        amplitude:
+          type: array
+          items:
+            type: number
+          description: Peak amplitude per bin (signal units).
+
+    CampaignResult:
+      type: object
+      description: |
+        The result of a `campaign` job (and of `motorgear campaign --json --details`).
+      required: [coupled, decoupled, scenarios, threads, wall_s]
+      properties:
+        coupled:
+          type: array
+          description: Coupled scenarios (tables 3-4 analogues), in the given order.
+          items:
+            $ref: '#/components/schemas/CampaignRow'
+        decoupled:
+          type: array
+          description: Decoupled scenarios (table 5 analogue).
+          items:
+            $ref: '#/components/schemas/CampaignRow'
+        scenarios:
+          type: array
+          description: Per scenario, its simulation summary and spectra.
+          items:
+            type: object
+            properties:
+              scenario:
+                type: string
+              summary:
+                $ref: '#/components/schemas/SimulationSummary'
+              spectra:
+                type: object
+                description: |
+                  `mesh_force_n` (the faulty planet's sun-planet mesh force, N), and for
+                  coupled scenarios `current_a` (line current i_a), `torque_n_m`
+                  (electromagnetic torque), `speed_hz` (motor speed), up to
+                  `spectrum_max_hz`.
+                additionalProperties:
+                  $ref: '#/components/schemas/CompactSpectrum'
+        threads:
+          type: integer
+          description: Worker threads used.
+        wall_s:
+          type: number
+          description: Wall time (s).
+
     SimulationRequest:
       type: object
       description: |
@@ -2477,12 +2764,14 @@ components:
       properties:
         preset:
           type: [string, 'null']
-          enum: [g0, g25, g50, g75, null]
+          enum: [g0, g25, g50, g75, b0g0, b1g0, b1g25, b1g75, b0g25, b0g75, null]
           default: null
           description: |
-            A preset to start from (another value is a 422): the paper's decoupled cases
-            (table 5), `g0` healthy, `gN` a root crack of level N % on tooth 0 of planet 1
-            (index 0), sun driven at 14.911 Hz, 35 % load (144.8 N m). Not with `scenario`.
+            A preset to start from (another value is a 422). Decoupled (table 5): `g0`
+            healthy, `gN` a root crack of level N % on tooth 0 of planet 1 (index 0), sun
+            driven at 14.911 Hz. Coupled with the induction motor on the 30 Hz supply
+            (tables 3-4): `bKgN` with K broken rotor bars (bar 0) and the same cracks,
+            `settle_s` 0.5. All at 35 % load (144.8 N m on the carrier). Not with `scenario`.
         scenario:
           description: |
             A scenario (members not given take their defaults); not with `preset`. Errors in
@@ -2584,6 +2873,17 @@ components:
           default: null
           anyOf:
             - $ref: '#/components/schemas/ToothCrack'
+            - type: 'null'
+        motor:
+          description: |
+            The induction motor driving the sun through a shaft (the coupled system), or
+            null (decoupled: the sun driven as `operating.drive` says). When present, the
+            motor sets the speed and `operating.drive`, `sun_speed_hz` and `sun_torque_n_m`
+            are not used; the load stays `operating.load_torque_n_m`. Setting a member of an
+            absent `motor` through `set` creates it with its defaults first.
+          default: null
+          anyOf:
+            - $ref: '#/components/schemas/MotorScenario'
             - type: 'null'
         duration_s:
           type: number
@@ -2861,6 +3161,244 @@ components:
         "decoupled with motor": the gear alone, driven directly); `torque` applies a
         constant torque `sun_torque_n_m`, and the stage settles where the carrier load (with
         its viscous part) balances it.
+
+    MotorScenario:
+      type: object
+      description: |
+        The motor of a coupled scenario. The run starts from the steady state the equivalent
+        circuit of the same geometry predicts for the load (slip, speed), magnetises the
+        motor at that constant speed for 0.3 s, then runs motor and gear together for
+        `settle_s` before recording. Every member has a default; unknown members are errors.
+      additionalProperties: false
+      properties:
+        design:
+          $ref: '#/components/schemas/MotorDesign'
+        supply:
+          $ref: '#/components/schemas/Supply'
+        bar_faults:
+          type: array
+          default: []
+          description: |
+            Broken or partially broken rotor bars (empty: healthy cage). A bar listed twice,
+            a bar index out of range, or all bars broken are a 422.
+          items:
+            $ref: '#/components/schemas/BarFault'
+        shaft:
+          $ref: '#/components/schemas/ShaftParams'
+
+    Supply:
+      type: object
+      description: The three-phase supply (balanced, sinusoidal).
+      additionalProperties: false
+      properties:
+        frequency_hz:
+          type: number
+          exclusiveMinimum: 0.5
+          maximum: 400
+          default: 30
+          description: Supply frequency f₁ (Hz); the paper runs the motor at 30 Hz.
+        line_voltage_v:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          default: null
+          description: |
+            Line voltage (V rms, at most three times the rated voltage); null: the rated
+            voltage scaled by f₁/f_rated (constant V/f: 249 V at 30 Hz).
+
+    BarFault:
+      type: object
+      description: One damaged rotor bar.
+      additionalProperties: false
+      required: [bar]
+      properties:
+        bar:
+          type: integer
+          minimum: 0
+          description: Bar index, 0 to R−1 (bar j lies between rotor teeth j−1 and j).
+        resistance_factor:
+          type: [number, 'null']
+          minimum: 1
+          default: null
+          description: |
+            Resistance multiplier of a partially broken bar; absent or null: broken (open
+            circuit, handled exactly as a constraint). A factor so large that the rotor
+            equations would need more than 64 integration substeps per output sample is
+            refused with the advice to declare the bar broken.
+
+    ShaftParams:
+      type: object
+      description: |
+        The torsional shaft between the motor rotor and the sun:
+        T_sh = k_sh (θ_m − θ_s) + c_sh (θ̇_m − θ̇_s).
+      additionalProperties: false
+      properties:
+        stiffness_n_m_per_rad:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1000000000
+          default: 20000
+          description: Torsional stiffness k_sh (N m/rad).
+        damping_ratio:
+          type: number
+          minimum: 0
+          maximum: 5
+          default: 0.05
+          description: Damping ratio against the sun's inertia, c_sh = 2 ζ √(k_sh J_sun).
+
+    MotorDesign:
+      type: object
+      description: |
+        Geometry, winding, materials and rating of the induction motor; every circuit
+        parameter of the permeance network is derived from these (see the README's motor
+        section). The defaults are a consistent 11 kW, 415 V, 50 Hz, 4-pole, 48-slot/40-bar
+        delta design in IEC 160M proportions (paper table 2). Every member has a default;
+        unknown members are errors; out-of-range or inconsistent values (no yoke left, a
+        slot wider than its pitch, a slot count that is not a multiple of 3 × poles...) are a
+        422 naming `motor.<member>`.
+      additionalProperties: false
+      properties:
+        rated_power_w:
+          type: number
+          default: 11000.0
+          description: 'Rated output power (W), for the per-unit load and reports.'
+        rated_voltage_v:
+          type: number
+          default: 415.0
+          description: 'Rated line voltage (V rms).'
+        rated_frequency_hz:
+          type: number
+          default: 50.0
+          description: 'Rated supply frequency (Hz).'
+        connection:
+          type: string
+          enum: [delta, star]
+          default: delta
+          description: 'Phase connection. `delta`: each phase across two lines (the rig runs in delta); `star`: isolated neutral.'
+        poles:
+          type: integer
+          minimum: 1
+          default: 4
+          description: 'Number of poles P (2 p).'
+        stator_slots:
+          type: integer
+          minimum: 1
+          default: 48
+          description: 'Stator slots (= stator teeth) S.'
+        rotor_bars:
+          type: integer
+          minimum: 1
+          default: 40
+          description: 'Rotor bars (= rotor teeth = rotor loops) R.'
+        conductors_per_slot:
+          type: integer
+          minimum: 1
+          default: 24
+          description: 'Conductors per stator slot (both layers together).'
+        coil_pitch_slots:
+          type: integer
+          minimum: 1
+          default: 10
+          description: 'Coil pitch in slots (full pitch = S/P).'
+        bore_diameter_m:
+          type: number
+          default: 0.165
+          description: 'Stator bore diameter (m).'
+        stator_outer_diameter_m:
+          type: number
+          default: 0.26
+          description: 'Stator outer diameter (m).'
+        stack_length_m:
+          type: number
+          default: 0.15
+          description: 'Axial stack length (m).'
+        air_gap_m:
+          type: number
+          default: 0.0005
+          description: 'Radial air gap (m).'
+        stator_slot_depth_m:
+          type: number
+          default: 0.02
+          description: 'Stator slot depth below the opening (m).'
+        stator_slot_width_m:
+          type: number
+          default: 0.0062
+          description: 'Stator slot width (m, mean).'
+        stator_slot_opening_m:
+          type: number
+          default: 0.003
+          description: 'Stator slot opening width at the bore (m).'
+        stator_slot_opening_depth_m:
+          type: number
+          default: 0.001
+          description: 'Depth of the stator slot opening (tooth tip height, m).'
+        rotor_bar_depth_m:
+          type: number
+          default: 0.018
+          description: 'Rotor bar (slot) depth (m).'
+        rotor_bar_width_m:
+          type: number
+          default: 0.006
+          description: 'Rotor bar width (m).'
+        rotor_slot_opening_m:
+          type: number
+          default: 0.0015
+          description: 'Rotor slot opening at the rotor surface (m).'
+        rotor_slot_opening_depth_m:
+          type: number
+          default: 0.0008
+          description: 'Depth of the rotor slot opening (m).'
+        shaft_diameter_m:
+          type: number
+          default: 0.055
+          description: 'Shaft diameter (m).'
+        iron_relative_permeability:
+          type: number
+          default: 3000.0
+          description: 'Relative permeability of the laminations (linear iron).'
+        copper_resistivity_ohm_m:
+          type: number
+          default: 2.1e-08
+          description: 'Resistivity of the stator copper at operating temperature (Ω m).'
+        conductor_area_m2:
+          type: number
+          default: 2e-06
+          description: 'Cross-section of one stator conductor (m²).'
+        end_winding_length_m:
+          type: number
+          default: 0.13
+          description: 'Length of one end-winding overhang per coil side (m).'
+        end_winding_permeance_factor:
+          type: number
+          default: 0.3
+          description: 'Permeance factor of the end-winding leakage (dimensionless, about 0.3 for double-layer windings).'
+        cage_conductivity_s_per_m:
+          type: number
+          default: 22000000.0
+          description: 'Conductivity of the cage (S/m; die-cast aluminium hot).'
+        bar_overhang_m:
+          type: number
+          default: 0.005
+          description: 'Bar overhang beyond the stack at each end (m).'
+        end_ring_width_m:
+          type: number
+          default: 0.018
+          description: 'End-ring axial width (m).'
+        end_ring_height_m:
+          type: number
+          default: 0.016
+          description: 'End-ring radial height (m).'
+        end_ring_segment_inductance_h:
+          type: number
+          default: 8e-09
+          description: 'Leakage inductance of one end-ring segment between two bars (H).'
+        steel_density_kg_m3:
+          type: number
+          default: 7800.0
+          description: 'Lamination and shaft density (kg/m³), for the rotor inertia.'
+        extra_rotor_inertia_kg_m2:
+          type: number
+          default: 0.005
+          description: 'Extra rotor inertia (fan, shaft extension; kg m²) added to the computed one.'
 
     OperatingPoint:
       type: object
@@ -3214,6 +3752,59 @@ components:
         integration_wall_s:
           type: number
           description: Wall time of the integration (s).
+        motor:
+          description: The motor of a coupled run (null when decoupled).
+          anyOf:
+            - $ref: '#/components/schemas/MotorSummary'
+            - type: 'null'
+
+    MotorSummary:
+      type: object
+      description: What a coupled run's motor was and where it started.
+      properties:
+        line_voltage_v:
+          type: number
+          description: Supply line voltage (V rms).
+        supply_frequency_hz:
+          type: number
+          description: Supply frequency f₁ (Hz).
+        operating_point:
+          type: object
+          description: The start-up steady state the equivalent circuit predicts.
+          properties:
+            motor_torque_n_m:
+              type: number
+              description: Motor torque the load needs (N m).
+            slip:
+              type: number
+              description: Slip.
+            rotor_speed_hz:
+              type: number
+              description: Rotor speed (Hz).
+        equivalent_circuit:
+          type: object
+          description: |
+            The per-phase T circuit of the same geometry: `stator_resistance_ohm`,
+            `stator_leakage_h`, `magnetising_h`, `rotor_resistance_ohm`, `rotor_leakage_h`
+            (referred to the stator), `pole_pairs`.
+          additionalProperties: true
+        broken_bars:
+          type: array
+          items:
+            type: integer
+          description: Broken (open) bars.
+        rotor_inertia_kg_m2:
+          type: number
+          description: Rotor inertia (kg m²).
+        electrical_substeps:
+          type: integer
+          description: Runge-Kutta steps of the electrical equations per output interval.
+        magnetise_s:
+          type: number
+          description: Magnetising time at constant speed before the run (s).
+        table_wall_s:
+          type: number
+          description: Wall time to tabulate the permeance network's inductances (s).
 
     Simulation:
       type: object

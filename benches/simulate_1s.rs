@@ -101,6 +101,7 @@ fn bench_meshes(name: &str) {
             s.operating.load_torque_n_m,
             s.operating.load_damping_n_m_s,
             1.0,
+            None,
         )
         .expect("model");
         build.push(t.elapsed().as_secs_f64());

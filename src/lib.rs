@@ -12,11 +12,14 @@
 
 pub mod analysis;
 pub mod api;
+pub mod campaign;
+pub mod coupled;
 pub mod diagnostics;
 pub mod gear;
 pub mod ingest;
 pub mod jobs;
 pub mod metrics;
+pub mod motor;
 pub mod progress;
 pub mod queue;
 pub mod serve;

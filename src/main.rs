@@ -1,5 +1,6 @@
 //! The `motorgear` command line: `analyze` rig records, `frequencies` of the motor-gear
-//! system, `mesh-stiffness` and `simulate` of the planetary gear, `serve` the API. Exit
+//! system, `mesh-stiffness` of the planetary gear, `simulate` the gear alone or driven by
+//! the induction motor, `campaign` of fault scenarios, `serve` the API. Exit
 //! status: 0 on success, 1 when the input cannot be processed (the message names file, line,
 //! column, option or field), 2 for usage errors.
 
@@ -30,9 +31,12 @@ enum Command {
     /// Time-varying mesh stiffness of a planet's mesh (potential energy method, eqs 6-7),
     /// with an optional tooth root crack.
     MeshStiffness(cli::mesh_stiffness::MeshStiffnessArgs),
-    /// Simulate the planetary gear (lateral-torsional model, eqs 4-7) and write its time
-    /// series as CSV.
+    /// Simulate the planetary gear (lateral-torsional model, eqs 4-7), alone or driven by the
+    /// induction motor's permeance network (eqs 1-3), and write its time series as CSV.
     Simulate(Box<cli::simulate::SimulateArgs>),
+    /// A fault campaign: FM4, M6A, Kurtosis and IRatio per scenario (paper tables 3-5), with
+    /// the motor current signature.
+    Campaign(Box<cli::campaign::CampaignArgs>),
     /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends.
     Serve(motorgear::serve::ServeArgs),
 }
@@ -63,6 +67,7 @@ fn main() -> ExitCode {
         Command::Frequencies(f) => cli::frequencies::run(f),
         Command::MeshStiffness(m) => cli::mesh_stiffness::run(m),
         Command::Simulate(s) => cli::simulate::run(*s),
+        Command::Campaign(c) => cli::campaign::run(*c),
         Command::Serve(s) => serve(s),
     };
     match result {

@@ -13,16 +13,23 @@ use crate::analysis::options::{EncoderKind, Target};
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::report::RecordReport;
 use crate::analysis::{AnalysisError, AnalysisOptions};
+use crate::coupled::motor_drive::MotorDrive;
+use crate::coupled::operating_point::{operating_point, OperatingPoint};
 use crate::diagnostics::frequencies::gear_frequencies;
 use crate::diagnostics::kinematics::PlanetaryStage;
 use crate::gear::geometry::StageGeometry;
+use crate::gear::lateral_torsional::DriveShaft;
 use crate::gear::lateral_torsional::SunInput;
 use crate::gear::mesh_stiffness::MeshStiffnessSummary;
 use crate::gear::modal::{modal_summary, ModeGroup};
 use crate::gear::outputs::SimulationTable;
 use crate::gear::scenario::{Scenario, SunDrive};
-use crate::gear::simulation::{check_settings, run, RunSettings, SimulationError, StepChoice};
+use crate::gear::simulation::{
+    check_settings, run_with_drive, Drive, RunSettings, SimulationError, StepChoice,
+};
 use crate::gear::stage_model::{build_model, linear_model, stage_meshes};
+use crate::motor::equivalent_circuit::EquivalentCircuit;
+use crate::motor::induction_motor::InductionMotor;
 use crate::progress::Progress;
 
 /// Why a scenario did not run.
@@ -73,7 +80,36 @@ pub struct SimulationSummary {
     pub samples: usize,
     /// Wall time of the integration (s).
     pub integration_wall_s: f64,
+    /// The motor of a coupled run.
+    pub motor: Option<MotorSummary>,
 }
+
+/// What a coupled run's motor was and where it started.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MotorSummary {
+    /// Supply line voltage (V rms).
+    pub line_voltage_v: f64,
+    /// Supply frequency f₁ (Hz).
+    pub supply_frequency_hz: f64,
+    /// Start-up operating point from the equivalent circuit.
+    pub operating_point: OperatingPoint,
+    /// The equivalent circuit of the same geometry.
+    pub equivalent_circuit: EquivalentCircuit,
+    /// Broken bars (open).
+    pub broken_bars: Vec<usize>,
+    /// Rotor inertia (kg m²).
+    pub rotor_inertia_kg_m2: f64,
+    /// Electrical Runge-Kutta substeps per output interval.
+    pub electrical_substeps: usize,
+    /// Magnetising time before the run (s).
+    pub magnetise_s: f64,
+    /// Wall time to build the permeance network's inductance table (s).
+    pub table_wall_s: f64,
+}
+
+/// Magnetising time of a coupled run before its settling (s); see
+/// `coupled::operating_point`.
+pub const MAGNETISE_S: f64 = 0.3;
 
 /// The step the integrator used.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -156,6 +192,9 @@ pub fn validate(scenario: &Scenario) -> Result<(), SimulateError> {
     }
     scenario.physics.validate().map_err(|e| invalid(&e))?;
     check_operating(scenario)?;
+    if let Some(m) = &scenario.motor {
+        m.validate().map_err(SimulateError::Invalid)?;
+    }
     let omega_s = 2.0 * std::f64::consts::PI * scenario.operating.sun_speed_hz;
     check_settings(&RunSettings {
         input: SunInput::Speed(omega_s),
@@ -196,11 +235,57 @@ pub fn simulate(
     let k_rp = meshes.ring[0].mean_stiffness();
     let op = &scenario.operating;
     check_operating(scenario)?;
-    let omega_s = 2.0 * std::f64::consts::PI * op.sun_speed_hz;
     let (rbs, rbr) = (geometry.sun.base_radius_m, geometry.ring.base_radius_m);
-    let omega_c = omega_s * rbs / (rbs + rbr);
+    let carrier_per_sun = rbs / (rbs + rbr);
+    // Coupled: the motor, its start-up speed from the equivalent circuit, the shaft.
+    let mut motor_summary = None;
+    let motor = match &scenario.motor {
+        None => None,
+        Some(ms) => {
+            ms.validate().map_err(SimulateError::Invalid)?;
+            progress.report(0.0, "motor permeance network");
+            let t = Instant::now();
+            let motor = InductionMotor::new(&ms.design, &ms.supply, &ms.bar_faults)
+                .map_err(|e| SimulateError::Invalid(format!("motor: {e}")))?;
+            let table_wall_s = t.elapsed().as_secs_f64();
+            let point =
+                operating_point(&ms.design, &ms.supply, op.load_torque_n_m, carrier_per_sun)
+                    .map_err(SimulateError::Invalid)?;
+            let substeps = motor
+                .substeps_for(1.0 / scenario.sample_rate_hz)
+                .map_err(|e| SimulateError::Invalid(format!("motor.{e}")))?;
+            motor_summary = Some(MotorSummary {
+                line_voltage_v: ms.supply.line_voltage(&ms.design),
+                supply_frequency_hz: ms.supply.frequency_hz,
+                operating_point: point,
+                equivalent_circuit: EquivalentCircuit::new(&ms.design),
+                broken_bars: motor.cage().broken.clone(),
+                rotor_inertia_kg_m2: ms.design.rotor_inertia_kg_m2(),
+                electrical_substeps: substeps,
+                magnetise_s: MAGNETISE_S,
+                table_wall_s,
+            });
+            Some((motor, point))
+        }
+    };
+    let sun_speed_hz = motor
+        .as_ref()
+        .map(|(_, p)| p.rotor_speed_hz)
+        .unwrap_or(op.sun_speed_hz);
+    let omega_s = 2.0 * std::f64::consts::PI * sun_speed_hz;
+    let omega_c = omega_s * carrier_per_sun;
     let modes = modal_summary(&linear_model(&geometry, &scenario.physics, k_sp, k_rp))
         .map_err(|e| SimulateError::Failed(format!("modal analysis: {e}")))?;
+    let shaft = scenario.motor.as_ref().map(|ms| {
+        let j_sun = crate::gear::stage_model::sun_inertia_kg_m2(&geometry, &scenario.physics);
+        DriveShaft {
+            stiffness_n_m_per_rad: ms.shaft.stiffness_n_m_per_rad,
+            damping_n_m_s_per_rad: 2.0
+                * ms.shaft.damping_ratio
+                * (ms.shaft.stiffness_n_m_per_rad * j_sun).sqrt(),
+            rotor_inertia_kg_m2: ms.design.rotor_inertia_kg_m2(),
+        }
+    });
     let model = build_model(
         &geometry,
         &scenario.physics,
@@ -208,13 +293,15 @@ pub fn simulate(
         op.load_torque_n_m,
         op.load_damping_n_m_s,
         omega_c,
+        shaft,
     )
     .map_err(|e| invalid(&e))?;
-    let input = match op.drive {
-        SunDrive::Speed => SunInput::Speed(omega_s),
-        SunDrive::Torque => SunInput::Torque(
+    let input = match (&motor, op.drive) {
+        (Some((_, p)), _) => SunInput::Torque(p.motor_torque_n_m),
+        (None, SunDrive::Speed) => SunInput::Speed(omega_s),
+        (None, SunDrive::Torque) => SunInput::Torque(
             op.sun_torque_n_m
-                .unwrap_or(op.load_torque_n_m * rbs / (rbs + rbr)),
+                .unwrap_or(op.load_torque_n_m * carrier_per_sun),
         ),
     };
     let settings = RunSettings {
@@ -228,8 +315,28 @@ pub fn simulate(
     };
     let capacity = (scenario.duration_s * scenario.sample_rate_hz).clamp(0.0, 2e8) as usize;
     let mut table = SimulationTable::new(geometry.n_planets, capacity);
+    if motor.is_some() {
+        table = table.with_motor_columns();
+    }
     let started = Instant::now();
-    let step = run(&model, &settings, &mut table, progress).map_err(|e| match e {
+    let mut drive = match &motor {
+        None => None,
+        Some((m, _)) => {
+            progress.report(0.0, "magnetising the motor");
+            Some(
+                MotorDrive::magnetised(m, omega_s, 0.0, MAGNETISE_S, 1.0 / scenario.sample_rate_hz)
+                    .map_err(|e| SimulateError::Failed(format!("motor: {e}")))?,
+            )
+        }
+    };
+    let step = run_with_drive(
+        &model,
+        &settings,
+        drive.as_mut().map(|d| d as &mut dyn Drive),
+        &mut table,
+        progress,
+    )
+    .map_err(|e| match e {
         SimulationError::Cancelled => SimulateError::Cancelled,
         SimulationError::Settings { field, reason } => {
             SimulateError::Invalid(format!("{field}: {reason}"))
@@ -238,7 +345,7 @@ pub fn simulate(
     })?;
     let integration_wall_s = started.elapsed().as_secs_f64();
     let stage = stage_of(&geometry);
-    let f = gear_frequencies(&stage, op.sun_speed_hz);
+    let f = gear_frequencies(&stage, sun_speed_hz);
     let summary = SimulationSummary {
         scenario: scenario.name.clone(),
         geometry,
@@ -246,7 +353,7 @@ pub fn simulate(
         ring_planet_mesh,
         modes,
         frequencies: StageFrequencies {
-            sun_hz: op.sun_speed_hz,
+            sun_hz: sun_speed_hz,
             carrier_hz: f.carrier_hz,
             planet_relative_hz: f.planet_spin_hz,
             mesh_hz: f.mesh_hz,
@@ -254,6 +361,7 @@ pub fn simulate(
         step: step.into(),
         samples: table.len(),
         integration_wall_s,
+        motor: motor_summary,
     };
     Ok(SimulationRun {
         scenario: scenario.clone(),

@@ -1216,6 +1216,73 @@ async fn simulations_run_as_jobs_attach_to_assets_and_serve_their_series() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(dir.path(), &["--workers", "1"], &[]);
+    let c = client();
+    let submit = |body: Value| {
+        let c = c.clone();
+        let url = s.url("/v1/campaigns");
+        async move { c.post(url).json(&body).send().await.unwrap() }
+    };
+    let r = submit(json!({"presets": ["b0g0", "b1g0", "g0", "g25"], "duration_s": 0.6})).await;
+    assert_eq!(r.status().as_u16(), 202);
+    assert!(r.headers().contains_key("location"));
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(body["kind"], "campaign");
+    let id = body["id"].as_str().unwrap().to_string();
+    let j = wait_job(&c, &s, &id, &["succeeded", "failed"]).await;
+    assert_eq!(j["state"], "succeeded", "{j}");
+    let doc = get_json(&c, &s.url(&format!("/v1/jobs/{id}/result"))).await;
+    let coupled = doc["coupled"].as_array().unwrap();
+    let decoupled = doc["decoupled"].as_array().unwrap();
+    assert_eq!(
+        coupled
+            .iter()
+            .map(|r| r["scenario"].clone())
+            .collect::<Vec<_>>(),
+        vec![json!("b0g0"), json!("b1g0")]
+    );
+    assert_eq!(decoupled[1]["iratio_reference"], "g0");
+    assert!(decoupled[1]["iratio_percent"]["fm4"].as_f64().unwrap() > 50.0);
+    assert!(coupled[0]["motor"]["rotor_speed_hz"].as_f64().unwrap() > 14.5);
+    let details = doc["scenarios"].as_array().unwrap();
+    assert_eq!(details.len(), 4);
+    assert!(details[0]["spectra"]["current_a"]["amplitude"].is_array());
+    assert!(details[2]["spectra"].get("current_a").is_none());
+    // The scratch series are gone.
+    let left = std::fs::read_dir(dir.path().join("campaigns"))
+        .map(|d| d.count())
+        .unwrap_or(0);
+    assert_eq!(left, 0);
+
+    // Refused before any job exists.
+    let p = problem(submit(json!({})).await, 422).await;
+    assert!(p["detail"].as_str().unwrap().contains("exactly one"), "{p}");
+    let p = problem(submit(json!({"presets": ["g0", "x1"]})).await, 422).await;
+    assert_eq!(p["field"], "presets[1]");
+    let p = problem(
+        submit(json!({"scenarios": [{"name": "a"}, {"name": "a"}]})).await,
+        422,
+    )
+    .await;
+    assert!(p["detail"].as_str().unwrap().contains("twice"), "{p}");
+    let p = problem(
+        submit(json!({"scenarios": [{"motor": {"bar_faults": [{"bar": 99}]}}]})).await,
+        422,
+    )
+    .await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("bar_faults[0].bar"),
+        "{p}"
+    );
+    let p = problem(submit(json!({"paper": true, "duration_s": 100})).await, 422).await;
+    assert_eq!(p["field"], "duration_s");
+    let p = problem(submit(json!({"paper": true, "colour": 1})).await, 400).await;
+    assert!(p["detail"].as_str().unwrap().contains("colour"), "{p}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn mesh_stiffness_route_matches_the_cli_contract() {
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(dir.path(), &["--workers", "0"], &[]);

@@ -7,6 +7,7 @@
 
 pub mod assets;
 pub mod auth;
+pub mod campaigns;
 pub mod health;
 pub mod idempotency;
 pub mod jobs;
@@ -99,6 +100,7 @@ fn definitions() -> Vec<Def> {
         ),
         ("/v1/assets/{asset}/trend", &["GET"], get(assets::trend)),
         ("/v1/simulations", &["POST"], post(simulations::submit)),
+        ("/v1/campaigns", &["POST"], post(campaigns::submit)),
         (
             "/v1/simulations/{id}/series",
             &["GET"],

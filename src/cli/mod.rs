@@ -1,6 +1,7 @@
 //! Subcommands of the binary.
 
 pub mod analyze;
+pub mod campaign;
 pub mod frequencies;
 pub mod mesh_stiffness;
 pub mod simulate;

@@ -1,6 +1,7 @@
 //! `motorgear simulate --preset g75 --duration 3 --out run.csv`: runs a scenario of the
-//! planetary gear (decoupled: the sun driven at a prescribed speed) and writes its time
-//! series as CSV, readable by `motorgear analyze` unchanged.
+//! planetary gear, decoupled (the sun driven at a prescribed speed: `g…` presets) or coupled
+//! with the induction motor (`b…g…` presets), and writes its time series as CSV, readable by
+//! `motorgear analyze` unchanged.
 
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
@@ -12,8 +13,9 @@ use motorgear::simulate::{analyze_record, faulty_planet, simulate};
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
 pub struct SimulateArgs {
-    /// A preset scenario: g0, g25, g50, g75 (the paper's decoupled cases: crack level 0, 25,
-    /// 50, 75 % on tooth 0 of planet 1).
+    /// A preset scenario: g0, g25, g50, g75 (decoupled: crack level 0, 25, 50, 75 % on tooth
+    /// 0 of planet 1) or b0g0, b1g0, b1g25, b1g75, b0g25, b0g75 (coupled with the motor on a
+    /// 30 Hz supply; bK = K broken rotor bars).
     #[arg(long, conflicts_with = "scenario")]
     preset: Option<String>,
     /// A scenario JSON file (fields as in openapi.yaml `Scenario`; omitted fields default).

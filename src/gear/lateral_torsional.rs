@@ -12,6 +12,14 @@
 //! | 3..6 | carrier | x_c, y_c (m), θ_c (rad, absolute: the frame angle) |
 //! | 6..9 | ring | x_r, y_r (m), θ_r (rad, absolute; held by a torsional support) |
 //! | 9+3n.. | planet n | ζ_n radial, η_n tangential (m, in the basis turned by ψ_n), φ_n (rad, rotation relative to the carrier) |
+//! | 9+3N | motor rotor (only with a [`DriveShaft`]) | θ_m (rad, absolute) |
+//!
+//! # Drive shaft (coupled with the motor)
+//! With a shaft, the input acts on the motor rotor, which drives the sun through a torsional
+//! spring-damper: J_m θ̈_m = T_e − T_sh, T_sh = k_sh Δθ + c_sh Δθ̇ (the paper's coupling
+//! equations). Here Δθ = θ_m − θ_s: the sun's θ_s is absolute in this model, while the paper
+//! measures the sun's rotation in the carrier frame, where the absolute angle is θ_s + θ_c —
+//! hence its Δθ = θ_m − (θ_s + θ_c). Both describe the same twist of the same shaft.
 //!
 //! # Equations
 //! Each body obeys Newton's law in the rotating basis with the acceleration of eq 4 (the
@@ -85,13 +93,24 @@ pub struct Support {
     pub damping: f64,
 }
 
-/// What drives the sun.
+/// What drives the sun (through the drive shaft, when the model has one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SunInput {
-    /// The sun turns at a prescribed constant speed (rad/s); its rotation is a constraint.
+    /// The input turns at a prescribed constant speed (rad/s); its rotation is a constraint.
     Speed(f64),
-    /// A torque acts on the sun (N m), e.g. from the motor shaft.
+    /// A torque acts on the input (N m): on the sun, or on the motor rotor with a shaft.
     Torque(f64),
+}
+
+/// The torsional shaft between the motor rotor and the sun, and the rotor's inertia.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveShaft {
+    /// Torsional stiffness k_sh (N m/rad).
+    pub stiffness_n_m_per_rad: f64,
+    /// Torsional damping c_sh (N m s/rad).
+    pub damping_n_m_s_per_rad: f64,
+    /// Motor rotor inertia J_m (kg m²).
+    pub rotor_inertia_kg_m2: f64,
 }
 
 /// The physical model of one stage: everything the equations of motion need.
@@ -145,6 +164,8 @@ pub struct LateralTorsionalModel {
     pub load_damping_n_m_s: f64,
     /// Nominal carrier speed (rad/s) for the viscous load.
     pub nominal_carrier_speed_rad_s: f64,
+    /// Shaft to a motor rotor (the coupled system); `None` drives the sun directly.
+    pub drive_shaft: Option<DriveShaft>,
 }
 
 /// Per-mesh state reported with the accelerations.
@@ -304,6 +325,17 @@ impl PreparedModel {
                 });
             }
         }
+        if let Some(sh) = model.drive_shaft {
+            positive(
+                "drive_shaft.stiffness_n_m_per_rad",
+                sh.stiffness_n_m_per_rad,
+            )?;
+            positive("drive_shaft.rotor_inertia_kg_m2", sh.rotor_inertia_kg_m2)?;
+            non_negative(
+                "drive_shaft.damping_n_m_s_per_rad",
+                sh.damping_n_m_s_per_rad,
+            )?;
+        }
         if !model.load_torque_n_m.is_finite() || !model.nominal_carrier_speed_rad_s.is_finite() {
             return Err(ModelError {
                 field: "load_torque_n_m",
@@ -348,9 +380,18 @@ impl PreparedModel {
         self.model.planet_angles_rad.len()
     }
 
-    /// Number of degrees of freedom, 3(N + 3).
+    /// Number of degrees of freedom, 3(N + 3), plus one for the motor rotor with a shaft.
     pub fn dofs(&self) -> usize {
-        9 + 3 * self.planets()
+        9 + 3 * self.planets() + usize::from(self.model.drive_shaft.is_some())
+    }
+
+    /// The rotation the input acts on: the motor rotor with a shaft, else the sun.
+    pub fn input_dof(&self) -> usize {
+        if self.model.drive_shaft.is_some() {
+            9 + 3 * self.planets()
+        } else {
+            dof::SUN + 2
+        }
     }
 
     /// Diagonal of the mass matrix (kg for translations, kg m² for rotations).
@@ -370,6 +411,9 @@ impl PreparedModel {
         for _ in 0..self.planets() {
             d.extend([m.planet.mass_kg, m.planet.mass_kg, m.planet.inertia_kg_m2]);
         }
+        if let Some(sh) = m.drive_shaft {
+            d.push(sh.rotor_inertia_kg_m2);
+        }
         d
     }
 
@@ -384,6 +428,9 @@ impl PreparedModel {
         v[dof::CARRIER + 2] = omega_c;
         for n in 0..self.planets() {
             v[dof::PLANETS + 3 * n + 2] = -omega_c * m.base_radius_ring_m / m.base_radius_planet_m;
+        }
+        if m.drive_shaft.is_some() {
+            v[self.input_dof()] = omega_sun;
         }
         v
     }
@@ -538,6 +585,13 @@ impl PreparedModel {
         f[dof::SUN] = f_sun[0] + fsb[0];
         f[dof::SUN + 1] = f_sun[1] + fsb[1];
         f[dof::SUN + 2] = f_sun[2];
+        if let Some(sh) = m.drive_shaft {
+            let r = self.input_dof();
+            let t_sh =
+                sh.stiffness_n_m_per_rad * (q[r] - ts) + sh.damping_n_m_s_per_rad * (v[r] - vts);
+            f[dof::SUN + 2] += t_sh;
+            f[r] = -t_sh;
+        }
         f[dof::CARRIER] = f_car[0] + fcb[0];
         f[dof::CARRIER + 1] = f_car[1] + fcb[1];
         f[dof::CARRIER + 2] = f_car[2]
@@ -584,14 +638,22 @@ impl PreparedModel {
 
         let omega_dot = acc[dof::CARRIER + 2] / m.carrier.inertia_kg_m2;
         acc[dof::CARRIER + 2] = omega_dot;
+        let i = self.input_dof();
+        let input_inertia = match m.drive_shaft {
+            Some(sh) => {
+                acc[dof::SUN + 2] /= m.sun.inertia_kg_m2;
+                sh.rotor_inertia_kg_m2
+            }
+            None => m.sun.inertia_kg_m2,
+        };
         let sun_torque = match input {
             SunInput::Speed(_) => {
-                let t = -acc[dof::SUN + 2];
-                acc[dof::SUN + 2] = 0.0;
+                let t = -acc[i];
+                acc[i] = 0.0;
                 t
             }
             SunInput::Torque(t) => {
-                acc[dof::SUN + 2] = (acc[dof::SUN + 2] + t) / m.sun.inertia_kg_m2;
+                acc[i] = (acc[i] + t) / input_inertia;
                 t
             }
         };

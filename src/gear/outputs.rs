@@ -15,7 +15,15 @@
 //! | `planet_speed_hz1..N` | Hz | planet spin relative to the carrier, positive in its running direction |
 //! | `dte_sp1..N`, `dte_rp1..N` | m | dynamic transmission error: mesh deflection along the line of action |
 //! | `k_sp1..N`, `k_rp1..N` | N/m | mesh stiffness at that instant |
-//! | `sun_torque` | N m | torque on the sun from its input (the drive's torque for a prescribed speed) |
+//! | `sun_torque` | N m | torque on the sun from its input (the drive's torque for a prescribed speed); with the motor, the electromagnetic torque on the rotor |
+//!
+//! Coupled runs add the motor's columns:
+//!
+//! | column | unit | meaning |
+//! |---|---|---|
+//! | `i_a`, `i_b`, `i_c` | A | line currents (for delta, i_A = i_ab − i_ca) |
+//! | `torque_em` | N m | electromagnetic torque |
+//! | `motor_speed_hz` | Hz | rotor speed |
 
 use std::f64::consts::PI;
 use std::io::Write;
@@ -40,6 +48,7 @@ pub struct SimulationTable {
     /// Columns in CSV order; the first is `time`.
     pub columns: Vec<Column>,
     planets: usize,
+    drive_columns: usize,
 }
 
 impl SimulationTable {
@@ -82,7 +91,31 @@ impl SimulationTable {
             push(format!("k_rp{n}"), "N/m");
         }
         push("sun_torque".into(), "N m");
-        SimulationTable { columns, planets }
+        SimulationTable {
+            columns,
+            planets,
+            drive_columns: 0,
+        }
+    }
+
+    /// Adds the motor's columns (coupled runs), filled from the drive channels.
+    pub fn with_motor_columns(mut self) -> SimulationTable {
+        let capacity = self.columns[0].values.capacity();
+        for (name, unit) in [
+            ("i_a", "A"),
+            ("i_b", "A"),
+            ("i_c", "A"),
+            ("torque_em", "N m"),
+            ("motor_speed_hz", "Hz"),
+        ] {
+            self.columns.push(Column {
+                name: name.into(),
+                unit,
+                values: Vec::with_capacity(capacity),
+            });
+        }
+        self.drive_columns = 5;
+        self
     }
 
     /// Number of samples recorded.
@@ -163,5 +196,8 @@ impl SampleSink for SimulationTable {
             put(s.meshes[np + n].stiffness_n_per_m);
         }
         put(s.reactions.sun_torque_n_m);
+        for k in 0..self.drive_columns {
+            put(s.drive.get(k).copied().unwrap_or(f64::NAN));
+        }
     }
 }

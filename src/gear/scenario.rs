@@ -16,6 +16,8 @@ use super::crack::ToothCrack;
 use super::geometry::GearParams;
 use super::mesh_stiffness::MeshStiffnessOptions;
 use super::stage_model::GearPhysics;
+use crate::motor::cage::BarFault;
+use crate::motor::motor_scenario::MotorScenario;
 
 /// Default sun speed (Hz): the paper's motor speed at the 30 Hz, 35 % load point.
 pub const PAPER_SUN_SPEED_HZ: f64 = 14.911;
@@ -82,6 +84,10 @@ pub struct Scenario {
     pub operating: OperatingPoint,
     /// A planet tooth root crack, or none (healthy).
     pub crack: Option<ToothCrack>,
+    /// The induction motor driving the sun through a shaft (the coupled system); `null` =
+    /// decoupled, the sun driven as `operating.drive` says. When present the motor sets the
+    /// speed: `operating.drive`, `sun_speed_hz` and `sun_torque_n_m` are not used.
+    pub motor: Option<MotorScenario>,
     /// Recorded duration (s).
     pub duration_s: f64,
     /// Simulated time before recording (s): lets the start transient decay.
@@ -105,6 +111,7 @@ impl Default for Scenario {
             mesh: MeshStiffnessOptions::default(),
             operating: OperatingPoint::default(),
             crack: None,
+            motor: None,
             duration_s: 3.0,
             settle_s: 0.2,
             sample_rate_hz: 20_000.0,
@@ -115,24 +122,52 @@ impl Default for Scenario {
 }
 
 /// Names of the presets.
-pub const PRESETS: [&str; 4] = ["g0", "g25", "g50", "g75"];
+pub const PRESETS: [&str; 10] = [
+    "g0", "g25", "g50", "g75", "b0g0", "b1g0", "b1g25", "b1g75", "b0g25", "b0g75",
+];
 
-/// A preset: the paper's decoupled cases (table 5): healthy gear `g0`, and a root crack of
-/// level 25, 50 or 75 % on tooth 0 of planet 1 (`gN`), sun driven at 14.911 Hz, 35 % load.
+/// Settling time of the coupled presets (s): the electromechanical transient after the
+/// magnetised start (see `coupled::operating_point`), with margin.
+pub const COUPLED_SETTLE_S: f64 = 0.5;
+
+/// A preset: the paper's cases (tables 3-5). `gN`: decoupled, sun driven at 14.911 Hz, a
+/// root crack of level N % on tooth 0 of planet 1 (`g0` healthy). `bKgN`: coupled with the
+/// default motor on the 30 Hz supply, K broken bars (bar 0), the same crack; 35 % load.
 pub fn preset(name: &str) -> Option<Scenario> {
-    let level = match name {
-        "g0" => 0.0,
-        "g25" => 0.25,
-        "g50" => 0.5,
-        "g75" => 0.75,
+    let (broken, level) = match name {
+        "g0" => (None, 0.0),
+        "g25" => (None, 0.25),
+        "g50" => (None, 0.5),
+        "g75" => (None, 0.75),
+        "b0g0" => (Some(0), 0.0),
+        "b1g0" => (Some(1), 0.0),
+        "b1g25" => (Some(1), 0.25),
+        "b1g75" => (Some(1), 0.75),
+        "b0g25" => (Some(0), 0.25),
+        "b0g75" => (Some(0), 0.75),
         _ => return None,
     };
+    let motor = broken.map(|k| MotorScenario {
+        bar_faults: (0..k)
+            .map(|bar| BarFault {
+                bar,
+                resistance_factor: None,
+            })
+            .collect(),
+        ..MotorScenario::default()
+    });
     Some(Scenario {
         name: name.to_string(),
         crack: (level > 0.0).then(|| ToothCrack {
             level,
             ..ToothCrack::default()
         }),
+        settle_s: if motor.is_some() {
+            COUPLED_SETTLE_S
+        } else {
+            Scenario::default().settle_s
+        },
+        motor,
         ..Scenario::default()
     })
 }
@@ -197,6 +232,8 @@ fn set_path(doc: &mut Value, key: &str, value: Value) -> Result<(), OverrideErro
                 ["crack"] => {
                     serde_json::to_value(ToothCrack::default()).map_err(|e| err(e.to_string()))?
                 }
+                ["motor"] => serde_json::to_value(MotorScenario::default())
+                    .map_err(|e| err(e.to_string()))?,
                 _ => Value::Object(Default::default()),
             };
         }
@@ -228,7 +265,11 @@ mod tests {
     #[test]
     fn presets_differ_only_in_the_crack_level() {
         let g0 = preset("g0").unwrap();
-        assert!(g0.crack.is_none());
+        assert!(g0.crack.is_none() && g0.motor.is_none());
+        let b1g25 = preset("b1g25").unwrap();
+        assert_eq!(b1g25.motor.as_ref().unwrap().bar_faults.len(), 1);
+        assert_eq!(b1g25.crack.as_ref().unwrap().level, 0.25);
+        assert!(preset("b0g0").unwrap().motor.unwrap().bar_faults.is_empty());
         for (name, level) in [("g25", 0.25), ("g50", 0.5), ("g75", 0.75)] {
             let s = preset(name).unwrap();
             assert_eq!(s.crack.as_ref().unwrap().level, level);

@@ -84,9 +84,38 @@ pub trait SampleSink {
     fn sample(&mut self, t: f64, s: &SampleView<'_>);
 }
 
+/// A dynamic source of the input torque with its own states, advanced alongside the gear
+/// (the induction motor in the coupled system).
+///
+/// Co-simulation, one output interval H at a time: the gear integrates over the interval
+/// with the torque [`Drive::interval_torque`] held (the drive extrapolates it to the
+/// interval's midpoint, so the impulse it delivers is second-order accurate), then the
+/// drive advances its own states over the same interval from the input rotation at both
+/// ends. The drive's time constants (electrical, ms) are far longer than H (50 µs at
+/// 20 kHz), and its torque harmonics (below 2 kHz) far slower, so the explicit exchange is
+/// stable and accurate; the zero-order hold's images above f_s/2 are removed by the
+/// recorded signals' anti-alias filter.
+pub trait Drive {
+    /// Torque (N m) on the input rotation over the next output interval.
+    fn interval_torque(&self) -> f64;
+    /// Advances the drive from `t` to `t + h` (s, simulated time since the run's start), the
+    /// input rotation going from (angle rad, speed rad/s) `start` to `end`.
+    fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        start: (f64, f64),
+        end: (f64, f64),
+    ) -> Result<(), SimulationError>;
+    /// Recorded channels at the current time (e.g. line currents, torque).
+    fn channels(&self) -> &[f64];
+}
+
 /// A borrowed sample.
 #[derive(Debug, Clone, Copy)]
 pub struct SampleView<'a> {
+    /// The drive's channels (empty without a drive).
+    pub drive: &'a [f64],
     /// State q.
     pub q: &'a [f64],
     /// Velocities q̇.
@@ -147,7 +176,7 @@ pub fn linearise(
 
 /// The loaded static equilibrium at the running speed: positions q such that every
 /// acceleration except the sun's rotation vanishes, with the velocities of the rigid running
-/// motion. The sun's angle is held at 0 (it is the input). Newton's method with a
+/// motion. The input's angle (sun, or motor rotor with a shaft) is held at 0. Newton's method with a
 /// finite-difference Jacobian; the meshes are allowed to pull during the iterations.
 /// Returns the state and the Jacobian over the free coordinates.
 pub fn static_equilibrium(
@@ -158,7 +187,8 @@ pub fn static_equilibrium(
     let v = model.rigid_velocities(sun_speed_rad_s);
     let input = SunInput::Speed(sun_speed_rad_s);
     let mut q = vec![0.0; n];
-    let free: Vec<usize> = (0..n).filter(|&i| i != dof::SUN + 2).collect();
+    let input_dof = model.input_dof();
+    let free: Vec<usize> = (0..n).filter(|&i| i != input_dof).collect();
     let mut meshes = vec![MeshState::default(); 2 * model.planets()];
     let mut residual = |q: &[f64]| -> Vec<f64> {
         let mut a = vec![0.0; n];
@@ -276,6 +306,18 @@ pub fn run(
     sink: &mut dyn SampleSink,
     progress: &dyn Progress,
 ) -> Result<StepChoice, SimulationError> {
+    run_with_drive(model, settings, None, sink, progress)
+}
+
+/// As [`run`], with the input torque from a [`Drive`] (settings' input is then only the
+/// initial speed's source).
+pub fn run_with_drive(
+    model: &PreparedModel,
+    settings: &RunSettings,
+    mut drive: Option<&mut dyn Drive>,
+    sink: &mut dyn SampleSink,
+    progress: &dyn Progress,
+) -> Result<StepChoice, SimulationError> {
     check_settings(settings)?;
     let (q0, jac) = static_equilibrium(model, settings.sun_speed_rad_s)?;
     let choice = choose_step(&jac, settings.sample_rate_hz, settings.substeps);
@@ -284,7 +326,9 @@ pub fn run(
     let h = choice.step_s;
     let mut q = q0;
     let mut v = model.rigid_velocities(settings.sun_speed_rad_s);
-    let input = settings.input;
+    let mut input = settings.input;
+    let input_dof = model.input_dof();
+    let h_out = 1.0 / settings.sample_rate_hz;
 
     // With the anti-alias filter, at least `FILTER_WARM_UP_SAMPLES` are simulated before the
     // record starts, so its first row is already filtered (the filter starts from rest at the
@@ -351,6 +395,9 @@ pub fn run(
     let mut avg = vec![0.0; channels];
     let mut rec1 = vec![0.0; channels];
     for sample in 0..=total_samples {
+        if let Some(d) = drive.as_deref() {
+            input = SunInput::Torque(d.interval_torque());
+        }
         let reactions = model.evaluate(&q, &v, input, &mut a1, &mut meshes);
         gather(&mut rec1, &q, &v, &meshes, &reactions);
         if sample >= settle_samples && sample - settle_samples < record_samples {
@@ -373,6 +420,7 @@ pub fn run(
                 }
                 let k = 4 + np + 2 * nm;
                 SampleView {
+                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
                     q: &qf,
                     v: &vf,
                     meshes: &mf,
@@ -383,6 +431,7 @@ pub fn run(
                 }
             } else {
                 SampleView {
+                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
                     q: &q,
                     v: &v,
                     meshes: &meshes,
@@ -407,6 +456,7 @@ pub fn run(
         }
         // Advance one output interval: `substeps` sub-intervals of the internal grid, each in
         // steps that end just short of every mesh stiffness jump (module docs).
+        let start = (q[input_dof], v[input_dof]);
         for sub in 0..choice.substeps {
             if sub > 0 {
                 let r = model.evaluate(&q, &v, input, &mut a1, &mut scratch);
@@ -466,6 +516,14 @@ pub fn run(
                 }
                 f.push(&mut record);
             }
+        }
+        if let Some(d) = drive.as_deref_mut() {
+            d.advance(
+                sample as f64 * h_out,
+                h_out,
+                start,
+                (q[input_dof], v[input_dof]),
+            )?;
         }
         if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
             return Err(SimulationError::Diverged {
@@ -631,6 +689,7 @@ mod tests {
             load_torque_n_m: load_n_m,
             load_damping_n_m_s: 0.0,
             nominal_carrier_speed_rad_s: 0.0,
+            drive_shaft: None,
         })
         .unwrap()
     }

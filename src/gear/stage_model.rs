@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 use super::crack::ToothCrack;
 use super::geometry::StageGeometry;
 use super::lateral_torsional::{
-    LateralTorsionalModel, MassProperties, MeshStiffnessModel, ModelError, PreparedModel, Support,
+    DriveShaft, LateralTorsionalModel, MassProperties, MeshStiffnessModel, ModelError,
+    PreparedModel, Support,
 };
 use super::lin_parker::{CentralMember, LinearModel, Planet};
 use super::mesh_stiffness::{
@@ -315,6 +316,11 @@ fn masses(geometry: &StageGeometry, physics: &GearPhysics) -> [MassProperties; 3
     ]
 }
 
+/// The sun's polar inertia with its shaft share (kg m²).
+pub fn sun_inertia_kg_m2(geometry: &StageGeometry, physics: &GearPhysics) -> f64 {
+    masses(geometry, physics)[0].inertia_kg_m2
+}
+
 /// Builds the time-domain model of the stage.
 pub fn build_model(
     geometry: &StageGeometry,
@@ -323,6 +329,7 @@ pub fn build_model(
     load_torque_n_m: f64,
     load_damping_n_m_s: f64,
     nominal_carrier_speed_rad_s: f64,
+    drive_shaft: Option<DriveShaft>,
 ) -> Result<PreparedModel, StageModelError> {
     physics.validate()?;
     let [sun, planet, ring] = masses(geometry, physics);
@@ -393,6 +400,7 @@ pub fn build_model(
         load_torque_n_m,
         load_damping_n_m_s,
         nominal_carrier_speed_rad_s,
+        drive_shaft,
     };
     Ok(PreparedModel::new(model)?)
 }

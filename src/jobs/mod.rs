@@ -4,6 +4,7 @@
 //! module; the queue, the worker and the API's job routes do not change.
 
 pub mod analyze;
+pub mod campaign;
 pub mod simulate;
 pub mod test_kinds;
 
@@ -19,6 +20,8 @@ pub enum JobKind {
     Analyze,
     /// Simulation of a scenario, then the diagnostics pipeline on its series.
     Simulate,
+    /// A fault campaign: several scenarios, tabulated (paper tables 3-5).
+    Campaign,
     /// Test only (enabled by `MOTORGEAR_TEST_JOBS=1`): sleeps cooperatively.
     TestSleep,
     /// Test only: panics, to show that a panicking job fails and the worker lives on.
@@ -31,6 +34,7 @@ impl JobKind {
         match self {
             JobKind::Analyze => "analyze",
             JobKind::Simulate => "simulate",
+            JobKind::Campaign => "campaign",
             JobKind::TestSleep => "test-sleep",
             JobKind::TestPanic => "test-panic",
         }
@@ -41,6 +45,7 @@ impl JobKind {
         Some(match s {
             "analyze" => JobKind::Analyze,
             "simulate" => JobKind::Simulate,
+            "campaign" => JobKind::Campaign,
             "test-sleep" => JobKind::TestSleep,
             "test-panic" => JobKind::TestPanic,
             _ => return None,
@@ -88,6 +93,11 @@ pub fn run(kind: JobKind, input: &str, progress: &dyn Progress) -> Result<JobOut
             let input: simulate::SimulateInput = serde_json::from_str(input)
                 .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
             simulate::run(&input, progress)
+        }
+        JobKind::Campaign => {
+            let input: campaign::CampaignInput = serde_json::from_str(input)
+                .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
+            campaign::run(&input, progress)
         }
         JobKind::TestSleep => test_kinds::sleep(input, progress).map(JobOutput::Document),
         JobKind::TestPanic => test_kinds::panic(input),

@@ -1,0 +1,193 @@
+//! Campaign jobs: `POST /v1/campaigns` with `{"paper": true}`, a list of presets, or a list
+//! of scenarios -> 202 + the job, whose result (`GET /v1/jobs/{id}/result`) holds the tables
+//! (`coupled`, `decoupled`: FM4, M6A, Kurtosis, IRatio per scenario, the motor current
+//! signature) and every scenario's summary and spectra.
+
+use axum::extract::State;
+use axum::http::HeaderMap;
+use axum::response::Response;
+use axum::Json;
+use serde::Deserialize;
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use super::idempotency::idempotency_key;
+use super::jobs::{job_json, submitted};
+use super::problem::Problem;
+use super::simulations::MAX_SERVICE_DURATION_S;
+use super::upload::hex;
+use super::AppState;
+use crate::campaign::{CampaignSpec, PAPER_DURATION_S};
+use crate::gear::scenario::{preset, Scenario, PRESETS};
+use crate::jobs::campaign::CampaignInput;
+use crate::jobs::JobKind;
+use crate::store::{NewJob, SubmitOutcome};
+
+/// Most scenarios one campaign may hold in the service.
+pub const MAX_SERVICE_SCENARIOS: usize = 16;
+
+/// The body of `POST /v1/campaigns`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignRequest {
+    /// The paper's nine scenarios.
+    #[serde(default)]
+    paper: bool,
+    /// Presets to run (not with `paper` or `scenarios`).
+    #[serde(default)]
+    presets: Vec<String>,
+    /// Scenarios to run (not with `paper` or `presets`); omitted fields default.
+    #[serde(default)]
+    scenarios: Vec<Value>,
+    /// Recorded duration of every scenario (s); default 8 for `paper` and `presets`.
+    #[serde(default)]
+    duration_s: Option<f64>,
+    /// Worker threads of the job (default: the available cores).
+    #[serde(default)]
+    threads: Option<usize>,
+    /// Upper frequency of the returned spectra (Hz, default 1000).
+    #[serde(default)]
+    spectrum_max_hz: Option<f64>,
+    /// Queue priority (higher first), -100..=100.
+    #[serde(default)]
+    priority: i64,
+}
+
+fn spec_of(req: &CampaignRequest) -> Result<CampaignSpec, Problem> {
+    let given = [
+        req.paper,
+        !req.presets.is_empty(),
+        !req.scenarios.is_empty(),
+    ];
+    if given.iter().filter(|g| **g).count() != 1 {
+        return Err(Problem::unprocessable(
+            "give exactly one of `paper: true`, `presets` or `scenarios`",
+        )
+        .field("paper"));
+    }
+    let duration = req.duration_s.unwrap_or(PAPER_DURATION_S);
+    let mut spec = if req.paper {
+        CampaignSpec::paper(duration)
+    } else if !req.presets.is_empty() {
+        let scenarios = req
+            .presets
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                preset(p)
+                    .map(|s| Scenario {
+                        duration_s: duration,
+                        ..s
+                    })
+                    .ok_or_else(|| {
+                        Problem::unprocessable(format!(
+                            "unknown preset `{p}`; presets: {}",
+                            PRESETS.join(", ")
+                        ))
+                        .field(format!("presets[{i}]"))
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        CampaignSpec {
+            scenarios,
+            ..CampaignSpec::paper(duration)
+        }
+    } else {
+        let scenarios = req
+            .scenarios
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let mut s: Scenario = serde_json::from_value(v.clone()).map_err(|e| {
+                    Problem::unprocessable(format!("scenarios[{i}]: {e}"))
+                        .field(format!("scenarios[{i}]"))
+                })?;
+                if let Some(d) = req.duration_s {
+                    s.duration_s = d;
+                }
+                Ok(s)
+            })
+            .collect::<Result<Vec<_>, Problem>>()?;
+        CampaignSpec {
+            scenarios,
+            ..CampaignSpec::paper(duration)
+        }
+    };
+    spec.threads = req.threads;
+    if let Some(f) = req.spectrum_max_hz {
+        spec.spectrum_max_hz = f;
+    }
+    if spec.scenarios.len() > MAX_SERVICE_SCENARIOS {
+        return Err(Problem::unprocessable(format!(
+            "{} scenarios exceed the service's limit of {MAX_SERVICE_SCENARIOS}",
+            spec.scenarios.len()
+        ))
+        .field("scenarios"));
+    }
+    if let Some((i, s)) = spec
+        .scenarios
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.duration_s > MAX_SERVICE_DURATION_S)
+    {
+        return Err(Problem::unprocessable(format!(
+            "scenarios[{i}].duration_s = {} s exceeds the service's limit of {MAX_SERVICE_DURATION_S} s",
+            s.duration_s
+        ))
+        .field("duration_s"));
+    }
+    Ok(spec)
+}
+
+/// `POST /v1/campaigns`.
+pub async fn submit(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Json<CampaignRequest>, axum::extract::rejection::JsonRejection>,
+) -> Result<Response, Problem> {
+    let Json(req) = body.map_err(|e| Problem::bad_request(e.body_text()))?;
+    let spec = spec_of(&req)?;
+    // Every scenario's geometry, faults and settings, checked off the async threads.
+    let checked = spec.clone();
+    tokio::task::spawn_blocking(move || checked.validate())
+        .await
+        .map_err(Problem::internal)?
+        .map_err(Problem::unprocessable)?;
+    let job_id = uuid::Uuid::now_v7().to_string();
+    let input = CampaignInput {
+        work_dir: state
+            .data_dir
+            .join("campaigns")
+            .join(&job_id)
+            .to_string_lossy()
+            .into_owned(),
+        spec,
+    };
+    let fingerprint = hex(&Sha256::digest(
+        format!(
+            "{}|{}",
+            serde_json::to_string(&input.spec).unwrap_or_default(),
+            req.priority
+        )
+        .as_bytes(),
+    ));
+    let key = idempotency_key(&headers, "POST /v1/campaigns", fingerprint)?;
+    let job = NewJob {
+        id: job_id,
+        kind: JobKind::Campaign.name().into(),
+        priority: req.priority.clamp(-100, 100),
+        asset: None,
+        input: serde_json::to_value(&input).map_err(Problem::internal)?,
+        max_attempts: 3,
+    };
+    match state.store.submit(&job, None, key.as_ref()).await? {
+        SubmitOutcome::Created(row) => {
+            state.notify.notify_waiters();
+            Ok(submitted(&row.id, job_json(&row), false))
+        }
+        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, job_json(&row), true)),
+        SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
+            "this Idempotency-Key was already used with a different request; use a new key for a new campaign",
+        )),
+    }
+}

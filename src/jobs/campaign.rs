@@ -1,0 +1,33 @@
+//! The `campaign` job: runs a [`CampaignSpec`] (its scenarios on the job's own threads) and
+//! returns the tables and details as the result document. The reduced series the pipeline
+//! reads are written under the data directory and removed when the job ends.
+
+use serde::{Deserialize, Serialize};
+
+use super::{JobError, JobOutput};
+use crate::campaign::{run_campaign, CampaignSpec};
+use crate::progress::Progress;
+use crate::simulate::SimulateError;
+
+/// Input of a campaign job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignInput {
+    /// What to run.
+    pub spec: CampaignSpec,
+    /// Scratch directory for the series (under the data directory).
+    pub work_dir: String,
+}
+
+/// Runs the job.
+pub fn run(input: &CampaignInput, progress: &dyn Progress) -> Result<JobOutput, JobError> {
+    let dir = std::path::Path::new(&input.work_dir);
+    let result = run_campaign(&input.spec, dir, progress);
+    let _ = std::fs::remove_dir_all(dir);
+    let report = result.map_err(|e| match e {
+        SimulateError::Cancelled => JobError::Cancelled,
+        SimulateError::Invalid(m) | SimulateError::Failed(m) => JobError::Invalid(m),
+    })?;
+    serde_json::to_value(&report)
+        .map(JobOutput::Document)
+        .map_err(|e| JobError::Transient(format!("serialising the result: {e}")))
+}

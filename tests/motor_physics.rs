@@ -1,0 +1,307 @@
+//! Validation of the induction motor's permeance-network model (issue 5): steady state
+//! against the equivalent circuit of the same geometry, the rated point of table 2, no-load
+//! speed, the slot harmonic of eq 11, the broken-bar sidebands and speed ripple, the energy
+//! balance, and robustness to bar faults.
+
+use motorgear::diagnostics::spectrum::amplitude_spectrum;
+use motorgear::motor::cage::BarFault;
+use motorgear::motor::design::MotorDesign;
+use motorgear::motor::equivalent_circuit::EquivalentCircuit;
+use motorgear::motor::induction_motor::InductionMotor;
+use motorgear::motor::motor_run::{run_motor, Mechanics, MotorRecord, MotorRunSettings};
+use motorgear::motor::supply::Supply;
+
+fn supply(hz: f64) -> Supply {
+    Supply {
+        frequency_hz: hz,
+        line_voltage_v: None,
+    }
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Mean torque at a prescribed slip, after the switch-on transient.
+fn torque_at_slip(motor: &InductionMotor, f1: f64, slip: f64) -> f64 {
+    let rec = run_motor(
+        motor,
+        &MotorRunSettings {
+            mechanics: Mechanics::PrescribedSpeed(f1 / 2.0 * (1.0 - slip)),
+            settle_s: 0.4,
+            hold_speed_s: 0.0,
+            // Whole supply periods.
+            duration_s: 5.0 / f1,
+            sample_rate_hz: 10_000.0,
+        },
+    )
+    .unwrap();
+    mean(&rec.torque_n_m)
+}
+
+#[test]
+fn steady_torque_matches_the_equivalent_circuit_and_the_rated_point() {
+    let d = MotorDesign::default();
+    let motor = InductionMotor::new(&d, &supply(50.0), &[]).unwrap();
+    let ec = EquivalentCircuit::new(&d);
+    for slip in [0.01, 0.0233, 0.05] {
+        let mec = torque_at_slip(&motor, 50.0, slip);
+        let circuit = ec.at_slip(slip, d.rated_phase_voltage_v(), 50.0).torque_n_m;
+        assert!(
+            (mec / circuit - 1.0).abs() < 0.05,
+            "slip {slip}: network {mec:.2} N m, circuit {circuit:.2} N m"
+        );
+    }
+    // Table 2: 11 kW at 1465 rpm, i.e. 71.7 N m at slip 2.33 %.
+    let rated = torque_at_slip(&motor, 50.0, 35.0 / 1500.0);
+    assert!(
+        (rated / 71.7 - 1.0).abs() < 0.05,
+        "rated torque {rated:.2} N m"
+    );
+    // Motoring below synchronous speed, generating above.
+    assert!(torque_at_slip(&motor, 50.0, -0.01) < 0.0);
+}
+
+#[test]
+fn unloaded_motor_runs_up_to_synchronous_speed() {
+    let d = MotorDesign::default();
+    let motor = InductionMotor::new(&d, &supply(50.0), &[]).unwrap();
+    let rec = run_motor(
+        &motor,
+        &MotorRunSettings {
+            mechanics: Mechanics::Load {
+                inertia_kg_m2: d.rotor_inertia_kg_m2(),
+                load_torque_n_m: 0.0,
+                damping_n_m_s: 0.0,
+                initial_speed_hz: 23.0,
+            },
+            settle_s: 1.5,
+            hold_speed_s: 0.0,
+            duration_s: 0.2,
+            sample_rate_hz: 5_000.0,
+        },
+    )
+    .unwrap();
+    let speed = mean(&rec.speed_hz);
+    assert!(
+        (speed / 25.0 - 1.0).abs() < 1e-3,
+        "no-load speed {speed} Hz against 25 Hz synchronous"
+    );
+}
+
+/// Line current and speed of a run at the paper's 30 Hz point against a load torque.
+fn loaded_30hz(faults: &[BarFault], seconds: f64) -> (MotorRecord, f64) {
+    let d = MotorDesign::default();
+    let motor = InductionMotor::new(&d, &supply(30.0), faults).unwrap();
+    let rec = run_motor(
+        &motor,
+        &MotorRunSettings {
+            mechanics: Mechanics::Load {
+                inertia_kg_m2: d.rotor_inertia_kg_m2(),
+                load_torque_n_m: 25.1,
+                damping_n_m_s: 0.0,
+                initial_speed_hz: 14.8,
+            },
+            settle_s: 1.3,
+            hold_speed_s: 0.3,
+            duration_s: seconds,
+            sample_rate_hz: 5_000.0,
+        },
+    )
+    .unwrap();
+    let fr = mean(&rec.speed_hz);
+    (rec, fr)
+}
+
+fn level_db(x: &[f64], fs: f64, f: f64, reference: f64) -> f64 {
+    let s = amplitude_spectrum(x, fs, x.len()).unwrap();
+    let a = s
+        .frequency
+        .iter()
+        .zip(&s.value)
+        .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
+        .map(|(_, a)| *a)
+        .fold(0.0, f64::max);
+    20.0 * (a.max(1e-300) / reference).log10()
+}
+
+fn fundamental(x: &[f64], fs: f64, f: f64) -> f64 {
+    let s = amplitude_spectrum(x, fs, x.len()).unwrap();
+    s.frequency
+        .iter()
+        .zip(&s.value)
+        .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
+        .map(|(_, a)| *a)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn slot_harmonic_and_broken_bar_signatures_appear_where_the_theory_puts_them() {
+    let fs = 5_000.0;
+    let (healthy, fr_h) = loaded_30hz(&[], 4.0);
+    let (broken, fr_b) = loaded_30hz(
+        &[BarFault {
+            bar: 0,
+            resistance_factor: None,
+        }],
+        4.0,
+    );
+    let ia_h = &healthy.line_current_a[0];
+    let ia_b = &broken.line_current_a[0];
+    let ref_h = fundamental(ia_h, fs, 30.0);
+    let ref_b = fundamental(ia_b, fs, 30.0);
+    // Eq 11 with k = 1: R f_r − f₁ is present, R f_r + f₁ (zero sequence) is not in the
+    // line current of the delta winding.
+    let psh = level_db(ia_h, fs, 40.0 * fr_h - 30.0, ref_h);
+    let upper = level_db(ia_h, fs, 40.0 * fr_h + 30.0, ref_h);
+    assert!(psh > -50.0, "PSH {psh} dB");
+    assert!(upper < psh - 40.0, "R f_r + f1 at {upper} dB");
+    // (1 ± 2s) f₁: absent when healthy, well above that with one broken bar.
+    for (rec_fr, current, reference, healthy_case) in
+        [(fr_h, ia_h, ref_h, true), (fr_b, ia_b, ref_b, false)]
+    {
+        let s = 1.0 - 2.0 * rec_fr / 30.0;
+        let lsb = level_db(current, fs, (1.0 - 2.0 * s) * 30.0, reference);
+        let usb = level_db(current, fs, (1.0 + 2.0 * s) * 30.0, reference);
+        if healthy_case {
+            assert!(
+                lsb < -90.0 && usb < -90.0,
+                "healthy sidebands {lsb} {usb} dB"
+            );
+        } else {
+            assert!(
+                lsb > -60.0 && usb > -60.0,
+                "broken-bar sidebands {lsb} {usb} dB"
+            );
+        }
+    }
+    // The speed ripples at 2 s f₁ with the broken bar.
+    let s_b = 1.0 - 2.0 * fr_b / 30.0;
+    let sp = amplitude_spectrum(&broken.speed_hz, fs, broken.speed_hz.len()).unwrap();
+    let (f_peak, _) = sp
+        .frequency
+        .iter()
+        .zip(&sp.value)
+        .filter(|(f, _)| **f > 0.3 && **f < 5.0)
+        .fold((0.0, 0.0), |b, (f, a)| if *a > b.1 { (*f, *a) } else { b });
+    assert!(
+        (f_peak - 2.0 * s_b * 30.0).abs() <= 1.5 * sp.bin_width,
+        "speed ripple at {f_peak} Hz, 2 s f1 = {}",
+        2.0 * s_b * 30.0
+    );
+    // Against the healthy motor's speed at the same frequency.
+    let at = |x: &[f64], f: f64| {
+        let s = amplitude_spectrum(x, fs, x.len()).unwrap();
+        s.frequency
+            .iter()
+            .zip(&s.value)
+            .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
+            .map(|(_, a)| *a)
+            .fold(0.0, f64::max)
+    };
+    let ripple_b = at(&broken.speed_hz, 2.0 * s_b * 30.0);
+    let ripple_h = at(&healthy.speed_hz, 2.0 * s_b * 30.0);
+    assert!(
+        ripple_b > 10.0 * ripple_h,
+        "ripple {ripple_b} Hz vs healthy {ripple_h} Hz"
+    );
+    // The broken bar slows the motor a little (figure 13).
+    assert!(fr_b < fr_h);
+}
+
+#[test]
+fn input_power_balances_copper_losses_and_mechanical_power() {
+    // At constant speed in steady state, over whole supply periods: P_in = P_Cu + T ω
+    // (the stored magnetic energy returns to its value).
+    let d = MotorDesign::default();
+    let motor = InductionMotor::new(&d, &supply(50.0), &[]).unwrap();
+    let slip = 0.03;
+    let fr = 25.0 * (1.0 - slip);
+    let mut s = vec![0.0; motor.circuits()];
+    let mut sc = motor.scratch();
+    let h = 1e-4;
+    let theta = |t: f64| 2.0 * std::f64::consts::PI * fr * t;
+    let steps_settle = 4000;
+    for k in 0..steps_settle {
+        motor.advance(&mut s, k as f64 * h, h, 1, &theta, &mut sc);
+    }
+    let periods = 10;
+    let steps = periods * 200; // 200 steps per 20 ms period
+    let (mut p_in, mut p_cu, mut p_mech) = (0.0, 0.0, 0.0);
+    let rs = d.stator_resistance_ohm();
+    let cage = motor.cage().clone();
+    let mut drops = vec![0.0; d.rotor_bars];
+    let volts = motorgear::motor::supply::PhaseVoltages::new(&supply(50.0), &d);
+    for k in 0..steps {
+        let t = (steps_settle + k) as f64 * h;
+        motor.currents(theta(t), &s, &mut sc);
+        let te = motor.torque_of_last(&mut sc);
+        let mut v = [0.0; 3];
+        volts.at(t, &mut v);
+        let i = sc.currents.clone();
+        // Trapezoid weights: the end points count half.
+        let w = if k == 0 { 0.5 } else { 1.0 };
+        p_in += w * (0..3).map(|x| v[x] * i[x]).sum::<f64>();
+        cage.loop_drops(&i[3..], &mut drops);
+        p_cu += w
+            * ((0..3).map(|x| rs * i[x] * i[x]).sum::<f64>()
+                + drops.iter().zip(&i[3..]).map(|(d, i)| d * i).sum::<f64>());
+        p_mech += w * te * 2.0 * std::f64::consts::PI * fr;
+        motor.advance(&mut s, t, h, 1, &theta, &mut sc);
+    }
+    let balance = (p_in - p_cu - p_mech) / p_in;
+    assert!(
+        balance.abs() < 5e-3,
+        "P_in {p_in:.1}, P_Cu {p_cu:.1}, P_mech {p_mech:.1}: residual {balance:.2e}"
+    );
+}
+
+#[test]
+fn partial_bar_faults_stay_cheap_and_hopeless_ones_are_refused() {
+    let d = MotorDesign::default();
+    let partial = InductionMotor::new(
+        &d,
+        &supply(30.0),
+        &[BarFault {
+            bar: 3,
+            resistance_factor: Some(50.0),
+        }],
+    )
+    .unwrap();
+    let n = partial.substeps_for(1.0 / 20_000.0).unwrap();
+    assert!(n <= 8, "{n} substeps for a factor 50");
+    let rec = run_motor(
+        &partial,
+        &MotorRunSettings {
+            mechanics: Mechanics::PrescribedSpeed(14.8),
+            settle_s: 0.1,
+            hold_speed_s: 0.0,
+            duration_s: 0.05,
+            sample_rate_hz: 20_000.0,
+        },
+    )
+    .unwrap();
+    assert!(rec.torque_n_m.iter().all(|t| t.is_finite()));
+    let hopeless = InductionMotor::new(
+        &d,
+        &supply(30.0),
+        &[BarFault {
+            bar: 3,
+            resistance_factor: Some(1e7),
+        }],
+    )
+    .unwrap();
+    let err = hopeless.substeps_for(1.0 / 20_000.0).unwrap_err();
+    assert!(err.to_string().contains("declare it broken"), "{err}");
+    // A broken bar is a constraint: no extra substeps at all.
+    let broken = InductionMotor::new(
+        &d,
+        &supply(30.0),
+        &[BarFault {
+            bar: 3,
+            resistance_factor: None,
+        }],
+    )
+    .unwrap();
+    assert_eq!(broken.substeps_for(1.0 / 20_000.0).unwrap(), 1);
+}
