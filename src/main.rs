@@ -37,6 +37,9 @@ enum Command {
     /// A fault campaign: FM4, M6A, Kurtosis and IRatio per scenario (paper tables 3-5), with
     /// the motor current signature.
     Campaign(Box<cli::campaign::CampaignArgs>),
+    /// The motor's steady torque-speed curve: permeance network beside the equivalent
+    /// circuit of the same geometry.
+    TorqueSpeed(cli::torque_speed::TorqueSpeedArgs),
     /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends.
     Serve(motorgear::serve::ServeArgs),
 }
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::MeshStiffness(m) => cli::mesh_stiffness::run(m),
         Command::Simulate(s) => cli::simulate::run(*s),
         Command::Campaign(c) => cli::campaign::run(*c),
+        Command::TorqueSpeed(t) => cli::torque_speed::run(t),
         Command::Serve(s) => serve(s),
     };
     match result {

@@ -78,7 +78,8 @@ pub struct SimulationSummary {
     pub step: StepSummary,
     /// Recorded samples.
     pub samples: usize,
-    /// Wall time of the integration (s).
+    /// Wall time of the integration (s): static equilibrium, step choice, settling and
+    /// recording (gear and motor together); a coupled run's magnetising comes before.
     pub integration_wall_s: f64,
     /// The motor of a coupled run.
     pub motor: Option<MotorSummary>,
@@ -318,7 +319,6 @@ pub fn simulate(
     if motor.is_some() {
         table = table.with_motor_columns();
     }
-    let started = Instant::now();
     let mut drive = match &motor {
         None => None,
         Some((m, _)) => {
@@ -329,6 +329,7 @@ pub fn simulate(
             )
         }
     };
+    let started = Instant::now();
     let step = run_with_drive(
         &model,
         &settings,

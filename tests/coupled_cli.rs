@@ -177,3 +177,24 @@ fn coupled_scenario_errors_name_the_field() {
     assert!(run.stderr.contains("breakdown torque"), "{}", run.stderr);
     assert!(!run.stderr.contains("panicked"));
 }
+
+#[test]
+fn torque_speed_curve_follows_the_circuit_near_rated_slip() {
+    let run = motorgear(&["torque-speed", "--slips", "0.01,0.0233", "--json"]);
+    let doc = json(&run);
+    let points = doc.as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for p in points {
+        let (n, c) = (
+            p["network_torque_n_m"].as_f64().unwrap(),
+            p["circuit_torque_n_m"].as_f64().unwrap(),
+        );
+        assert!((n / c - 1.0).abs() < 0.05, "{p}");
+    }
+    assert!((points[1]["speed_rpm"].as_f64().unwrap() - 1465.05).abs() < 0.1);
+    let run = motorgear(&["torque-speed", "--slips", "2"]);
+    assert_ne!(run.code, 0);
+    assert!(run.stderr.contains("slip 2"), "{}", run.stderr);
+    let run = motorgear(&["torque-speed", "--broken-bars", "40"]);
+    assert!(run.stderr.contains("bar_faults[0].bar"), "{}", run.stderr);
+}

@@ -5,6 +5,7 @@ pub mod campaign;
 pub mod frequencies;
 pub mod mesh_stiffness;
 pub mod simulate;
+pub mod torque_speed;
 
 /// Writes `text` and a newline to stdout; a reader that closed the pipe early (`| head`)
 /// ends the output quietly instead of a panic.

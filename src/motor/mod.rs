@@ -12,7 +12,9 @@
 //! - [`induction_motor`]: the dynamic model (states, currents, torque, integration);
 //! - [`equivalent_circuit`]: the classical T circuit from the same geometry, for validation
 //!   and for the start-up state;
-//! - [`motor_run`]: the motor alone, at prescribed speed or with inertia and load.
+//! - [`motor_run`]: the motor alone, at prescribed speed or with inertia and load;
+//! - [`motor_scenario`]: the motor section of a coupled scenario;
+//! - [`torque_speed`]: the steady torque-speed curve against the equivalent circuit.
 //!
 //! Pure and deterministic: no I/O, no async.
 
@@ -26,4 +28,5 @@ pub mod motor_run;
 pub mod motor_scenario;
 pub mod permeance_network;
 pub mod supply;
+pub mod torque_speed;
 pub mod winding;
