@@ -305,3 +305,48 @@ fn partial_bar_faults_stay_cheap_and_hopeless_ones_are_refused() {
     .unwrap();
     assert_eq!(broken.substeps_for(1.0 / 20_000.0).unwrap(), 1);
 }
+
+#[test]
+fn star_at_root_three_times_the_voltage_behaves_as_delta() {
+    // Same phase voltage, same machine: the same torque; the star's line current is its
+    // phase current, the delta's is √3 times the phase current.
+    let delta = MotorDesign::default();
+    let star = MotorDesign {
+        connection: motorgear::motor::design::Connection::Star,
+        ..MotorDesign::default()
+    };
+    let run = |d: &MotorDesign, volts: f64| {
+        let m = InductionMotor::new(
+            d,
+            &Supply {
+                frequency_hz: 50.0,
+                line_voltage_v: Some(volts),
+            },
+            &[],
+        )
+        .unwrap();
+        run_motor(
+            &m,
+            &MotorRunSettings {
+                mechanics: Mechanics::PrescribedSpeed(25.0 * (1.0 - 0.02)),
+                settle_s: 0.4,
+                hold_speed_s: 0.0,
+                duration_s: 0.1,
+                sample_rate_hz: 10_000.0,
+            },
+        )
+        .unwrap()
+    };
+    let (a, b) = (run(&delta, 415.0), run(&star, 415.0 * 3f64.sqrt()));
+    let (ta, tb) = (mean(&a.torque_n_m), mean(&b.torque_n_m));
+    assert!(
+        (ta / tb - 1.0).abs() < 0.01,
+        "delta {ta} N m, star {tb} N m"
+    );
+    let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    let ratio = rms(&a.line_current_a[0]) / rms(&b.line_current_a[0]);
+    assert!(
+        (ratio / 3f64.sqrt() - 1.0).abs() < 0.02,
+        "line current ratio {ratio}"
+    );
+}

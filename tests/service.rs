@@ -1250,6 +1250,37 @@ async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
     assert_eq!(details.len(), 4);
     assert!(details[0]["spectra"]["current_a"]["amplitude"].is_array());
     assert!(details[2]["spectra"].get("current_a").is_none());
+    // A coupled simulation through the simulations route: the series has the motor's
+    // columns.
+    let r = c
+        .post(s.url("/v1/simulations"))
+        .json(&json!({"preset": "b1g0", "set": {"duration_s": 0.6}}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let sim: Value = r.json().await.unwrap();
+    let sim_id = sim["id"].as_str().unwrap().to_string();
+    let j = wait_job(&c, &s, &sim_id, &["succeeded", "failed"]).await;
+    assert_eq!(j["state"], "succeeded", "{j}");
+    let res = get_json(&c, &s.url(&format!("/v1/jobs/{sim_id}/result"))).await;
+    assert_eq!(
+        res["simulation"]["summary"]["motor"]["broken_bars"],
+        json!([0])
+    );
+    let csv = c
+        .get(s.url(&format!("/v1/simulations/{sim_id}/series")))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",i_a,i_b,i_c,torque_em,motor_speed_hz"));
     // The scratch series are gone.
     let left = std::fs::read_dir(dir.path().join("campaigns"))
         .map(|d| d.count())
