@@ -25,7 +25,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::geometry::StageGeometry;
-use super::tooth_compliance::{CrackedSection, ExternalTooth, Material};
+use super::tooth_compliance::{CrackedSection, ExternalTooth, Material, PreparedCrack};
 
 /// A root crack on one planet tooth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -205,9 +205,9 @@ pub fn sliced_beam_compliance_m_per_n(
     width_m: f64,
     contact_pressure_angle_rad: f64,
     mate_beam_compliance_m_per_n: f64,
-    crack: &CrackShape,
-    slices: usize,
+    crack: &SlicedCrack,
 ) -> Option<f64> {
+    let slices = crack.slices.len();
     if slices == 0 {
         return None;
     }
@@ -217,17 +217,38 @@ pub fn sliced_beam_compliance_m_per_n(
         .beam_compliance_closed_form(material, dz, contact_pressure_angle_rad)?
         .beam_m_per_n();
     let mut stiffness = 0.0;
-    for i in 0..slices {
-        let z = (i as f64 + 0.5) / slices as f64;
-        let c = match crack.section_at(tooth, z) {
-            Some(section) => tooth
-                .beam_compliance_numerical(material, dz, contact_pressure_angle_rad, Some(section))?
+    for slice in &crack.slices {
+        let c = match slice {
+            Some(prepared) => tooth
+                .beam_compliance_prepared(material, dz, contact_pressure_angle_rad, Some(prepared))?
                 .beam_m_per_n(),
             None => healthy,
         };
         stiffness += 1.0 / (c + mate);
     }
     Some(1.0 / stiffness)
+}
+
+/// A crack cut into slices along the face width, each slice's section resolved on the tooth
+/// once (see [`PreparedCrack`]), for every contact point of a mesh table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlicedCrack {
+    /// Per slice (centre at z/L = (i + ½)/n): its cracked section, or none.
+    pub slices: Vec<Option<PreparedCrack>>,
+}
+
+impl SlicedCrack {
+    /// Slices `shape` on `tooth` into `slices` slices.
+    pub fn new(tooth: &ExternalTooth, shape: &CrackShape, slices: usize) -> SlicedCrack {
+        SlicedCrack {
+            slices: (0..slices)
+                .map(|i| {
+                    let z = (i as f64 + 0.5) / slices as f64;
+                    shape.section_at(tooth, z).map(|s| tooth.prepare_crack(s))
+                })
+                .collect(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -329,8 +350,8 @@ mod tests {
     }
 
     fn sliced(t: &ExternalTooth, crack: &ToothCrack, slices: usize) -> f64 {
-        sliced_beam_compliance_m_per_n(t, &STEEL, 0.025, 0.35, 1e-10, &crack.shape(t), slices)
-            .unwrap_or(f64::NAN)
+        let sliced = SlicedCrack::new(t, &crack.shape(t), slices);
+        sliced_beam_compliance_m_per_n(t, &STEEL, 0.025, 0.35, 1e-10, &sliced).unwrap_or(f64::NAN)
     }
 
     #[test]
@@ -398,7 +419,8 @@ mod tests {
                 angle_rad: 45f64.to_radians(),
                 profile: DepthProfile::Uniform,
             };
-            let s = sliced_beam_compliance_m_per_n(&t, &STEEL, 0.025, 0.35, mate, &shape, 40)
+            let sliced = SlicedCrack::new(&t, &shape, 40);
+            let s = sliced_beam_compliance_m_per_n(&t, &STEEL, 0.025, 0.35, mate, &sliced)
                 .unwrap_or(f64::NAN);
             let whole = t
                 .beam_compliance_numerical(&STEEL, 0.025, 0.35, shape.section_at(&t, 0.0))

@@ -65,6 +65,20 @@ pub trait MeshStiffnessModel: Send + Sync {
     }
 }
 
+/// A boxed model is a model: lets a stage mix mesh models (tests, custom stiffness laws)
+/// while the tabulated meshes of the simulator stay a concrete, inlinable type.
+impl<T: MeshStiffnessModel + ?Sized> MeshStiffnessModel for Box<T> {
+    #[inline]
+    fn stiffness(&self, roll_rad: f64) -> f64 {
+        (**self).stiffness(roll_rad)
+    }
+
+    #[inline]
+    fn next_discontinuity(&self, roll_rad: f64) -> Option<f64> {
+        (**self).next_discontinuity(roll_rad)
+    }
+}
+
 /// A mesh of constant stiffness (for modal checks and tests).
 #[derive(Debug, Clone, Copy)]
 pub struct ConstantStiffness(pub f64);
@@ -113,8 +127,10 @@ pub struct DriveShaft {
     pub rotor_inertia_kg_m2: f64,
 }
 
-/// The physical model of one stage: everything the equations of motion need.
-pub struct LateralTorsionalModel {
+/// The physical model of one stage: everything the equations of motion need. `M` is the
+/// mesh stiffness model; the simulator's tabulated meshes are a concrete type so the eight
+/// lookups per evaluation inline into the force loop (a boxed trait object cannot).
+pub struct LateralTorsionalModel<M = Box<dyn MeshStiffnessModel>> {
     /// Planet angles ψ_n (rad) around the carrier.
     pub planet_angles_rad: Vec<f64>,
     /// Operating pressure angle of the sun-planet meshes α_s (rad).
@@ -148,9 +164,9 @@ pub struct LateralTorsionalModel {
     /// Planet bearing (planet to carrier pin), same radially and tangentially.
     pub planet_bearing: Support,
     /// Sun-planet mesh stiffness per planet.
-    pub sun_meshes: Vec<Box<dyn MeshStiffnessModel>>,
+    pub sun_meshes: Vec<M>,
     /// Ring-planet mesh stiffness per planet.
-    pub ring_meshes: Vec<Box<dyn MeshStiffnessModel>>,
+    pub ring_meshes: Vec<M>,
     /// Mesh damping along the line of action (N s/m) of the sun-planet meshes.
     pub sun_mesh_damping: f64,
     /// Mesh damping of the ring-planet meshes (N s/m).
@@ -204,8 +220,8 @@ struct Directions {
 }
 
 /// The model ready to evaluate: parameters plus precomputed constants.
-pub struct PreparedModel {
-    model: LateralTorsionalModel,
+pub struct PreparedModel<M = Box<dyn MeshStiffnessModel>> {
+    model: LateralTorsionalModel<M>,
     dir: Directions,
 }
 
@@ -253,9 +269,9 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), ModelError> {
     }
 }
 
-impl PreparedModel {
+impl<M: MeshStiffnessModel> PreparedModel<M> {
     /// Validates the model and precomputes its constants.
-    pub fn new(model: LateralTorsionalModel) -> Result<PreparedModel, ModelError> {
+    pub fn new(model: LateralTorsionalModel<M>) -> Result<PreparedModel<M>, ModelError> {
         let n = model.planet_angles_rad.len();
         if n == 0 {
             return Err(ModelError {
@@ -371,7 +387,7 @@ impl PreparedModel {
     }
 
     /// The model's parameters.
-    pub fn model(&self) -> &LateralTorsionalModel {
+    pub fn model(&self) -> &LateralTorsionalModel<M> {
         &self.model
     }
 
@@ -435,22 +451,41 @@ impl PreparedModel {
         v
     }
 
-    /// Time (s) until the next mesh stiffness jump, predicted from the planets' current roll,
-    /// roll rate and roll acceleration (`a` = q̈ at this state), or `None` if none is ahead.
-    /// The quadratic prediction matches the positions the Runge-Kutta stages visit to third
-    /// order in the step, so a step ended just short of the jump stays short of it.
-    pub fn time_to_next_jump(&self, q: &[f64], v: &[f64], a: &[f64]) -> Option<f64> {
+    /// Time (s) until the next mesh stiffness jump within `horizon_s`, predicted from the
+    /// planets' current roll, roll rate and roll acceleration (`a` = q̈ at this state), or
+    /// `None` if none falls within it. The quadratic prediction matches the positions the
+    /// Runge-Kutta stages visit to third order in the step, so a step ended just short of
+    /// the jump stays short of it.
+    ///
+    /// Cost: a jump is within reach about once in seventy steps, so the root is solved only
+    /// when the jump can be reached within the horizon (|r| h + ½ |α| h² ≥ distance); jumps
+    /// beyond it are not reported. The jump itself is looked up afresh every step: a jump
+    /// remembered from an earlier roll differs from where the table now switches by the
+    /// table's own rounding (~1e-9 rad, more than the step's end margin), which moved the
+    /// mesh forces by 1 % RMS when tried.
+    pub fn time_to_next_jump(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        horizon_s: f64,
+    ) -> Option<f64> {
         let m = &self.model;
         let mut best: Option<f64> = None;
-        for n in 0..self.planets() {
+        let np = self.planets();
+        for n in 0..np {
             let roll = self.planet_roll(q, n);
             let rate = -v[dof::PLANETS + 3 * n + 2];
             let accel = -a[dof::PLANETS + 3 * n + 2];
+            let reach = rate.abs() * horizon_s + 0.5 * accel.abs() * horizon_s * horizon_s;
             for mesh in [&m.sun_meshes[n], &m.ring_meshes[n]] {
                 let Some(next) = mesh.next_discontinuity(roll) else {
                     continue;
                 };
                 let d = next - roll;
+                if d > reach {
+                    continue;
+                }
                 // ½ α t² + r t = d, smallest positive root, in the cancellation-free form.
                 let disc = rate * rate + 2.0 * accel * d;
                 if disc < 0.0 {

@@ -45,7 +45,9 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::crack::{sliced_beam_compliance_m_per_n, CrackError, CrackShape, ToothCrack};
+use super::crack::{
+    sliced_beam_compliance_m_per_n, CrackError, CrackShape, SlicedCrack, ToothCrack,
+};
 use super::geometry::{MeshGeometry, StageGeometry};
 use super::tooth_compliance::{
     hertz_compliance_m_per_n, Compliance, ComponentStiffness, ExternalTooth, InternalTooth,
@@ -340,7 +342,7 @@ impl PairModel {
 
     /// Single-pair stiffness with the planet tooth cracked (slice method for the beam terms,
     /// Hertz and fillets for the full width in series).
-    fn cracked_stiffness(&self, position_m: f64, crack: &CrackShape, slices: usize) -> Option<f64> {
+    fn cracked_stiffness(&self, position_m: f64, crack: &SlicedCrack) -> Option<f64> {
         let (h, p, m) = self.parts(position_m)?;
         let (pa_p, _) = self.pressure_angles(position_m);
         let beam = sliced_beam_compliance_m_per_n(
@@ -350,7 +352,6 @@ impl PairModel {
             pa_p,
             m.beam_m_per_n(),
             crack,
-            slices,
         )?;
         Some(1.0 / (h + beam + p.fillet_m_per_n + m.fillet_m_per_n))
     }
@@ -521,9 +522,9 @@ impl MeshStiffness {
         let healthy = table(&|s| pair.healthy_stiffness(s))?;
         let (cracked, cracked_tooth) = match &crack {
             Some((c, shape)) => {
-                let slices = options.crack_slices;
+                let sliced = SlicedCrack::new(&pair.planet, shape, options.crack_slices);
                 (
-                    table(&|s| pair.cracked_stiffness(s, shape, slices))?,
+                    table(&|s| pair.cracked_stiffness(s, &sliced))?,
                     Some(c.tooth),
                 )
             }

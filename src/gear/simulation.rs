@@ -23,7 +23,9 @@
 
 use nalgebra::DMatrix;
 
-use super::lateral_torsional::{dof, MeshState, PreparedModel, Reactions, SunInput};
+use super::lateral_torsional::{
+    dof, MeshState, MeshStiffnessModel, PreparedModel, Reactions, SunInput,
+};
 use crate::progress::Progress;
 
 /// Output samples simulated before recording when the anti-alias filter is on (3.2 ms at
@@ -142,8 +144,8 @@ pub struct StepChoice {
 /// The Jacobian ∂q̈/∂q of the equations of motion over the coordinates `free` (rows and
 /// columns), at (q, v), by forward differences, with bilateral meshes. Its eigenvalues are
 /// −ω² of the linearised model.
-pub fn linearise(
-    model: &PreparedModel,
+pub fn linearise<M: MeshStiffnessModel>(
+    model: &PreparedModel<M>,
     q: &[f64],
     v: &[f64],
     input: SunInput,
@@ -179,8 +181,8 @@ pub fn linearise(
 /// motion. The input's angle (sun, or motor rotor with a shaft) is held at 0. Newton's method with a
 /// finite-difference Jacobian; the meshes are allowed to pull during the iterations.
 /// Returns the state and the Jacobian over the free coordinates.
-pub fn static_equilibrium(
-    model: &PreparedModel,
+pub fn static_equilibrium<M: MeshStiffnessModel>(
+    model: &PreparedModel<M>,
     sun_speed_rad_s: f64,
 ) -> Result<(Vec<f64>, DMatrix<f64>), SimulationError> {
     let n = model.dofs();
@@ -300,8 +302,8 @@ pub fn check_settings(s: &RunSettings) -> Result<(), SimulationError> {
 
 /// Runs the model: equilibrium, settling, then `duration_s` of samples passed to `sink`.
 /// Returns the step actually used.
-pub fn run(
-    model: &PreparedModel,
+pub fn run<M: MeshStiffnessModel>(
+    model: &PreparedModel<M>,
     settings: &RunSettings,
     sink: &mut dyn SampleSink,
     progress: &dyn Progress,
@@ -311,8 +313,8 @@ pub fn run(
 
 /// As [`run`], with the input torque from a [`Drive`] (settings' input is then only the
 /// initial speed's source).
-pub fn run_with_drive(
-    model: &PreparedModel,
+pub fn run_with_drive<M: MeshStiffnessModel>(
+    model: &PreparedModel<M>,
     settings: &RunSettings,
     mut drive: Option<&mut dyn Drive>,
     sink: &mut dyn SampleSink,
@@ -472,11 +474,12 @@ pub fn run_with_drive(
                 }
                 first = false;
                 let mut dt = remaining;
-                if let Some(jump) = model.time_to_next_jump(&q, &v, &a1) {
+                // Jumps beyond remaining + 2 margins cannot shorten this step.
+                let margin = 1e-6 * h;
+                if let Some(jump) = model.time_to_next_jump(&q, &v, &a1, remaining + 2.0 * margin) {
                     // End the step just short of the jump, so that all four stages see the
                     // stiffness on this side of it; when the jump is that close, cross it
                     // with a step of that tiny length (its error is of its length's order).
-                    let margin = 1e-6 * h;
                     if jump > 2.0 * margin {
                         dt = dt.min(jump - margin);
                     } else {
@@ -561,8 +564,8 @@ impl Quadrature<'_> {
 /// One classical Runge-Kutta step of length `dt` from (q, v) with q̈ = `a1` already
 /// evaluated there; with `quad`, also the step's contribution to the recorded integrals.
 #[allow(clippy::too_many_arguments)]
-fn rk4_step(
-    model: &PreparedModel,
+fn rk4_step<M: MeshStiffnessModel>(
+    model: &PreparedModel<M>,
     input: SunInput,
     dt: f64,
     q: &mut [f64],

@@ -143,7 +143,7 @@ const SEGMENT_POINTS: usize = 64;
 ///
 /// Within each mesh period P = 2π/Z_p (from the entry roll of tooth 0, e₀) there are two
 /// segments: [0, x) and [x, P), x = (dwell mod P), dwell = path length / r_bp.
-pub(crate) struct TabulatedMesh {
+pub struct TabulatedMesh {
     entry_rad: f64,
     period_rad: f64,
     inv_period: f64,
@@ -159,7 +159,7 @@ pub(crate) struct TabulatedMesh {
 }
 
 impl TabulatedMesh {
-    pub(crate) fn new(mesh: &MeshStiffness, planet_base_radius_m: f64) -> TabulatedMesh {
+    pub fn new(mesh: &MeshStiffness, planet_base_radius_m: f64) -> TabulatedMesh {
         let entry_rad = mesh.engagement_roll_rad(0);
         let period_rad = mesh.mesh_period_roll_rad();
         let dwell_rad = mesh.path_length_m() / planet_base_radius_m;
@@ -330,7 +330,7 @@ pub fn build_model(
     load_damping_n_m_s: f64,
     nominal_carrier_speed_rad_s: f64,
     drive_shaft: Option<DriveShaft>,
-) -> Result<PreparedModel, StageModelError> {
+) -> Result<PreparedModel<TabulatedMesh>, StageModelError> {
     physics.validate()?;
     let [sun, planet, ring] = masses(geometry, physics);
     let carrier = MassProperties {
@@ -369,9 +369,7 @@ pub fn build_model(
     let initial_roll_rad = (0..geometry.n_planets)
         .map(|n| planet_initial_roll_rad(geometry, n))
         .collect::<Result<Vec<_>, _>>()?;
-    let wrap = |table: MeshStiffness| -> Box<dyn MeshStiffnessModel> {
-        Box::new(TabulatedMesh::new(&table, rbp))
-    };
+    let wrap = |table: MeshStiffness| -> TabulatedMesh { TabulatedMesh::new(&table, rbp) };
     let model = LateralTorsionalModel {
         planet_angles_rad: geometry.planet_angles_rad.clone(),
         alpha_sun_rad: geometry.sun_planet.operating_pressure_angle_rad,

@@ -31,8 +31,10 @@ use serde::Serialize;
 
 use super::geometry::GearGeometry;
 
-/// Gauss-Legendre order used on every smooth piece.
-const GL_ORDER: usize = 32;
+/// Gauss-Legendre order used on every smooth piece. 16 points integrate the sections'
+/// smooth integrands to the 1e-10 the convergence tests ask of 1 against 4 panels (32 gave
+/// the same digits at twice the cost of the cracked mesh tables).
+const GL_ORDER: usize = 16;
 
 /// Elastic constants of the gear material.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -117,6 +119,27 @@ pub fn hertz_compliance_m_per_n(material: &Material, width_m: f64) -> f64 {
 pub struct CrackedSection {
     /// h_q = h_root − q sin ν (m), the half-thickness left on the cracked side.
     pub remaining_half_thickness_m: f64,
+}
+
+/// A cracked section resolved on its tooth once, for any contact point: where along the tooth
+/// (roll parameter τ) the sections stop being thicker than the root (τ_b) and than the
+/// remaining half-thickness (τ_q). For a contact at τ_c the integration pieces end at
+/// min(τ_b, τ_c) and min(τ_q, τ_c), because {h ≥ h_q} is one interval starting at the root.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreparedCrack {
+    /// The section.
+    pub section: CrackedSection,
+    /// Reach of h ≥ h_root over the whole tooth.
+    pub tau_root: f64,
+    /// Reach of h ≥ h_q over the whole tooth.
+    pub tau_crack: f64,
+    /// What the crack adds below τ_crack, as moments independent of the contact:
+    /// ∫ yʲ (1/t_c³ − 1/t_h³) dy for j = 0, 1, 2 and ∫ (1/t_c − 1/t_h) dy over [τ₀, τ_crack]
+    /// plus the root-to-base segment (t_c cracked, t_h = 2h healthy total thickness). With
+    /// the bending arm A − c₁ y of a contact, the added bending sum is A² K₀ − 2 A c₁ K₁ + c₁² K₂.
+    moments: [f64; 4],
+    /// Root segment: (y_f, y_b, 1/t_c³ − 1/t_h³, 1/t_c − 1/t_h), when the tooth has one.
+    root: Option<[f64; 4]>,
 }
 
 /// One external involute tooth (sun or planet) as a non-uniform cantilever on its base.
@@ -226,6 +249,24 @@ fn integrate(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> BeamSums) 
             acc.bending += wi * half * v.bending;
             acc.shear += wi * half * v.shear;
             acc.axial += wi * half * v.axial;
+        }
+    }
+    acc
+}
+
+/// ∫_a^b of four integrands at once on one Gauss-Legendre panel.
+fn integrate_moments(a: f64, b: f64, f: &dyn Fn(f64) -> [f64; 4]) -> [f64; 4] {
+    let (x, w) = gauss_legendre();
+    let mut acc = [0.0; 4];
+    if b <= a {
+        return acc;
+    }
+    let half = 0.5 * (b - a);
+    let mid = a + half;
+    for (xi, wi) in x.iter().zip(w.iter()) {
+        let v = f(mid + half * xi);
+        for (s, vi) in acc.iter_mut().zip(v) {
+            *s += wi * half * vi;
         }
     }
     acc
@@ -423,13 +464,137 @@ impl ExternalTooth {
         contact_pressure_angle_rad: f64,
         crack: Option<CrackedSection>,
     ) -> Option<Compliance> {
+        let prepared = crack.map(|c| self.prepare_crack(c));
         self.beam_compliance_numerical_panels(
             material,
             width_m,
             contact_pressure_angle_rad,
-            crack,
+            prepared.as_ref(),
             1,
         )
+    }
+
+    /// As [`ExternalTooth::beam_compliance_numerical`] with the crack's reaches computed
+    /// beforehand ([`ExternalTooth::prepare_crack`]): what the mesh tables use, since the
+    /// reaches do not depend on the contact point.
+    ///
+    /// When the contact lies above the cracked zone (τ_c ≥ τ_crack, the usual case) this is
+    /// the healthy closed form plus the crack's added moments: O(1) per contact point. A
+    /// contact inside the cracked zone takes the full numerical integration.
+    pub fn beam_compliance_prepared(
+        &self,
+        material: &Material,
+        width_m: f64,
+        contact_pressure_angle_rad: f64,
+        crack: Option<&PreparedCrack>,
+    ) -> Option<Compliance> {
+        let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
+        match crack {
+            Some(c) if tau_c >= c.tau_crack => {
+                let mut comp = self.beam_compliance_closed_form(
+                    material,
+                    width_m,
+                    contact_pressure_angle_rad,
+                )?;
+                let a1 = tau_c - self.half_angle_base_rad;
+                let (s1, c1) = a1.sin_cos();
+                let contact = self.section(tau_c);
+                let big_a = c1 * contact.y - contact.h * s1;
+                let [k0, k1, k2, l] = c.moments;
+                let mut bending = big_a * big_a * k0 - 2.0 * big_a * c1 * k1 + c1 * c1 * k2;
+                let mut shear = l;
+                if let Some([yf, yb, w3, w1]) = c.root {
+                    let arm = |y: f64| big_a - c1 * y;
+                    bending += integral_of_square_linear(arm(yf), arm(yb), yf, yb) * w3;
+                    shear += (yb - yf) * w1;
+                }
+                let added = beam_compliance(
+                    BeamSums {
+                        bending,
+                        shear,
+                        axial: shear,
+                    },
+                    a1,
+                    material,
+                    width_m,
+                );
+                comp.bending_m_per_n += added.bending_m_per_n;
+                comp.shear_m_per_n += added.shear_m_per_n;
+                comp.axial_m_per_n += added.axial_m_per_n;
+                Some(comp)
+            }
+            _ => self.beam_compliance_numerical_panels(
+                material,
+                width_m,
+                contact_pressure_angle_rad,
+                crack,
+                1,
+            ),
+        }
+    }
+
+    /// Resolves a cracked section on this tooth: its reaches over the whole involute, up to
+    /// the pointed tip (where h = 0 < h_q), found once.
+    pub fn prepare_crack(&self, section: CrackedSection) -> PreparedCrack {
+        let tau0 = self.tau_start();
+        // Pointed tip: ψ = α₂ − (τ − atan τ) = 0, by Newton from above the root.
+        let a2 = self.half_angle_base_rad;
+        let mut tau = (3.0 * a2).cbrt().max(tau0 + 1e-6);
+        for _ in 0..60 {
+            let f = tau - tau.atan() - a2;
+            let df = tau * tau / (1.0 + tau * tau);
+            let next = tau - f / df.max(1e-12);
+            if (next - tau).abs() <= 1e-15 * tau.abs() {
+                tau = next;
+                break;
+            }
+            tau = next.max(tau0);
+        }
+        let h_root = self.root_half_thickness_m();
+        let h_q = section.remaining_half_thickness_m.min(h_root);
+        let tau_root = self.crack_reach(h_root, tau0, tau);
+        let tau_crack = self.crack_reach(h_q, tau0, tau);
+        // The added integrands below τ_crack (above it the cracked side keeps h: no change).
+        let added = |t: f64| {
+            let sec = self.section(t);
+            let tc = sec.h + cracked_side(sec.h, h_root, h_q);
+            let th = 2.0 * sec.h;
+            let w3 = (1.0 / tc.powi(3) - 1.0 / th.powi(3)) * sec.dy;
+            [
+                w3,
+                sec.y * w3,
+                sec.y * sec.y * w3,
+                (1.0 / tc - 1.0 / th) * sec.dy,
+            ]
+        };
+        let mut moments = [0.0; 4];
+        for (a, b) in [(tau0, tau_root), (tau_root, tau_crack)] {
+            let m = integrate_moments(a, b, &added);
+            for (acc, x) in moments.iter_mut().zip(m) {
+                *acc += x;
+            }
+        }
+        let root = self.has_root_segment().then(|| {
+            let rb = self.base_radius_m;
+            let hb = rb * self.half_angle_base_rad.sin();
+            let yb = self.section(0.0).y;
+            let yf = (self.root_radius_m.powi(2) - hb * hb).max(0.0).sqrt();
+            let tc = hb + cracked_side(hb, h_root, h_q);
+            let th = 2.0 * hb;
+            [
+                yf,
+                yb,
+                1.0 / tc.powi(3) - 1.0 / th.powi(3),
+                1.0 / tc - 1.0 / th,
+            ]
+        });
+        PreparedCrack {
+            section,
+            tau_root,
+            tau_crack,
+            moments,
+            root,
+        }
     }
 
     fn beam_compliance_numerical_panels(
@@ -437,7 +602,7 @@ impl ExternalTooth {
         material: &Material,
         width_m: f64,
         contact_pressure_angle_rad: f64,
-        crack: Option<CrackedSection>,
+        crack: Option<&PreparedCrack>,
         panels: usize,
     ) -> Option<Compliance> {
         let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
@@ -447,7 +612,7 @@ impl ExternalTooth {
         let contact = self.section(tau_c);
         let arm = |y: f64| c1 * (contact.y - y) - contact.h * s1;
         let h_root = self.root_half_thickness_m();
-        let h_q = crack.map(|c| c.remaining_half_thickness_m.min(h_root));
+        let h_q = crack.map(|c| c.section.remaining_half_thickness_m.min(h_root));
         let total_thickness = |h: f64| match h_q {
             Some(q) => h + cracked_side(h, h_root, q),
             None => 2.0 * h,
@@ -464,11 +629,8 @@ impl ExternalTooth {
         };
         // Smooth pieces: [τ0, τ_b] (h ≥ h_root, the slight bulge above the base circle),
         // [τ_b, τ*] (h_q ≤ h < h_root), [τ*, τ_c] (healthy).
-        let (tau_b, tau_q) = match h_q {
-            Some(q) => (
-                self.crack_reach(h_root, tau0, tau_c),
-                self.crack_reach(q, tau0, tau_c),
-            ),
+        let (tau_b, tau_q) = match crack {
+            Some(c) => (c.tau_root.min(tau_c), c.tau_crack.min(tau_c)),
             None => (tau_c, tau_c),
         };
         let mut raw = integrate(tau0, tau_b, panels, sums);
@@ -659,12 +821,15 @@ mod tests {
 
     #[test]
     fn gauss_legendre_is_exact_for_polynomials() {
+        // Exact up to degree 2n − 1 on one panel.
+        let n = GL_ORDER as i32;
         let r = integrate(-1.0, 2.0, 1, |x| BeamSums {
-            bending: x.powi(63),
+            bending: x.powi(2 * n - 1),
             shear: 1.0,
-            axial: (x * x - 1.0).powi(20),
+            axial: 0.0,
         });
-        assert!(rel(r.bending, (2f64.powi(64) - 1.0) / 64.0) < 1e-12);
+        let exact = (2f64.powi(2 * n) - 1.0) / (2 * n) as f64;
+        assert!(rel(r.bending, exact) < 1e-12);
         assert!(rel(r.shear, 3.0) < 1e-14);
         let (x, w) = gauss_legendre();
         assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-14);
@@ -706,6 +871,76 @@ mod tests {
     }
 
     #[test]
+    fn moment_fast_path_equals_the_full_integration() {
+        // Deep cracks (small fractions) reach past most contacts: the full path; shallow ones
+        // stay below them: the fast path. Both must agree with 4-panel integration.
+        let mut fast_used = 0;
+        for t in [
+            standard_tooth(24, 2.5e-3, 0.1),
+            standard_tooth(13, 2.5e-3, 0.447),
+        ] {
+            for fraction in [0.1, 0.5, 0.9, 0.97] {
+                let p = t.prepare_crack(CrackedSection {
+                    remaining_half_thickness_m: fraction * t.root_half_thickness_m(),
+                });
+                for pa in [0.2f64, 0.3, 0.4, 0.5, 0.6] {
+                    let Some(tau_c) = t.contact_tau(pa) else {
+                        continue;
+                    };
+                    // Only contacts on the tooth (below its pointed tip).
+                    if t.section(tau_c).h < 0.2 * t.root_half_thickness_m() {
+                        continue;
+                    }
+                    let fast = t.beam_compliance_prepared(&STEEL, 0.025, pa, Some(&p));
+                    let full = t.beam_compliance_numerical_panels(&STEEL, 0.025, pa, Some(&p), 4);
+                    let (Some(a), Some(b)) = (fast, full) else {
+                        panic!("rejected")
+                    };
+                    if tau_c >= p.tau_crack {
+                        fast_used += 1;
+                    }
+                    assert!(
+                        rel(a.beam_m_per_n(), b.beam_m_per_n()) < 1e-9,
+                        "fraction {fraction}, pa {pa}: {} vs {}",
+                        a.beam_m_per_n(),
+                        b.beam_m_per_n()
+                    );
+                }
+            }
+        }
+        assert!(
+            fast_used >= 4,
+            "the fast path was exercised {fast_used} times"
+        );
+    }
+
+    #[test]
+    fn prepared_reaches_equal_the_per_contact_search() {
+        // The reach over the whole tooth, clamped to the contact, is the reach up to it.
+        let t = standard_tooth(24, 2.5e-3, 0.1);
+        let tau0 = t.tau_start();
+        for fraction in [0.2, 0.6, 0.95] {
+            let section = CrackedSection {
+                remaining_half_thickness_m: fraction * t.root_half_thickness_m(),
+            };
+            let p = t.prepare_crack(section);
+            for pa in [0.1f64, 0.3, 0.5, 0.7] {
+                let Some(tau_c) = t.contact_tau(pa) else {
+                    continue;
+                };
+                let h_q = section.remaining_half_thickness_m;
+                let direct = t.crack_reach(h_q, tau0, tau_c);
+                assert!(
+                    (p.tau_crack.min(tau_c) - direct).abs() < 1e-12,
+                    "{fraction} {pa}"
+                );
+                let direct = t.crack_reach(t.root_half_thickness_m(), tau0, tau_c);
+                assert!((p.tau_root.min(tau_c) - direct).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
     fn quadrature_is_converged() {
         let t = standard_tooth(13, 2.5e-3, 0.447);
         let it = InternalTooth {
@@ -717,8 +952,9 @@ mod tests {
         let crack = Some(CrackedSection {
             remaining_half_thickness_m: 0.6 * t.root_half_thickness_m(),
         });
+        let prepared = crack.map(|c| t.prepare_crack(c));
         for pa in [0.15f64, 0.35, 0.6] {
-            for c in [None, crack] {
+            for c in [None, prepared.as_ref()] {
                 let one = t.beam_compliance_numerical_panels(&STEEL, 0.025, pa, c, 1);
                 let four = t.beam_compliance_numerical_panels(&STEEL, 0.025, pa, c, 4);
                 let (Some(a), Some(b)) = (one, four) else {
