@@ -219,9 +219,12 @@ pub fn sliced_beam_compliance_m_per_n(
     let mut stiffness = 0.0;
     for slice in &crack.slices {
         let c = match slice {
-            Some(prepared) => tooth
-                .beam_compliance_prepared(material, dz, contact_pressure_angle_rad, Some(prepared))?
-                .beam_m_per_n(),
+            Some(prepared) => {
+                healthy
+                    + tooth
+                        .crack_added_compliance(material, dz, contact_pressure_angle_rad, prepared)?
+                        .beam_m_per_n()
+            }
             None => healthy,
         };
         stiffness += 1.0 / (c + mate);

@@ -138,8 +138,47 @@ pub struct PreparedCrack {
     /// plus the root-to-base segment (t_c cracked, t_h = 2h healthy total thickness). With
     /// the bending arm A − c₁ y of a contact, the added bending sum is A² K₀ − 2 A c₁ K₁ + c₁² K₂.
     moments: [f64; 4],
+    /// The same moments over [τ₀, τ_root] only (the bulge above the base circle).
+    moments_bulge: [f64; 4],
     /// Root segment: (y_f, y_b, 1/t_c³ − 1/t_h³, 1/t_c − 1/t_h), when the tooth has one.
     root: Option<[f64; 4]>,
+}
+
+impl PreparedCrack {
+    /// The added integrand at τ: [w₃, y w₃, y² w₃, w₁] with w₃ = (1/t_c³ − 1/t_h³) dy/dτ,
+    /// w₁ = (1/t_c − 1/t_h) dy/dτ.
+    fn added(&self, tooth: &ExternalTooth, tau: f64) -> [f64; 4] {
+        let h_root = tooth.root_half_thickness_m();
+        let h_q = self.section.remaining_half_thickness_m.min(h_root);
+        let sec = tooth.section(tau);
+        let tc = sec.h + cracked_side(sec.h, h_root, h_q);
+        let th = 2.0 * sec.h;
+        let w3 = (1.0 / tc.powi(3) - 1.0 / th.powi(3)) * sec.dy;
+        [
+            w3,
+            sec.y * w3,
+            sec.y * sec.y * w3,
+            (1.0 / tc - 1.0 / th) * sec.dy,
+        ]
+    }
+
+    /// The added moments from τ₀ up to a contact at τ_c: precomputed when the contact lies
+    /// above the cracked zone, else the precomputed bulge plus one panel to τ_c.
+    fn moments_to(&self, tooth: &ExternalTooth, tau_c: f64) -> [f64; 4] {
+        if tau_c >= self.tau_crack {
+            return self.moments;
+        }
+        let f = |t: f64| self.added(tooth, t);
+        if tau_c >= self.tau_root {
+            let mut m = integrate_moments(self.tau_root, tau_c, &f);
+            for (x, b) in m.iter_mut().zip(self.moments_bulge) {
+                *x += b;
+            }
+            m
+        } else {
+            integrate_moments(tooth.tau_start(), tau_c, &f)
+        }
+    }
 }
 
 /// One external involute tooth (sun or planet) as a non-uniform cantilever on its base.
@@ -474,13 +513,9 @@ impl ExternalTooth {
         )
     }
 
-    /// As [`ExternalTooth::beam_compliance_numerical`] with the crack's reaches computed
-    /// beforehand ([`ExternalTooth::prepare_crack`]): what the mesh tables use, since the
-    /// reaches do not depend on the contact point.
-    ///
-    /// When the contact lies above the cracked zone (τ_c ≥ τ_crack, the usual case) this is
-    /// the healthy closed form plus the crack's added moments: O(1) per contact point. A
-    /// contact inside the cracked zone takes the full numerical integration.
+    /// As [`ExternalTooth::beam_compliance_numerical`] with the crack prepared beforehand
+    /// ([`ExternalTooth::prepare_crack`]): the healthy closed form plus
+    /// [`ExternalTooth::crack_added_compliance`].
     pub fn beam_compliance_prepared(
         &self,
         material: &Material,
@@ -488,49 +523,53 @@ impl ExternalTooth {
         contact_pressure_angle_rad: f64,
         crack: Option<&PreparedCrack>,
     ) -> Option<Compliance> {
-        let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
-        match crack {
-            Some(c) if tau_c >= c.tau_crack => {
-                let mut comp = self.beam_compliance_closed_form(
-                    material,
-                    width_m,
-                    contact_pressure_angle_rad,
-                )?;
-                let a1 = tau_c - self.half_angle_base_rad;
-                let (s1, c1) = a1.sin_cos();
-                let contact = self.section(tau_c);
-                let big_a = c1 * contact.y - contact.h * s1;
-                let [k0, k1, k2, l] = c.moments;
-                let mut bending = big_a * big_a * k0 - 2.0 * big_a * c1 * k1 + c1 * c1 * k2;
-                let mut shear = l;
-                if let Some([yf, yb, w3, w1]) = c.root {
-                    let arm = |y: f64| big_a - c1 * y;
-                    bending += integral_of_square_linear(arm(yf), arm(yb), yf, yb) * w3;
-                    shear += (yb - yf) * w1;
-                }
-                let added = beam_compliance(
-                    BeamSums {
-                        bending,
-                        shear,
-                        axial: shear,
-                    },
-                    a1,
-                    material,
-                    width_m,
-                );
-                comp.bending_m_per_n += added.bending_m_per_n;
-                comp.shear_m_per_n += added.shear_m_per_n;
-                comp.axial_m_per_n += added.axial_m_per_n;
-                Some(comp)
-            }
-            _ => self.beam_compliance_numerical_panels(
-                material,
-                width_m,
-                contact_pressure_angle_rad,
-                crack,
-                1,
-            ),
+        let mut comp =
+            self.beam_compliance_closed_form(material, width_m, contact_pressure_angle_rad)?;
+        if let Some(c) = crack {
+            let added =
+                self.crack_added_compliance(material, width_m, contact_pressure_angle_rad, c)?;
+            comp.bending_m_per_n += added.bending_m_per_n;
+            comp.shear_m_per_n += added.shear_m_per_n;
+            comp.axial_m_per_n += added.axial_m_per_n;
         }
+        Some(comp)
+    }
+
+    /// What a crack adds to the beam compliances (bending, shear, axial) for a contact: the
+    /// cracked integrand differs from the healthy one only below min(τ_c, τ_crack), and there
+    /// the bending sum is A² K₀ − 2 A c₁ K₁ + c₁² K₂ with contact-independent moments K (see
+    /// [`PreparedCrack`]): precomputed for contacts above the cracked zone, one quadrature
+    /// panel otherwise. The slices of a mesh table share the healthy part.
+    pub fn crack_added_compliance(
+        &self,
+        material: &Material,
+        width_m: f64,
+        contact_pressure_angle_rad: f64,
+        crack: &PreparedCrack,
+    ) -> Option<Compliance> {
+        let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
+        let a1 = tau_c - self.half_angle_base_rad;
+        let (s1, c1) = a1.sin_cos();
+        let contact = self.section(tau_c);
+        let big_a = c1 * contact.y - contact.h * s1;
+        let [k0, k1, k2, l] = crack.moments_to(self, tau_c);
+        let mut bending = big_a * big_a * k0 - 2.0 * big_a * c1 * k1 + c1 * c1 * k2;
+        let mut shear = l;
+        if let Some([yf, yb, w3, w1]) = crack.root {
+            let arm = |y: f64| big_a - c1 * y;
+            bending += integral_of_square_linear(arm(yf), arm(yb), yf, yb) * w3;
+            shear += (yb - yf) * w1;
+        }
+        Some(beam_compliance(
+            BeamSums {
+                bending,
+                shear,
+                axial: shear,
+            },
+            a1,
+            material,
+            width_m,
+        ))
     }
 
     /// Resolves a cracked section on this tooth: its reaches over the whole involute, up to
@@ -554,26 +593,6 @@ impl ExternalTooth {
         let h_q = section.remaining_half_thickness_m.min(h_root);
         let tau_root = self.crack_reach(h_root, tau0, tau);
         let tau_crack = self.crack_reach(h_q, tau0, tau);
-        // The added integrands below τ_crack (above it the cracked side keeps h: no change).
-        let added = |t: f64| {
-            let sec = self.section(t);
-            let tc = sec.h + cracked_side(sec.h, h_root, h_q);
-            let th = 2.0 * sec.h;
-            let w3 = (1.0 / tc.powi(3) - 1.0 / th.powi(3)) * sec.dy;
-            [
-                w3,
-                sec.y * w3,
-                sec.y * sec.y * w3,
-                (1.0 / tc - 1.0 / th) * sec.dy,
-            ]
-        };
-        let mut moments = [0.0; 4];
-        for (a, b) in [(tau0, tau_root), (tau_root, tau_crack)] {
-            let m = integrate_moments(a, b, &added);
-            for (acc, x) in moments.iter_mut().zip(m) {
-                *acc += x;
-            }
-        }
         let root = self.has_root_segment().then(|| {
             let rb = self.base_radius_m;
             let hb = rb * self.half_angle_base_rad.sin();
@@ -588,13 +607,22 @@ impl ExternalTooth {
                 1.0 / tc - 1.0 / th,
             ]
         });
-        PreparedCrack {
+        let mut prepared = PreparedCrack {
             section,
             tau_root,
             tau_crack,
-            moments,
+            moments: [0.0; 4],
+            moments_bulge: [0.0; 4],
             root,
-        }
+        };
+        // The added integrands below τ_crack (above it the cracked side keeps h: no change),
+        // in the two smooth pieces either side of the bulge's end.
+        let f = |t: f64| prepared.added(self, t);
+        let bulge = integrate_moments(tau0, tau_root, &f);
+        let zone = integrate_moments(tau_root, tau_crack, &f);
+        prepared.moments_bulge = bulge;
+        prepared.moments = [0, 1, 2, 3].map(|k| bulge[k] + zone[k]);
+        prepared
     }
 
     fn beam_compliance_numerical_panels(
