@@ -113,19 +113,8 @@ fn loaded_30hz(faults: &[BarFault], seconds: f64) -> (MotorRecord, f64) {
     (rec, fr)
 }
 
-fn level_db(x: &[f64], fs: f64, f: f64, reference: f64) -> f64 {
-    let s = amplitude_spectrum(x, fs, x.len()).unwrap();
-    let a = s
-        .frequency
-        .iter()
-        .zip(&s.value)
-        .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
-        .map(|(_, a)| *a)
-        .fold(0.0, f64::max);
-    20.0 * (a.max(1e-300) / reference).log10()
-}
-
-fn fundamental(x: &[f64], fs: f64, f: f64) -> f64 {
+/// Amplitude of the strongest bin within 1.5 bins of `f` (whole-record Hann spectrum).
+fn line(x: &[f64], fs: f64, f: f64) -> f64 {
     let s = amplitude_spectrum(x, fs, x.len()).unwrap();
     s.frequency
         .iter()
@@ -133,6 +122,10 @@ fn fundamental(x: &[f64], fs: f64, f: f64) -> f64 {
         .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
         .map(|(_, a)| *a)
         .fold(0.0, f64::max)
+}
+
+fn level_db(x: &[f64], fs: f64, f: f64, reference: f64) -> f64 {
+    20.0 * (line(x, fs, f).max(1e-300) / reference).log10()
 }
 
 #[test]
@@ -148,8 +141,8 @@ fn slot_harmonic_and_broken_bar_signatures_appear_where_the_theory_puts_them() {
     );
     let ia_h = &healthy.line_current_a[0];
     let ia_b = &broken.line_current_a[0];
-    let ref_h = fundamental(ia_h, fs, 30.0);
-    let ref_b = fundamental(ia_b, fs, 30.0);
+    let ref_h = line(ia_h, fs, 30.0);
+    let ref_b = line(ia_b, fs, 30.0);
     // Eq 11 with k = 1: R f_r − f₁ is present, R f_r + f₁ (zero sequence) is not in the
     // line current of the delta winding.
     let psh = level_db(ia_h, fs, 40.0 * fr_h - 30.0, ref_h);
@@ -190,17 +183,8 @@ fn slot_harmonic_and_broken_bar_signatures_appear_where_the_theory_puts_them() {
         2.0 * s_b * 30.0
     );
     // Against the healthy motor's speed at the same frequency.
-    let at = |x: &[f64], f: f64| {
-        let s = amplitude_spectrum(x, fs, x.len()).unwrap();
-        s.frequency
-            .iter()
-            .zip(&s.value)
-            .filter(|(g, _)| (**g - f).abs() <= 1.5 * s.bin_width)
-            .map(|(_, a)| *a)
-            .fold(0.0, f64::max)
-    };
-    let ripple_b = at(&broken.speed_hz, 2.0 * s_b * 30.0);
-    let ripple_h = at(&healthy.speed_hz, 2.0 * s_b * 30.0);
+    let ripple_b = line(&broken.speed_hz, fs, 2.0 * s_b * 30.0);
+    let ripple_h = line(&healthy.speed_hz, fs, 2.0 * s_b * 30.0);
     assert!(
         ripple_b > 10.0 * ripple_h,
         "ripple {ripple_b} Hz vs healthy {ripple_h} Hz"

@@ -39,10 +39,7 @@ pub fn operating_point(
 ) -> Result<OperatingPoint, String> {
     let ec = EquivalentCircuit::new(design);
     let torque = carrier_load_n_m * carrier_per_sun;
-    let phase_v = match design.connection {
-        crate::motor::design::Connection::Delta => supply.line_voltage(design),
-        crate::motor::design::Connection::Star => supply.line_voltage(design) / 3f64.sqrt(),
-    };
+    let phase_v = supply.phase_voltage(design);
     let slip = ec
         .slip_for_torque(torque, phase_v, supply.frequency_hz)
         .ok_or_else(|| {

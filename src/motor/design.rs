@@ -34,6 +34,25 @@ pub enum Connection {
     Star,
 }
 
+impl Connection {
+    /// The voltage across one phase winding for a line voltage (delta: the line voltage;
+    /// star: line/√3).
+    pub fn phase_voltage(self, line_voltage_v: f64) -> f64 {
+        match self {
+            Connection::Delta => line_voltage_v,
+            Connection::Star => line_voltage_v / 3f64.sqrt(),
+        }
+    }
+
+    /// Line current over phase current in a balanced state (delta √3, star 1).
+    pub fn line_per_phase_current(self) -> f64 {
+        match self {
+            Connection::Delta => 3f64.sqrt(),
+            Connection::Star => 1.0,
+        }
+    }
+}
+
 /// Geometry, winding and materials of the motor. Lengths in metres.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -446,10 +465,7 @@ impl MotorDesign {
 
     /// Rated phase voltage (V rms) of the connection.
     pub fn rated_phase_voltage_v(&self) -> f64 {
-        match self.connection {
-            Connection::Delta => self.rated_voltage_v,
-            Connection::Star => self.rated_voltage_v / 3f64.sqrt(),
-        }
+        self.connection.phase_voltage(self.rated_voltage_v)
     }
 
     /// Synchronous speed at frequency f (Hz of shaft rotation): f / p.

@@ -138,40 +138,44 @@ impl InductanceTable {
     /// Γ at a table point into `out` (n × n row-major, table frame).
     #[inline]
     pub fn gamma_at(&self, p: TablePoint, out: &mut [f64]) {
-        let nn = self.circuits * self.circuits;
         let t = p.t;
         let (t2, t3) = (t * t, t * t * t);
-        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-        let h10 = (t3 - 2.0 * t2 + t) * self.delta_rad;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = (t3 - t2) * self.delta_rad;
-        let g0 = &self.gamma[p.interval * nn..(p.interval + 1) * nn];
-        let g1 = &self.gamma[(p.interval + 1) * nn..(p.interval + 2) * nn];
-        let d0 = &self.dgamma[p.interval * nn..(p.interval + 1) * nn];
-        let d1 = &self.dgamma[(p.interval + 1) * nn..(p.interval + 2) * nn];
+        let d = self.delta_rad;
+        let weights = [
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            (t3 - 2.0 * t2 + t) * d,
+            -2.0 * t3 + 3.0 * t2,
+            (t3 - t2) * d,
+        ];
+        self.combine(p.interval, weights, out);
+    }
+
+    /// w₀ Γᵢ + w₁ Γ'ᵢ + w₂ Γᵢ₊₁ + w₃ Γ'ᵢ₊₁ into `out` (the Hermite basis and its derivative).
+    #[inline]
+    fn combine(&self, interval: usize, [w0, w1, w2, w3]: [f64; 4], out: &mut [f64]) {
+        let nn = self.circuits * self.circuits;
+        let g0 = &self.gamma[interval * nn..(interval + 1) * nn];
+        let g1 = &self.gamma[(interval + 1) * nn..(interval + 2) * nn];
+        let d0 = &self.dgamma[interval * nn..(interval + 1) * nn];
+        let d1 = &self.dgamma[(interval + 1) * nn..(interval + 2) * nn];
         for k in 0..nn {
-            out[k] = h00 * g0[k] + h10 * d0[k] + h01 * g1[k] + h11 * d1[k];
+            out[k] = w0 * g0[k] + w1 * d0[k] + w2 * g1[k] + w3 * d1[k];
         }
     }
 
     /// ∂Γ/∂θ at a table point (derivative of the Hermite interpolant).
     #[inline]
     pub fn dgamma_at(&self, p: TablePoint, out: &mut [f64]) {
-        let nn = self.circuits * self.circuits;
         let t = p.t;
         let t2 = t * t;
         let inv = 1.0 / self.delta_rad;
-        let h00 = (6.0 * t2 - 6.0 * t) * inv;
-        let h10 = 3.0 * t2 - 4.0 * t + 1.0;
-        let h01 = (-6.0 * t2 + 6.0 * t) * inv;
-        let h11 = 3.0 * t2 - 2.0 * t;
-        let g0 = &self.gamma[p.interval * nn..(p.interval + 1) * nn];
-        let g1 = &self.gamma[(p.interval + 1) * nn..(p.interval + 2) * nn];
-        let d0 = &self.dgamma[p.interval * nn..(p.interval + 1) * nn];
-        let d1 = &self.dgamma[(p.interval + 1) * nn..(p.interval + 2) * nn];
-        for k in 0..nn {
-            out[k] = h00 * g0[k] + h10 * d0[k] + h01 * g1[k] + h11 * d1[k];
-        }
+        let weights = [
+            (6.0 * t2 - 6.0 * t) * inv,
+            3.0 * t2 - 4.0 * t + 1.0,
+            (-6.0 * t2 + 6.0 * t) * inv,
+            3.0 * t2 - 2.0 * t,
+        ];
+        self.combine(p.interval, weights, out);
     }
 
     /// The inductance matrix at table node i (0..=intervals), table frame.

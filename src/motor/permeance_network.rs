@@ -31,11 +31,14 @@
 //! ∂G/∂θ = Xᵀ (∂A/∂θ) X with X = S(θ)⁻¹ Ẽ, a sum over the air-gap branches. The network
 //! floats, so one stator tip is the reference potential.
 
-use nalgebra::DMatrix;
+use nalgebra::{Cholesky, DMatrix, Dyn};
 
 use super::air_gap_permeance::{wrap_angle, AirGapPermeance};
 use super::design::{MotorDesign, MU_0};
 use std::f64::consts::PI;
+
+/// An air-gap branch at one rotor angle: (stator tooth, rotor tooth, P (H), ∂P/∂θ (H/rad)).
+pub type GapBranch = (usize, usize, f64, f64);
 
 /// The network's constant part, reduced to the tooth tips.
 pub struct PermeanceNetwork {
@@ -238,7 +241,7 @@ impl PermeanceNetwork {
 
     /// Every air-gap branch with a non-zero permeance or slope at rotor angle θ:
     /// (stator tooth, rotor tooth, P, ∂P/∂θ).
-    pub fn gap_branches(&self, theta: f64) -> Vec<(usize, usize, f64, f64)> {
+    pub fn gap_branches(&self, theta: f64) -> Vec<GapBranch> {
         let mut out = Vec::new();
         for k in 0..self.stator_teeth {
             let ak = self.stator_tooth_angle(k);
@@ -254,8 +257,9 @@ impl PermeanceNetwork {
         out
     }
 
-    /// Solves the network at rotor angle θ (rad).
-    pub fn solve(&self, theta: f64) -> ToothResponse {
+    /// The tip network at rotor angle θ, factorised, with its air-gap branches. Stator tip 0
+    /// is the reference potential: its row and column are dropped.
+    fn tip_system(&self, theta: f64) -> (Cholesky<f64, Dyn>, Vec<GapBranch>) {
         let ns = self.stator_teeth;
         let n_port = ns + self.rotor_teeth;
         let mut s = self.s0.clone();
@@ -267,12 +271,19 @@ impl PermeanceNetwork {
             s[(a, b)] -= p;
             s[(b, a)] -= p;
         }
-        // Reference potential at stator tip 0: drop its row and column.
         let reduced = s.view((1, 1), (n_port - 1, n_port - 1)).into_owned();
-        let e_red = self.e_tilde.rows(1, n_port - 1).into_owned();
         let chol = reduced
             .cholesky()
             .expect("the tip network is connected through the gap, so positive definite");
+        (chol, branches)
+    }
+
+    /// Solves the network at rotor angle θ (rad).
+    pub fn solve(&self, theta: f64) -> ToothResponse {
+        let ns = self.stator_teeth;
+        let n_port = ns + self.rotor_teeth;
+        let (chol, branches) = self.tip_system(theta);
+        let e_red = self.e_tilde.rows(1, n_port - 1).into_owned();
         let x_red = chol.solve(&e_red);
         let g = &self.g0 - e_red.transpose() * &x_red;
         // ∂G/∂θ = Σ_branches ∂P/∂θ (x_a − x_b)ᵀ (x_a − x_b), rows of X (row 0 is zero).
@@ -308,20 +319,11 @@ impl PermeanceNetwork {
     pub fn air_gap_torque(&self, theta: f64, sources: &[f64]) -> f64 {
         let ns = self.stator_teeth;
         let n_port = ns + self.rotor_teeth;
-        let mut s = self.s0.clone();
-        let branches = self.gap_branches(theta);
-        for &(k, j, p, _) in &branches {
-            let (a, b) = (k, ns + j);
-            s[(a, a)] += p;
-            s[(b, b)] += p;
-            s[(a, b)] -= p;
-            s[(b, a)] -= p;
-        }
-        let reduced = s.view((1, 1), (n_port - 1, n_port - 1)).into_owned();
+        let (chol, branches) = self.tip_system(theta);
         let f = nalgebra::DVector::from_column_slice(sources);
         // A M = −E F on the tips after the yoke elimination: S M_P = −Ẽ F.
         let rhs = -(self.e_tilde.rows(1, n_port - 1) * f);
-        let m_red = reduced.cholesky().expect("connected").solve(&rhs);
+        let m_red = chol.solve(&rhs);
         let potential = |i: usize| if i == 0 { 0.0 } else { m_red[i - 1] };
         branches
             .iter()

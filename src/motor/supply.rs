@@ -33,6 +33,11 @@ impl Supply {
             .unwrap_or(design.rated_voltage_v * self.frequency_hz / design.rated_frequency_hz)
     }
 
+    /// Voltage across one phase winding (V rms) for the design's connection.
+    pub fn phase_voltage(&self, design: &MotorDesign) -> f64 {
+        design.connection.phase_voltage(self.line_voltage(design))
+    }
+
     /// Checks the ranges, naming the field.
     pub fn validate(&self, design: &MotorDesign) -> Result<(), String> {
         if !(self.frequency_hz.is_finite() && self.frequency_hz > 0.5 && self.frequency_hz <= 400.0)
@@ -64,13 +69,8 @@ impl PhaseVoltages {
     /// For a design's connection: delta windings see the line voltage, star windings the
     /// line-to-neutral voltage (the isolated neutral is a constraint of the machine model).
     pub fn new(supply: &Supply, design: &MotorDesign) -> PhaseVoltages {
-        let line = supply.line_voltage(design);
-        let phase = match design.connection {
-            Connection::Delta => line,
-            Connection::Star => line / 3f64.sqrt(),
-        };
         PhaseVoltages {
-            amplitude: 2f64.sqrt() * phase,
+            amplitude: 2f64.sqrt() * supply.phase_voltage(design),
             omega: 2.0 * PI * supply.frequency_hz,
         }
     }

@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 use super::cage::BarFault;
-use super::design::{Connection, MotorDesign};
+use super::design::MotorDesign;
 use super::equivalent_circuit::EquivalentCircuit;
 use super::induction_motor::{InductionMotor, MotorError};
 use super::motor_run::{run_motor, Mechanics, MotorRunSettings};
@@ -47,14 +47,8 @@ pub fn torque_speed_curve(
     let ec = EquivalentCircuit::new(design);
     let f1 = supply.frequency_hz;
     let sync = design.synchronous_speed_hz(f1);
-    let phase_v = match design.connection {
-        Connection::Delta => supply.line_voltage(design),
-        Connection::Star => supply.line_voltage(design) / 3f64.sqrt(),
-    };
-    let line_factor = match design.connection {
-        Connection::Delta => 3f64.sqrt(),
-        Connection::Star => 1.0,
-    };
+    let phase_v = supply.phase_voltage(design);
+    let line_factor = design.connection.line_per_phase_current();
     // At least 10 kHz and 100 samples per supply period.
     let fs = (100.0 * f1).max(10_000.0);
     slips
