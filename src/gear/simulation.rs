@@ -9,7 +9,11 @@
 //! at ω h = 0.5 its amplification for the stiffest mode is 0.99989 per step and its phase
 //! error 7e-5 rad per step, while at ω h = 1 they are 0.9939 and 5.6e-3 rad. The tooth-pair
 //! entries and exits excite every mode at once, so the stiffest ones matter: with ω h = 1
-//! the mesh force moved by 4 % of its AC RMS when the step was halved, with 0.5 by 0.1 %.
+//! the mesh force moved by 4 % of its AC RMS when the step was halved, with 0.5 by 0.1 %
+//! (measured on the Lin & Parker model with a square-wave stiffness). On the default stage,
+//! whose jumps ring its high modes, halving the step at 0.46 moves the healthy sun-planet
+//! mesh force by 5 % of its AC RMS (1.0 of 19 N RMS); 99 % of that difference lies above
+//! 5 kHz, and the first ten mesh harmonics move by 0.07-0.9 %.
 //!
 //! # Stiffness jumps
 //! The mesh stiffness jumps when a tooth pair enters or leaves contact. A step straddling a
