@@ -11,7 +11,11 @@
 //! records) on one thread and on all cores and prints both walls and the speed-up. Timings
 //! are printed, never asserted.
 
+mod common;
+
 use std::time::Instant;
+
+use common::best_median;
 
 use motorgear::campaign::{run_campaign, scratch_dir, CampaignSpec, PAPER_DURATION_S};
 use motorgear::gear::scenario::preset;
@@ -19,12 +23,6 @@ use motorgear::progress::Silent;
 use motorgear::simulate::simulate;
 
 const RUNS: usize = 3;
-
-fn best_median(times: &[f64]) -> (f64, f64) {
-    let mut t = times.to_vec();
-    t.sort_by(f64::total_cmp);
-    (t[0], t[t.len() / 2])
-}
 
 fn bench_coupled(name: &str) {
     let mut s = preset(name).expect("a preset");

@@ -10,7 +10,11 @@
 //! meshes) and the model build (resampling the tables onto the jump-aligned segments) on
 //! their own. Timings are printed, never asserted.
 
+mod common;
+
 use std::time::Instant;
+
+use common::best_median;
 
 use motorgear::gear::geometry::StageGeometry;
 use motorgear::gear::scenario::{preset, Scenario};
@@ -19,19 +23,6 @@ use motorgear::progress::Silent;
 use motorgear::simulate::simulate;
 
 const RUNS: usize = 5;
-
-/// Best and median of a set of timings (s).
-fn best_median(times: &[f64]) -> (f64, f64) {
-    let mut t = times.to_vec();
-    t.sort_by(f64::total_cmp);
-    let n = t.len();
-    let median = if n % 2 == 1 {
-        t[n / 2]
-    } else {
-        0.5 * (t[n / 2 - 1] + t[n / 2])
-    };
-    (t[0], median)
-}
 
 fn scenario(name: &str, settle_s: f64) -> Scenario {
     let mut s = preset(name).expect("a preset");
