@@ -2,7 +2,8 @@
 //! build) on loopback with synchronous=FULL:
 //! 1. throughput: small analysis jobs submitted by 16 concurrent clients, from the first
 //!    submission to the last job succeeded (submit, claim, run, store), jobs/s;
-//! 2. latency: p50/p99 of `GET /v1/jobs/{id}` from 50 concurrent clients while jobs run;
+//! 2. latency: p50/p99 of `GET /v1/jobs/{id}` from 50 concurrent clients, back to back,
+//!    with the queue idle and while jobs run (the target);
 //! 3. memory: server RSS growth while a ~300 MB CSV is uploaded (API-only server, so no
 //!    analysis runs during the measurement).
 //!
@@ -150,21 +151,34 @@ async fn throughput_and_latency(dir: &Path) {
         n as f64 / total
     );
 
-    // Latency of GET /v1/jobs/{id} with 50 clients while more jobs are submitted and run.
+    // Latency of GET /v1/jobs/{id} with 50 clients, first with the queue idle (the read
+    // path alone), then while more jobs are submitted and run (the target).
     let ids = Arc::new(ids);
+    let (lat, secs) = poll_jobs(&c, &s.base, &ids).await;
+    report_latency("queue idle", &lat, secs);
     let background = {
         let (c, base, body) = (c.clone(), s.base.clone(), body.clone());
         tokio::spawn(async move { submit_many(&c, &base, 1600, 8, body).await })
     };
+    let (lat, secs) = poll_jobs(&c, &s.base, &ids).await;
+    let _ = background.await;
+    report_latency("while jobs run", &lat, secs);
+}
+
+/// 50 clients, 200 `GET /v1/jobs/{id}` each back to back: sorted latencies (ms) and the
+/// wall time (s).
+async fn poll_jobs(c: &reqwest::Client, base: &str, ids: &Arc<Vec<String>>) -> (Vec<f64>, f64) {
+    let start = Instant::now();
     let mut tasks = Vec::new();
     for k in 0..50 {
-        let (c, base, ids) = (c.clone(), s.base.clone(), ids.clone());
+        let (c, base, ids) = (c.clone(), base.to_string(), ids.clone());
         tasks.push(tokio::spawn(async move {
-            let mut lat = Vec::with_capacity(400);
+            let mut lat = Vec::with_capacity(200);
             for i in 0..200 {
                 let id = &ids[(k * 7919 + i * 104729) % ids.len()];
                 let t = Instant::now();
                 let r = c.get(format!("{base}/v1/jobs/{id}")).send().await.unwrap();
+                assert_eq!(r.status(), 200);
                 let _ = r.bytes().await.unwrap();
                 lat.push(t.elapsed().as_secs_f64() * 1000.0);
             }
@@ -175,12 +189,16 @@ async fn throughput_and_latency(dir: &Path) {
     for t in tasks {
         lat.extend(t.await.unwrap());
     }
-    let _ = background.await;
     lat.sort_by(f64::total_cmp);
+    (lat, start.elapsed().as_secs_f64())
+}
+
+fn report_latency(when: &str, lat: &[f64], secs: f64) {
     let q = |p: f64| lat[((lat.len() - 1) as f64 * p) as usize];
     println!(
-        "latency: GET /v1/jobs/{{id}}, 50 concurrent clients, {} requests while jobs run: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        "latency ({when}): GET /v1/jobs/{{id}}, 50 concurrent clients, {} requests ({:.0}/s): p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
         lat.len(),
+        lat.len() as f64 / secs,
         q(0.5),
         q(0.9),
         q(0.99),

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use tokio::sync::{watch, Notify};
 
-use crate::api::{self, auth::Tokens, AppState};
+use crate::api::{self, auth::Tokens, AppShared, AppState};
 use crate::metrics::Metrics;
 use crate::queue::{spawn_maintenance, spawn_workers, WorkerConfig};
 use crate::store::{Durability, Store};
@@ -129,7 +129,7 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         shutdown_rx.clone(),
     );
     let maintenance = spawn_maintenance(store.clone(), notify.clone(), shutdown_rx.clone());
-    let state = AppState {
+    let state = AppState::new(AppShared {
         store: store.clone(),
         data_dir: args.data_dir.clone(),
         notify,
@@ -138,7 +138,7 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         body_limit: args.body_limit,
         test_jobs,
         ready: ready.clone(),
-    };
+    });
     let app = api::router(state);
     let listener = tokio::net::TcpListener::bind(args.listen)
         .await

@@ -36,9 +36,27 @@ use crate::store::Store;
 
 use problem::Problem;
 
-/// Shared state of the handlers.
+/// Shared state of the handlers: one allocation shared by reference count, since axum
+/// clones the state for every extractor of every request.
 #[derive(Clone)]
-pub struct AppState {
+pub struct AppState(Arc<AppShared>);
+
+impl AppState {
+    /// Wraps the shared state.
+    pub fn new(shared: AppShared) -> AppState {
+        AppState(Arc::new(shared))
+    }
+}
+
+impl std::ops::Deref for AppState {
+    type Target = AppShared;
+    fn deref(&self) -> &AppShared {
+        &self.0
+    }
+}
+
+/// What the handlers share.
+pub struct AppShared {
     /// The store.
     pub store: Store,
     /// Data directory (uploads, spectra).

@@ -192,16 +192,22 @@ pub fn record_indicators(
 /// NA4 of every record of a chronological history: m4 of record M's residual over the square
 /// of the mean residual variance of records 1..=M (Zakrajsek; MATLAB `gearConditionMetrics`).
 pub fn na4_series(residuals: &[Moments]) -> Vec<Option<f64>> {
-    let mut sum_var = 0.0;
+    let mut sum_m2 = 0.0;
     residuals
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            sum_var += r.m2;
-            let mean_var = sum_var / (i + 1) as f64;
-            (mean_var > 0.0 && r.n > 1).then(|| r.m4 / (mean_var * mean_var))
+            sum_m2 += r.m2;
+            na4_at(r, i + 1, sum_m2)
         })
         .collect()
+}
+
+/// NA4 of a record whose residual is `residual`, `count` records into its history with
+/// `sum_m2` the total residual variance of those records (its own included).
+pub fn na4_at(residual: &Moments, count: usize, sum_m2: f64) -> Option<f64> {
+    let mean_var = sum_m2 / count.max(1) as f64;
+    (mean_var > 0.0 && residual.n > 1).then(|| residual.m4 / (mean_var * mean_var))
 }
 
 #[cfg(test)]

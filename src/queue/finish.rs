@@ -6,10 +6,10 @@ use std::path::Path;
 use serde_json::json;
 
 use crate::analysis::record::ChannelResult;
-use crate::analysis::trend::{evaluate, HistoryEntry};
+use crate::analysis::trend::{EvaluatedRecord, HistoryEntry, StoredBaseline, VariancePrefix};
 use crate::diagnostics::indicators::{Indicators, Moments};
 use crate::jobs::analyze::AnalyzeInput;
-use crate::store::{ChannelRow, HistoryPoint, Store, StoreError};
+use crate::store::{BaselineRow, ChannelRow, HistoryPoint, Store, StoreError};
 
 /// Converts a stored history point into an entry of the trend computation.
 pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
@@ -50,48 +50,66 @@ pub fn store_spectra(
         .collect()
 }
 
+/// A stored baseline row as the trend computation takes it (an unreadable indicator
+/// document reads as all-undefined, as in [`history_entry`]).
+fn stored_baseline(b: &BaselineRow) -> StoredBaseline {
+    StoredBaseline {
+        indicators: serde_json::from_str::<Indicators>(&b.indicators).unwrap_or_default(),
+        residual: Moments {
+            n: b.residual_n.max(0) as usize,
+            mean: 0.0,
+            m2: b.residual_m2,
+            m4: b.residual_m4,
+            m6: 0.0,
+            m8: 0.0,
+        },
+        prefix: VariancePrefix {
+            count: b.prefix_count.max(0) as usize,
+            sum_m2: b.prefix_sum_m2,
+        },
+        after_new: b.after,
+    }
+}
+
 /// Builds the job result and the channel rows of an analysis whose spectra were stored by
-/// [`store_spectra`].
+/// [`store_spectra`]: NA4 and IRatio against the asset's history as committed now (the
+/// trend endpoint re-evaluates the whole history whenever it is read).
 pub async fn finish_analysis(
     store: &Store,
     input: &AnalyzeInput,
     results: Vec<ChannelResult>,
     spectra_paths: Vec<Option<String>>,
 ) -> Result<(serde_json::Value, Vec<ChannelRow>), StoreError> {
-    // A record deleted while its job ran gets no channels (the insert checks it exists).
-    let (measured_at, baseline) = store
-        .record_of_job_by_record(&input.record_id)
-        .await?
-        .unwrap_or_default();
     let mut reports = Vec::with_capacity(results.len());
     let mut rows = Vec::with_capacity(results.len());
     for (position, r) in results.into_iter().enumerate() {
         let mut report = r.report;
         let spectra_path = spectra_paths.get(position).cloned().flatten();
-        // The history of this channel with this record placed at its measurement time.
-        let stored = store.history(&input.asset, &report.channel).await?;
-        let mut entries: Vec<(i64, HistoryEntry)> = stored
+        // A record deleted while its job ran gets no channels (the insert checks it
+        // exists), so its placement does not matter.
+        let placement = store
+            .placement(&input.asset, &input.record_id, &report.channel)
+            .await?
+            .unwrap_or_default();
+        let before = VariancePrefix {
+            count: placement.channel.before_count.max(0) as usize,
+            sum_m2: placement.channel.before_sum_m2,
+        };
+        let baselines: Vec<StoredBaseline> = placement
+            .channel
+            .baselines
             .iter()
-            .filter(|p| p.record_id != input.record_id)
-            .map(|p| (p.measured_at, history_entry(p)))
+            .map(stored_baseline)
             .collect();
-        let at = entries.partition_point(|(t, _)| *t <= measured_at);
-        entries.insert(
-            at,
-            (
-                measured_at,
-                HistoryEntry {
-                    indicators: report.indicators,
-                    residual: r.residual,
-                    baseline,
-                },
-            ),
-        );
-        let history: Vec<HistoryEntry> = entries.into_iter().map(|(_, e)| e).collect();
-        let evaluated = evaluate(&history);
-        report.indicators = evaluated.indicators[at];
-        report.baseline = baseline;
-        let (values, undefined) = evaluated.iratios(&report.indicators);
+        let new = HistoryEntry {
+            indicators: report.indicators,
+            residual: r.residual,
+            baseline: placement.baseline,
+        };
+        let evaluated = EvaluatedRecord::place(&new, before, &baselines);
+        report.indicators = evaluated.indicators;
+        report.baseline = placement.baseline;
+        let (values, undefined) = evaluated.iratios();
         report.iratio_percent = values;
         report.iratio_undefined = undefined;
         let value = serde_json::to_value(&report)?;

@@ -3,6 +3,7 @@
 //! (expired-lease rescue, WAL checkpoint).
 
 pub mod finish;
+mod settle;
 pub mod worker;
 
 pub use worker::{spawn_maintenance, spawn_workers, WorkerConfig};

@@ -4,8 +4,15 @@
 //! extends the lease, writes the latest progress (at most one write per beat) and picks up
 //! cancel requests, and runs the job itself on a blocking thread (`spawn_blocking`), so CPU
 //! work never runs on the async runtime and the heartbeat keeps beating however long the
-//! computation takes. The outcome is written fenced by lease owner and attempt: a worker
-//! whose lease expired (it was presumed dead and the job re-claimed) writes nothing.
+//! computation takes.
+//!
+//! The outcome goes to the worker's settler ([`super::settle`]), which writes it fenced by
+//! lease owner and attempt while the worker claims and computes the next job. A worker is one
+//! compute slot (`--workers` = cores by default): the store round trips and commit waits of
+//! one job overlap the computation of the next instead of idling the core. The heartbeat
+//! keeps beating until the outcome is written, and the hand-off is bounded
+//! ([`SETTLE_BACKLOG`]), so a slow store slows the workers down instead of piling up
+//! computed results.
 
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
@@ -13,17 +20,20 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use serde_json::json;
 use tokio::sync::{watch, Notify};
 use tokio::task::JoinHandle;
 
-use crate::jobs::{self, JobError, JobKind, JobOutput};
+use crate::jobs::{self, JobKind, JobOutput};
 use crate::metrics::Metrics;
 use crate::progress::Progress;
-use crate::store::jobs::{FailAction, Heartbeat};
-use crate::store::{now_ms, JobRow, Store};
+use crate::store::jobs::Heartbeat;
+use crate::store::{JobRow, Store};
 
-use super::finish::{finish_analysis, store_spectra};
+use super::finish::store_spectra;
+use super::settle::{settler, Attempt};
+
+/// Outcomes a worker may hand to its settler before it waits for them to be written.
+pub const SETTLE_BACKLOG: usize = 4;
 
 /// Worker settings.
 #[derive(Debug, Clone)]
@@ -129,43 +139,36 @@ struct Worker {
     shutdown: watch::Receiver<bool>,
 }
 
-fn problem(title: &str, detail: &str, kind: &str) -> serde_json::Value {
-    json!({ "title": title, "detail": detail, "kind": kind })
-}
-
-/// A store hiccup after the computation: back to the queue in a second (the attempt counts).
-async fn retry_soon(store: &Store, job: &JobRow, owner: &str, detail: &str) -> &'static str {
-    let e = problem("transient error", detail, "transient");
-    let retry = FailAction::Retry {
-        run_at: now_ms() + 1000,
-    };
-    let _ = store.fail(&job.id, owner, job.attempts, &e, retry).await;
-    "retried"
-}
-
 impl Worker {
-    async fn run(mut self) {
-        let mut prefetched: Option<JobRow> = None;
+    async fn run(self) {
+        let (to_settle, inbox) = tokio::sync::mpsc::channel(SETTLE_BACKLOG);
+        let settling = tokio::spawn(settler(
+            self.store.clone(),
+            self.owner.clone(),
+            self.cfg.clone(),
+            self.metrics.clone(),
+            inbox,
+        ));
         loop {
             if *self.shutdown.borrow() {
-                if let Some(j) = prefetched.take() {
-                    let _ = self.store.release(&j.id, &self.owner, j.attempts).await;
-                }
                 break;
             }
             let lease_ms = self.cfg.lease.as_millis() as i64;
-            let claimed = match prefetched.take() {
-                Some(j) => Ok(Some(j)),
-                None => self.store.claim(&self.owner, lease_ms).await,
-            };
-            match claimed {
-                Ok(Some(job)) => prefetched = self.process(job).await,
+            match self.store.claim(&self.owner, lease_ms).await {
+                Ok(Some(job)) => {
+                    let attempt = self.process(job).await;
+                    if to_settle.send(attempt).await.is_err() {
+                        tracing::error!(worker = %self.owner, "the settler stopped");
+                        break;
+                    }
+                }
                 Ok(None) => {
                     let notified = self.notify.notified();
+                    let mut shutdown = self.shutdown.clone();
                     tokio::select! {
                         _ = notified => {}
                         _ = tokio::time::sleep(self.cfg.poll) => {}
-                        _ = self.shutdown.changed() => {}
+                        _ = shutdown.changed() => {}
                     }
                 }
                 Err(e) => {
@@ -174,28 +177,21 @@ impl Worker {
                 }
             }
         }
+        // Every computed outcome is written before the worker stops.
+        drop(to_settle);
+        let _ = settling.await;
     }
 
-    /// Runs one job; returns the next job when it was claimed together with this one's
-    /// completion.
-    async fn process(&mut self, job: JobRow) -> Option<JobRow> {
-        let mut next = None;
+    /// Computes one claimed job, its heartbeat beating meanwhile, and returns the attempt
+    /// for the settler (which stops the heartbeat once the outcome is written).
+    async fn process(&self, job: JobRow) -> Attempt {
         let started = Instant::now();
         let attempt = job.attempts;
         let kind = JobKind::parse(&job.kind).filter(|k| {
             self.cfg.test_jobs || !matches!(k, JobKind::TestSleep | JobKind::TestPanic)
         });
         let Some(kind) = kind else {
-            let e = problem(
-                "unknown job kind",
-                &format!("no worker runs jobs of kind {:?}", job.kind),
-                "invalid",
-            );
-            let _ = self
-                .store
-                .fail(&job.id, &self.owner, attempt, &e, FailAction::Fail)
-                .await;
-            return None;
+            return Attempt::unknown_kind(job);
         };
         let sink = Arc::new(Sink::default());
         let lost = Arc::new(AtomicBool::new(false));
@@ -252,11 +248,12 @@ impl Worker {
                 Ok((out, paths))
             }))
         });
+        let mut shutdown = self.shutdown.clone();
         let mut shutting_down = false;
         let outcome = loop {
             tokio::select! {
                 r = &mut handle => break r,
-                _ = self.shutdown.changed(), if !shutting_down => {
+                _ = shutdown.changed(), if !shutting_down => {
                     shutting_down = true;
                     let grace = self.cfg.shutdown_grace;
                     let sink = sink.clone();
@@ -267,135 +264,14 @@ impl Worker {
                 }
             }
         };
-        beat.abort();
-        let seconds = started.elapsed().as_secs_f64();
-        let owner = self.owner.clone();
-        let store = self.store.clone();
-        let outcome_name = match outcome {
-            Err(join) => {
-                let e = problem(
-                    "internal error",
-                    &format!("the job's thread failed: {join}"),
-                    "panic",
-                );
-                let _ = store
-                    .fail(&job.id, &owner, attempt, &e, FailAction::Fail)
-                    .await;
-                "failed"
-            }
-            Ok(Err(panic)) => {
-                let msg = panic
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| panic.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "unknown panic".into());
-                tracing::error!(job = %job.id, panic = %msg, "job panicked");
-                let e = problem(
-                    "internal error",
-                    &format!("the job panicked: {msg}"),
-                    "panic",
-                );
-                let _ = store
-                    .fail(&job.id, &owner, attempt, &e, FailAction::Fail)
-                    .await;
-                "panicked"
-            }
-            Ok(Ok(Err(JobError::Cancelled))) => {
-                if lost.load(Ordering::Relaxed) {
-                    "lease-lost"
-                } else if user_cancel.load(Ordering::Relaxed) {
-                    let _ = store.mark_cancelled(&job.id, &owner, attempt).await;
-                    "cancelled"
-                } else {
-                    // Stopped by the shutdown grace period: back to the queue, attempt not counted.
-                    let _ = store.release(&job.id, &owner, attempt).await;
-                    "released"
-                }
-            }
-            Ok(Ok(Err(JobError::Invalid(msg)))) => {
-                let e = problem("invalid input", &msg, "invalid");
-                let _ = store
-                    .fail(&job.id, &owner, attempt, &e, FailAction::Fail)
-                    .await;
-                "invalid"
-            }
-            Ok(Ok(Err(JobError::Transient(msg)))) => {
-                let action = if attempt < job.max_attempts {
-                    let exp = 2u32.saturating_pow((attempt - 1).clamp(0, 16) as u32);
-                    let delay = (self.cfg.backoff_base * exp).min(Duration::from_secs(300));
-                    FailAction::Retry {
-                        run_at: now_ms() + delay.as_millis() as i64,
-                    }
-                } else {
-                    FailAction::Fail
-                };
-                let e = problem("transient error", &msg, "transient");
-                let _ = store.fail(&job.id, &owner, attempt, &e, action).await;
-                "retried"
-            }
-            Ok(Ok(Ok((output, spectra_paths)))) => {
-                let finished = match output {
-                    JobOutput::Document(v) => Ok((v, Vec::new())),
-                    JobOutput::Analysis(results, extra) => {
-                        match serde_json::from_str::<jobs::analyze::AnalyzeInput>(&job.input) {
-                            Ok(input) => finish_analysis(&store, &input, results, spectra_paths)
-                                .await
-                                .map(|(mut result, rows)| {
-                                    if let Some(extra) = extra {
-                                        result["simulation"] = extra;
-                                    }
-                                    (result, rows)
-                                }),
-                            Err(e) => Err(crate::store::StoreError::Json(e)),
-                        }
-                    }
-                };
-                match finished {
-                    Ok((result, channels)) => {
-                        // Claim the next job in the same group commit as this completion.
-                        let lease_ms = self.cfg.lease.as_millis() as i64;
-                        let stopping = *self.shutdown.borrow();
-                        let claim_next = async {
-                            if stopping {
-                                Ok(None)
-                            } else {
-                                store.claim(&owner, lease_ms).await
-                            }
-                        };
-                        let (done, claimed) = tokio::join!(
-                            store.complete(&job.id, &owner, attempt, &result, &channels),
-                            claim_next
-                        );
-                        next = claimed.unwrap_or(None);
-                        match done {
-                            Ok(true) => "succeeded",
-                            Ok(false) => "lease-lost",
-                            Err(e) => {
-                                tracing::error!(job = %job.id, error = %e, "storing the result failed");
-                                retry_soon(
-                                    &store,
-                                    &job,
-                                    &owner,
-                                    &format!("storing the result failed: {e}"),
-                                )
-                                .await
-                            }
-                        }
-                    }
-                    Err(e) => {
-                        retry_soon(
-                            &store,
-                            &job,
-                            &owner,
-                            &format!("finishing the analysis failed: {e}"),
-                        )
-                        .await
-                    }
-                }
-            }
-        };
-        self.metrics.observe_job(kind.name(), outcome_name, seconds);
-        tracing::info!(job = %job.id, kind = kind.name(), attempt, outcome = outcome_name, seconds, "job attempt finished");
-        next
+        Attempt {
+            job,
+            kind: Some(kind),
+            seconds: started.elapsed().as_secs_f64(),
+            outcome: Some(outcome),
+            lost: lost.load(Ordering::Relaxed),
+            user_cancel: user_cancel.load(Ordering::Relaxed),
+            beat: Some(beat),
+        }
     }
 }

@@ -10,7 +10,9 @@
 //! transaction of its own, so one bad operation only fails itself (the operations write
 //! nothing outside the database, so running them again is safe).
 
-use sqlx::SqlitePool;
+use std::time::{Duration, Instant};
+
+use sqlx::{Connection, SqliteConnection, SqlitePool};
 use tokio::sync::{mpsc, oneshot};
 
 use super::jobs::{claim_in, complete_in, JobRow, NewJob};
@@ -45,27 +47,49 @@ pub(crate) enum Op {
     },
 }
 
+/// Longest the batching task keeps the writer connection while operations keep coming,
+/// before it lets the other writers (heartbeats, cancels, record edits) have their turn.
+const HOLD_MAX: Duration = Duration::from_millis(25);
+
 /// Starts the batching task on the writer pool.
+///
+/// The task keeps the connection across consecutive batches (up to [`HOLD_MAX`]): sqlx
+/// pings a connection on its way back into the pool from a task of its own, so acquiring
+/// it per batch would put a ping and a task hand-off on the path of every commit.
 pub(crate) fn spawn(pool: SqlitePool) -> mpsc::Sender<Op> {
     let (tx, mut rx) = mpsc::channel::<Op>(4096);
     tokio::spawn(async move {
         while let Some(first) = rx.recv().await {
-            let mut ops = vec![first];
-            while ops.len() < MAX_BATCH {
-                match rx.try_recv() {
-                    Ok(op) => ops.push(op),
-                    Err(_) => break,
+            let mut conn = match pool.acquire().await {
+                Ok(c) => c,
+                Err(e) => {
+                    fail(first, &e.to_string());
+                    continue;
+                }
+            };
+            let held = Instant::now();
+            let mut next = Some(first);
+            while let Some(first) = next.take() {
+                let mut ops = vec![first];
+                while ops.len() < MAX_BATCH {
+                    match rx.try_recv() {
+                        Ok(op) => ops.push(op),
+                        Err(_) => break,
+                    }
+                }
+                run_batch(&mut conn, ops).await;
+                if held.elapsed() < HOLD_MAX {
+                    next = rx.try_recv().ok();
                 }
             }
-            run_batch(&pool, ops).await;
         }
     });
     tx
 }
 
-async fn run_batch(pool: &SqlitePool, ops: Vec<Op>) {
+async fn run_batch(conn: &mut SqliteConnection, ops: Vec<Op>) {
     if ops.len() > 1 {
-        match try_together(pool, &ops).await {
+        match try_together(conn, &ops).await {
             Ok(outcomes) => {
                 for (op, outcome) in ops.into_iter().zip(outcomes) {
                     answer(op, Ok(outcome));
@@ -79,7 +103,7 @@ async fn run_batch(pool: &SqlitePool, ops: Vec<Op>) {
     }
     for op in ops {
         let single = std::slice::from_ref(&op);
-        let result = try_together(pool, single).await.map(|mut v| v.remove(0));
+        let result = try_together(conn, single).await.map(|mut v| v.remove(0));
         answer(op, result);
     }
 }
@@ -92,8 +116,8 @@ enum Value {
 }
 
 /// Runs the operations in one transaction; any error rolls all of them back.
-async fn try_together(pool: &SqlitePool, ops: &[Op]) -> Result<Vec<Value>, StoreError> {
-    let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
+async fn try_together(conn: &mut SqliteConnection, ops: &[Op]) -> Result<Vec<Value>, StoreError> {
+    let mut tx = conn.begin_with("BEGIN IMMEDIATE").await?;
     let mut values = Vec::with_capacity(ops.len());
     for op in ops {
         let v = match op {

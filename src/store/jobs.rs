@@ -116,14 +116,7 @@ pub struct JobRow {
     pub updated_at: i64,
 }
 
-/// The job columns, as a literal for `concat!` (sqlx only takes static SQL strings).
-macro_rules! job_columns {
-    () => {
-        "id, kind, state, priority, asset, input, attempts, max_attempts, run_at, lease_owner, lease_until, cancel_requested, progress, progress_message, error, created_at, started_at, finished_at, updated_at"
-    };
-}
-
-fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
+pub(crate) fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
     let state: String = r.try_get("state")?;
     Ok(JobRow {
         id: r.try_get("id")?,
@@ -194,26 +187,6 @@ pub enum FailAction {
     },
     /// Final failure.
     Fail,
-}
-
-pub(crate) async fn insert_job_tx(
-    tx: &mut sqlx::SqliteConnection,
-    job: &NewJob,
-    now: i64,
-) -> Result<(), StoreError> {
-    sqlx::query(
-        "INSERT INTO jobs (id, kind, state, priority, asset, input, max_attempts, run_at, created_at, updated_at) VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?7, ?7)",
-    )
-    .bind(&job.id)
-    .bind(&job.kind)
-    .bind(job.priority)
-    .bind(&job.asset)
-    .bind(job.input.to_string())
-    .bind(job.max_attempts)
-    .bind(now)
-    .execute(&mut *tx)
-    .await?;
-    Ok(())
 }
 
 impl Store {
@@ -533,7 +506,12 @@ pub(crate) async fn claim_in(
     Ok(row.map(|r| job_from_row(&r)).transpose()?)
 }
 
-/// The completion inside a write transaction.
+/// The completion inside a write transaction, in one round trip to the connection's thread:
+/// the fenced update, then the result and the record channels, each inserted only when the
+/// statement before it changed a row (`changes() = 1`), so nothing is written when the
+/// fence fails, and no channel when the record was deleted meanwhile. Positional `?`
+/// parameters, because sqlx numbers the arguments of a multi-statement query across its
+/// statements in order.
 pub(crate) async fn complete_in(
     conn: &mut sqlx::SqliteConnection,
     id: &str,
@@ -542,40 +520,37 @@ pub(crate) async fn complete_in(
     result: &str,
     channels: &[super::ChannelRow],
 ) -> Result<bool, StoreError> {
-    let now = now_ms();
-    let done = sqlx::query(
-        "UPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?1, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ?1 WHERE id = ?2 AND lease_owner = ?3 AND attempts = ?4 AND state = 'running'",
-    )
-    .bind(now)
-    .bind(id)
-    .bind(owner)
-    .bind(attempt)
-    .execute(&mut *conn)
-    .await?;
-    if done.rows_affected() != 1 {
-        return Ok(false);
+    const UPDATE: &str = "UPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ? WHERE id = ? AND lease_owner = ? AND attempts = ? AND state = 'running';\nINSERT INTO job_results (job_id, result, created_at) SELECT ?, ?, ? WHERE changes() = 1;\n";
+    const CHANNEL: &str = "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE changes() = 1 AND EXISTS (SELECT 1 FROM records WHERE id = ?);\n";
+    let mut sql = String::with_capacity(UPDATE.len() + channels.len() * CHANNEL.len());
+    sql.push_str(UPDATE);
+    for _ in channels {
+        sql.push_str(CHANNEL);
     }
-    sqlx::query("INSERT INTO job_results (job_id, result, created_at) VALUES (?1, ?2, ?3)")
+    let now = now_ms();
+    let mut q = sqlx::query(sqlx::AssertSqlSafe(sql))
+        .bind(now)
+        .bind(now)
+        .bind(id)
+        .bind(owner)
+        .bind(attempt)
         .bind(id)
         .bind(result)
-        .bind(now)
-        .execute(&mut *conn)
-        .await?;
+        .bind(now);
     for c in channels {
-        sqlx::query(
-            "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9 WHERE EXISTS (SELECT 1 FROM records WHERE id = ?1)",
-        )
-        .bind(&c.record_id)
-        .bind(&c.channel)
-        .bind(c.position)
-        .bind(c.indicators.to_string())
-        .bind(c.residual_m2)
-        .bind(c.residual_m4)
-        .bind(c.residual_n)
-        .bind(c.report.to_string())
-        .bind(&c.spectra_path)
-        .execute(&mut *conn)
-        .await?;
+        q = q
+            .bind(&c.record_id)
+            .bind(&c.channel)
+            .bind(c.position)
+            .bind(c.indicators.to_string())
+            .bind(c.residual_m2)
+            .bind(c.residual_m4)
+            .bind(c.residual_n)
+            .bind(c.report.to_string())
+            .bind(&c.spectra_path)
+            .bind(&c.record_id);
     }
-    Ok(true)
+    let done = q.execute(&mut *conn).await?;
+    // The update and the result row, plus the channels written.
+    Ok(done.rows_affected() >= 2)
 }

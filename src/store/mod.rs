@@ -6,9 +6,18 @@
 //! and cannot fail half-way with SQLITE_BUSY (a deferred transaction's read-to-write upgrade
 //! bypasses busy_timeout).
 
+/// The job columns, as a literal for `concat!` (sqlx only takes static SQL strings).
+macro_rules! job_columns {
+    () => {
+        "id, kind, state, priority, asset, input, attempts, max_attempts, run_at, lease_owner, lease_until, cancel_requested, progress, progress_message, error, created_at, started_at, finished_at, updated_at"
+    };
+}
+
 pub(crate) mod batch;
 pub mod jobs;
 pub mod records;
+#[cfg(test)]
+mod tests;
 
 use std::path::Path;
 use std::str::FromStr;
@@ -18,7 +27,10 @@ use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, S
 use sqlx::SqlitePool;
 
 pub use jobs::{CancelOutcome, JobFilter, JobRow, JobState, NewJob};
-pub use records::{ChannelRow, HistoryPoint, IdempotencyKey, NewRecord, RecordRow, SubmitOutcome};
+pub use records::{
+    BaselineRow, ChannelPlacement, ChannelRow, HistoryPoint, IdempotencyKey, NewRecord, Placement,
+    RecordRow, SubmitOutcome,
+};
 
 /// Durability of commits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -81,15 +93,20 @@ impl Store {
             .foreign_keys(true)
             .pragma("journal_size_limit", "67108864")
             .pragma("temp_store", "memory");
+        // No ping before each acquire (sqlx's default): an embedded database file cannot lose
+        // its connection, and with SQLite every statement, the ping included, is a round trip
+        // to the connection's thread.
         let write = SqlitePoolOptions::new()
             .max_connections(1)
             .min_connections(1)
+            .test_before_acquire(false)
             .acquire_timeout(Duration::from_secs(60))
             .connect_with(base.clone())
             .await?;
         sqlx::migrate!("./migrations").run(&write).await?;
         let read = SqlitePoolOptions::new()
             .max_connections(readers.max(1))
+            .test_before_acquire(false)
             .acquire_timeout(Duration::from_secs(30))
             .connect_with(base.read_only(true))
             .await?;

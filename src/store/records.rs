@@ -3,7 +3,7 @@
 
 use sqlx::Row;
 
-use super::jobs::{get_job_in, insert_job_tx, JobRow, NewJob};
+use super::jobs::{get_job_in, job_from_row, JobRow, NewJob};
 use super::{now_ms, Store, StoreError};
 
 /// A record to insert with its analysis job.
@@ -116,6 +116,48 @@ pub struct HistoryPoint {
     pub residual_m4: f64,
     /// Residual length.
     pub residual_n: i64,
+}
+
+/// A stored baseline record of one channel, as a record being finished sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaselineRow {
+    /// Its indicators (JSON object text).
+    pub indicators: String,
+    /// Residual variance.
+    pub residual_m2: f64,
+    /// Residual fourth moment.
+    pub residual_m4: f64,
+    /// Residual length.
+    pub residual_n: i64,
+    /// Stored records of the channel up to and including it (chronological).
+    pub prefix_count: i64,
+    /// Their total residual variance.
+    pub prefix_sum_m2: f64,
+    /// Whether it comes after the record being finished.
+    pub after: bool,
+}
+
+/// One channel's history aggregated around a record being finished.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ChannelPlacement {
+    /// Stored records of the channel before the record (chronological).
+    pub before_count: i64,
+    /// Their total residual variance.
+    pub before_sum_m2: f64,
+    /// The channel's stored baseline records.
+    pub baselines: Vec<BaselineRow>,
+}
+
+/// A record being finished: its measurement time and flag, and one channel's place in the
+/// asset's stored history.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Placement {
+    /// Measurement time (ms).
+    pub measured_at: i64,
+    /// Baseline flag.
+    pub baseline: bool,
+    /// The channel's place.
+    pub channel: ChannelPlacement,
 }
 
 /// One asset in the listing.
@@ -367,26 +409,94 @@ impl Store {
         .await?)
     }
 
-    /// Measurement time and baseline flag of a record (for finishing its analysis).
-    pub async fn record_of_job_by_record(
+    /// Where a record being finished stands in one channel of its asset's stored history,
+    /// in one query (`EvaluatedRecord::place` does the rest): the variance prefix of the
+    /// records before it, and the baseline records with their own prefixes (window sums
+    /// over the records up to the last baseline). Only indexes are scanned
+    /// (migration 0002), so the cost is a fraction of a microsecond per stored record
+    /// instead of reading and parsing each one. The order is (measured_at, id), as in
+    /// [`Store::history`]. None when the record was deleted.
+    pub async fn placement(
         &self,
+        asset: &str,
         record_id: &str,
-    ) -> Result<Option<(i64, bool)>, StoreError> {
-        let row = sqlx::query("SELECT measured_at, baseline FROM records WHERE id = ?1")
-            .bind(record_id)
-            .fetch_optional(self.reader())
-            .await?;
-        Ok(match row {
-            Some(r) => Some((
-                r.try_get("measured_at")?,
-                r.try_get::<i64, _>("baseline")? != 0,
-            )),
-            None => None,
-        })
+        channel: &str,
+    ) -> Result<Option<Placement>, StoreError> {
+        let rows = sqlx::query(
+            "WITH me AS (SELECT measured_at AS t, baseline AS b FROM records WHERE id = ?2),
+             last AS (
+               SELECT measured_at AS t, id FROM records INDEXED BY records_baselines
+               WHERE asset = ?1 AND baseline = 1 AND id <> ?2
+               ORDER BY measured_at DESC, id DESC LIMIT 1),
+             h AS (
+               SELECT r.id, r.measured_at, r.baseline,
+                      COUNT(*) OVER w AS k, TOTAL(c.residual_m2) OVER w AS s
+               FROM last, records r INDEXED BY records_history
+               JOIN record_channels c INDEXED BY record_channels_variance
+                 ON c.record_id = r.id AND c.channel = ?3
+               WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) <= (last.t, last.id)
+               WINDOW w AS (ORDER BY r.measured_at, r.id ROWS UNBOUNDED PRECEDING))
+             SELECT 0 AS part, me.t AS t, me.b AS b, NULL AS k, NULL AS s, NULL AS indicators,
+                    NULL AS m2, NULL AS m4, NULL AS n, NULL AS after
+               FROM me
+             UNION ALL
+             SELECT 1, NULL, NULL, COUNT(*), TOTAL(c.residual_m2), NULL, NULL, NULL, NULL, NULL
+               FROM me, records r INDEXED BY records_history
+               JOIN record_channels c INDEXED BY record_channels_variance
+                 ON c.record_id = r.id AND c.channel = ?3
+               WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) < (me.t, ?2)
+             UNION ALL
+             SELECT 2, NULL, NULL, h.k, h.s, c.indicators, c.residual_m2, c.residual_m4,
+                    c.residual_n, (h.measured_at, h.id) > (me.t, ?2)
+               FROM me, h JOIN record_channels c ON c.record_id = h.id AND c.channel = ?3
+               WHERE h.baseline = 1
+             ORDER BY part",
+        )
+        .bind(asset)
+        .bind(record_id)
+        .bind(channel)
+        .fetch_all(self.reader())
+        .await?;
+        let mut placement: Option<Placement> = None;
+        for r in &rows {
+            let part: i64 = r.try_get("part")?;
+            if part == 0 {
+                placement = Some(Placement {
+                    measured_at: r.try_get("t")?,
+                    baseline: r.try_get::<i64, _>("b")? != 0,
+                    channel: ChannelPlacement::default(),
+                });
+                continue;
+            }
+            // No part 0: the record is gone (the aggregate still answers one row).
+            let Some(p) = placement.as_mut() else {
+                break;
+            };
+            let c = &mut p.channel;
+            if part == 1 {
+                c.before_count = r.try_get("k")?;
+                c.before_sum_m2 = r.try_get("s")?;
+            } else {
+                c.baselines.push(BaselineRow {
+                    indicators: r.try_get("indicators")?,
+                    residual_m2: r.try_get("m2")?,
+                    residual_m4: r.try_get("m4")?,
+                    residual_n: r.try_get("n")?,
+                    prefix_count: r.try_get("k")?,
+                    prefix_sum_m2: r.try_get("s")?,
+                    after: r.try_get::<i64, _>("after")? != 0,
+                });
+            }
+        }
+        Ok(placement)
     }
 }
 
-/// The submission inside a write transaction.
+/// The submission inside a write transaction. After the Idempotency-Key lookup (when there
+/// is a key), one round trip to the connection's thread: the job, its asset and record, the
+/// key, each insert skipped when its part is absent (`WHERE ? IS NOT NULL`), and the job as
+/// stored. Positional `?` parameters, because sqlx numbers the arguments of a
+/// multi-statement query across its statements in order.
 pub(crate) async fn submit_in(
     conn: &mut sqlx::SqliteConnection,
     job: &NewJob,
@@ -414,41 +524,53 @@ pub(crate) async fn submit_in(
             return Ok(SubmitOutcome::Replayed(job));
         }
     }
-    insert_job_tx(&mut *conn, job, now).await?;
-    if let Some(r) = record {
-        sqlx::query("INSERT OR IGNORE INTO assets (name, created_at) VALUES (?1, ?2)")
-            .bind(&r.asset)
-            .bind(now)
-            .execute(&mut *conn)
-            .await?;
-        sqlx::query(
-            "INSERT INTO records (id, asset, job_id, measured_at, label, baseline, upload_path, upload_bytes, encoder_path, created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
-        )
-        .bind(&r.id)
-        .bind(&r.asset)
-        .bind(&job.id)
-        .bind(r.measured_at)
-        .bind(&r.label)
-        .bind(r.baseline)
-        .bind(&r.upload_path)
-        .bind(r.upload_bytes)
-        .bind(&r.encoder_path)
-        .bind(now)
-        .execute(&mut *conn)
-        .await?;
-    }
-    if let Some(k) = key {
-        sqlx::query("INSERT INTO idempotency_keys (key, route, fingerprint, job_id, created_at) VALUES (?1, ?2, ?3, ?4, ?5)")
-            .bind(&k.key)
-            .bind(&k.route)
-            .bind(&k.fingerprint)
-            .bind(&job.id)
-            .bind(now)
-            .execute(&mut *conn)
-            .await?;
-    }
-    let row = get_job_in(&mut *conn, &job.id)
-        .await?
-        .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
-    Ok(SubmitOutcome::Created(row))
+    let record_id = record.map(|r| r.id.as_str());
+    let row = sqlx::query(concat!(
+        "INSERT INTO jobs (id, kind, state, priority, asset, input, max_attempts, run_at, created_at, updated_at) VALUES (?, ?, 'queued', ?, ?, ?, ?, ?, ?, ?);\n",
+        "INSERT OR IGNORE INTO assets (name, created_at) SELECT ?, ? WHERE ? IS NOT NULL;\n",
+        "INSERT INTO records (id, asset, job_id, measured_at, label, baseline, upload_path, upload_bytes, encoder_path, created_at) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE ? IS NOT NULL;\n",
+        "INSERT INTO idempotency_keys (key, route, fingerprint, job_id, created_at) SELECT ?, ?, ?, ?, ? WHERE ? IS NOT NULL;\n",
+        "SELECT ",
+        job_columns!(),
+        " FROM jobs WHERE id = ?"
+    ))
+    // The job.
+    .bind(&job.id)
+    .bind(&job.kind)
+    .bind(job.priority)
+    .bind(&job.asset)
+    .bind(job.input.to_string())
+    .bind(job.max_attempts)
+    .bind(now)
+    .bind(now)
+    .bind(now)
+    // Its asset.
+    .bind(record.map(|r| r.asset.as_str()))
+    .bind(now)
+    .bind(record_id)
+    // Its record.
+    .bind(record_id)
+    .bind(record.map(|r| r.asset.as_str()))
+    .bind(&job.id)
+    .bind(record.map(|r| r.measured_at))
+    .bind(record.and_then(|r| r.label.as_deref()))
+    .bind(record.map(|r| r.baseline))
+    .bind(record.map(|r| r.upload_path.as_str()))
+    .bind(record.map(|r| r.upload_bytes))
+    .bind(record.and_then(|r| r.encoder_path.as_deref()))
+    .bind(now)
+    .bind(record_id)
+    // The Idempotency-Key.
+    .bind(key.map(|k| k.key.as_str()))
+    .bind(key.map(|k| k.route.as_str()))
+    .bind(key.map(|k| k.fingerprint.as_str()))
+    .bind(&job.id)
+    .bind(now)
+    .bind(key.map(|k| k.key.as_str()))
+    // The job as stored.
+    .bind(&job.id)
+    .fetch_optional(&mut *conn)
+    .await?
+    .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
+    Ok(SubmitOutcome::Created(job_from_row(&row)?))
 }

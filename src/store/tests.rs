@@ -1,0 +1,309 @@
+//! The store's write paths against a real SQLite file: the one-round-trip submission and
+//! completion (their conditional inserts and the fence) and the aggregated placement of a
+//! record in its history.
+
+use serde_json::json;
+
+use super::*;
+use crate::analysis::trend::{evaluate, EvaluatedRecord, StoredBaseline, VariancePrefix};
+use crate::queue::finish::history_entry;
+
+async fn open() -> (tempfile::TempDir, Store) {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(&dir.path().join("t.db"), Durability::Normal, 2)
+        .await
+        .unwrap();
+    (dir, store)
+}
+
+fn job(id: &str, asset: Option<&str>) -> NewJob {
+    NewJob {
+        id: id.into(),
+        kind: "analyze".into(),
+        priority: 0,
+        asset: asset.map(str::to_string),
+        input: json!({ "n": id }),
+        max_attempts: 3,
+    }
+}
+
+fn record(id: &str, asset: &str, measured_at: i64, baseline: bool) -> NewRecord {
+    NewRecord {
+        id: id.into(),
+        asset: asset.into(),
+        measured_at,
+        label: Some(format!("label {id}")),
+        baseline,
+        upload_path: format!("/nowhere/{id}.csv"),
+        upload_bytes: 10,
+        encoder_path: None,
+    }
+}
+
+fn channel(record: &str, fm4: f64, m2: f64, m4: f64) -> ChannelRow {
+    ChannelRow {
+        record_id: record.into(),
+        channel: "vib".into(),
+        position: 0,
+        indicators: json!({ "fm4": fm4, "kurtosis": fm4 + 0.5 }),
+        residual_m2: m2,
+        residual_m4: m4,
+        residual_n: 100,
+        report: json!({ "channel": "vib" }),
+        spectra_path: None,
+    }
+}
+
+async fn count(store: &Store, sql: &'static str) -> i64 {
+    sqlx::query_scalar(sql)
+        .fetch_one(store.writer())
+        .await
+        .unwrap()
+}
+
+#[tokio::test]
+async fn submission_writes_job_record_asset_and_key_in_one_statement_run() {
+    let (_dir, store) = open().await;
+    let key = IdempotencyKey {
+        key: "k1".into(),
+        route: "POST /r".into(),
+        fingerprint: "f1".into(),
+    };
+    let r = record("r1", "rig", 5, true);
+    let SubmitOutcome::Created(j) = store
+        .submit(&job("j1", Some("rig")), Some(&r), Some(&key))
+        .await
+        .unwrap()
+    else {
+        panic!("not created")
+    };
+    assert_eq!(
+        (j.id.as_str(), j.state, j.attempts),
+        ("j1", JobState::Queued, 0)
+    );
+    assert_eq!(j.input, r#"{"n":"j1"}"#);
+    let stored = store.get_record("rig", "r1").await.unwrap().unwrap();
+    assert_eq!(stored.measured_at, 5);
+    assert!(stored.baseline);
+    assert_eq!(stored.label.as_deref(), Some("label r1"));
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM assets").await, 1);
+    // The same key and body replay the job; another body conflicts.
+    match store
+        .submit(
+            &job("j2", Some("rig")),
+            Some(&record("r2", "rig", 6, false)),
+            Some(&key),
+        )
+        .await
+        .unwrap()
+    {
+        SubmitOutcome::Replayed(j) => assert_eq!(j.id, "j1"),
+        other => panic!("{other:?}"),
+    }
+    let other = IdempotencyKey {
+        fingerprint: "f2".into(),
+        ..key.clone()
+    };
+    assert_eq!(
+        store
+            .submit(&job("j3", None), None, Some(&other))
+            .await
+            .unwrap(),
+        SubmitOutcome::KeyConflict
+    );
+    // A job without a record or key writes only the job.
+    assert!(matches!(
+        store.submit(&job("j4", None), None, None).await.unwrap(),
+        SubmitOutcome::Created(_)
+    ));
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM jobs").await, 2);
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM records").await, 1);
+    assert_eq!(
+        count(&store, "SELECT COUNT(*) FROM idempotency_keys").await,
+        1
+    );
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM assets").await, 1);
+}
+
+#[tokio::test]
+async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
+    let (_dir, store) = open().await;
+    for (j, r) in [("j1", "r1"), ("j2", "r2")] {
+        store
+            .submit(
+                &job(j, Some("rig")),
+                Some(&record(r, "rig", 1, false)),
+                None,
+            )
+            .await
+            .unwrap();
+    }
+    let a = store.claim("w", 60_000).await.unwrap().unwrap();
+    let b = store.claim("w", 60_000).await.unwrap().unwrap();
+    assert_eq!((a.id.as_str(), b.id.as_str()), ("j1", "j2"));
+    let result = json!({ "ok": true });
+    // Wrong owner or attempt: nothing is written.
+    let c1 = [channel("r1", 3.0, 1.0, 3.0)];
+    assert!(!store
+        .complete("j1", "other", 1, &result, &c1)
+        .await
+        .unwrap());
+    assert!(!store.complete("j1", "w", 2, &result, &c1).await.unwrap());
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM job_results").await, 0);
+    assert_eq!(
+        count(&store, "SELECT COUNT(*) FROM record_channels").await,
+        0
+    );
+    // The lease holder completes it, with the exact residual moments.
+    let c = channel("r1", 3.0, 0.1 + 0.2, 1.0 / 3.0);
+    assert!(store
+        .complete("j1", "w", 1, &result, std::slice::from_ref(&c))
+        .await
+        .unwrap());
+    let j = store.get_job("j1").await.unwrap().unwrap();
+    assert_eq!(j.state, JobState::Succeeded);
+    assert_eq!(
+        store.job_result("j1").await.unwrap().as_deref(),
+        Some(r#"{"ok":true}"#)
+    );
+    let h = store.history("rig", "vib").await.unwrap();
+    assert_eq!(h.len(), 1);
+    assert_eq!(
+        (h[0].residual_m2, h[0].residual_m4),
+        (c.residual_m2, c.residual_m4)
+    );
+    // A second completion of a finished job is refused.
+    assert!(!store.complete("j1", "w", 1, &result, &[c]).await.unwrap());
+    assert_eq!(
+        count(&store, "SELECT COUNT(*) FROM record_channels").await,
+        1
+    );
+    // The record of j2 is deleted while it runs: the job succeeds, no channel is written.
+    store.delete_record("rig", "r2").await.unwrap().unwrap();
+    let two = [channel("r2", 1.0, 1.0, 1.0), channel("r2", 2.0, 1.0, 1.0)];
+    assert!(store.complete("j2", "w", 1, &result, &two).await.unwrap());
+    assert_eq!(
+        count(&store, "SELECT COUNT(*) FROM record_channels").await,
+        1
+    );
+}
+
+#[tokio::test]
+async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
+    let (_dir, store) = open().await;
+    // (record, measured_at, baseline, fm4, m2, m4); r5 is the one being finished, and r4
+    // shares its measurement time (the id breaks the tie).
+    let history = [
+        ("r1", 10, true, 2.0, 1.0, 3.0),
+        ("r2", 20, false, 5.0, 2.0, 9.0),
+        ("r3", 40, true, 2.5, 1.5, 6.0),
+        ("r4", 30, false, 7.0, 0.5, 1.0),
+        ("r6", 50, true, 3.0, 1.2, 4.0),
+    ];
+    let mut n = 0;
+    for (r, t, base, fm4, m2, m4) in history {
+        n += 1;
+        let j = format!("j{n}");
+        store
+            .submit(
+                &job(&j, Some("rig")),
+                Some(&record(r, "rig", t, base)),
+                None,
+            )
+            .await
+            .unwrap();
+        let claimed = store.claim("w", 60_000).await.unwrap().unwrap();
+        let c = channel(r, fm4, m2, m4);
+        assert!(store
+            .complete(&claimed.id, "w", 1, &json!({}), &[c])
+            .await
+            .unwrap());
+    }
+    store
+        .submit(
+            &job("j9", Some("rig")),
+            Some(&record("r5", "rig", 30, false)),
+            None,
+        )
+        .await
+        .unwrap();
+    let p = store.placement("rig", "r5", "vib").await.unwrap().unwrap();
+    assert_eq!((p.measured_at, p.baseline), (30, false));
+    let c = &p.channel;
+    let before = VariancePrefix {
+        count: c.before_count as usize,
+        sum_m2: c.before_sum_m2,
+    };
+    // r1, r2, r4 precede r5.
+    assert_eq!(
+        before,
+        VariancePrefix {
+            count: 3,
+            sum_m2: 3.5
+        }
+    );
+    let baselines: Vec<StoredBaseline> = c
+        .baselines
+        .iter()
+        .map(|b| StoredBaseline {
+            indicators: serde_json::from_str(&b.indicators).unwrap(),
+            residual: crate::diagnostics::indicators::Moments {
+                n: b.residual_n as usize,
+                mean: 0.0,
+                m2: b.residual_m2,
+                m4: b.residual_m4,
+                m6: 0.0,
+                m8: 0.0,
+            },
+            prefix: VariancePrefix {
+                count: b.prefix_count as usize,
+                sum_m2: b.prefix_sum_m2,
+            },
+            after_new: b.after,
+        })
+        .collect();
+    assert_eq!(baselines.len(), 3);
+    let new = crate::analysis::trend::HistoryEntry {
+        indicators: crate::diagnostics::indicators::Indicators {
+            fm4: Some(9.0),
+            ..Default::default()
+        },
+        residual: crate::diagnostics::indicators::Moments {
+            n: 100,
+            mean: 0.0,
+            m2: 2.5,
+            m4: 20.0,
+            m6: 0.0,
+            m8: 0.0,
+        },
+        baseline: false,
+    };
+    let placed = EvaluatedRecord::place(&new, before, &baselines);
+    // The same through the full history with r5 in its place.
+    let mut entries: Vec<_> = store
+        .history("rig", "vib")
+        .await
+        .unwrap()
+        .iter()
+        .map(history_entry)
+        .collect();
+    entries.insert(3, new);
+    let full = evaluate(&entries);
+    assert_eq!(placed.indicators.na4, full.indicators[3].na4);
+    assert_eq!(placed.baseline_records, full.baseline_records);
+    for k in ["fm4", "kurtosis", "na4"] {
+        let (a, b) = (
+            placed.baseline.get(k).unwrap(),
+            full.baseline.get(k).unwrap(),
+        );
+        assert_eq!(a.count, b.count, "{k}");
+        let close = |x: Option<f64>, y: Option<f64>| (x.unwrap() - y.unwrap()).abs() < 1e-12;
+        assert!(close(a.mean, b.mean), "{k}");
+    }
+    // A deleted record has no placement.
+    store.delete_record("rig", "r5").await.unwrap().unwrap();
+    assert_eq!(store.placement("rig", "r5", "vib").await.unwrap(), None);
+    // Another channel has no stored history: nothing before, no baselines.
+    let other = store.placement("rig", "r4", "acc").await.unwrap().unwrap();
+    assert_eq!(other.channel, ChannelPlacement::default());
+}
