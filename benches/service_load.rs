@@ -2,8 +2,9 @@
 //! build) on loopback with synchronous=FULL:
 //! 1. throughput: small analysis jobs submitted by 16 concurrent clients, from the first
 //!    submission to the last job succeeded (submit, claim, run, store), jobs/s;
-//! 2. latency: p50/p99 of `GET /v1/jobs/{id}` from 50 concurrent clients, back to back,
-//!    with the queue idle and while jobs run (the target);
+//! 2. latency: p50/p99 of `GET /v1/jobs/{id}` from 50 concurrent clients, back to back:
+//!    with the queue idle; while jobs run (the target: a backlog keeps the workers busy and
+//!    jobs keep arriving at 300/s); and in overload (uploads as fast as 8 clients can);
 //! 3. memory: server RSS growth while a ~300 MB CSV is uploaded (API-only server, so no
 //!    analysis runs during the measurement).
 //!
@@ -12,6 +13,7 @@
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -71,6 +73,10 @@ fn small_csv() -> Vec<u8> {
 }
 
 async fn succeeded(c: &reqwest::Client, base: &str) -> i64 {
+    metric(c, base, "motorgear_jobs{state=\"succeeded\"}").await
+}
+
+async fn metric(c: &reqwest::Client, base: &str, name: &str) -> i64 {
     let text = c
         .get(format!("{base}/metrics"))
         .send()
@@ -80,10 +86,14 @@ async fn succeeded(c: &reqwest::Client, base: &str) -> i64 {
         .await
         .unwrap();
     text.lines()
-        .find(|l| l.starts_with("motorgear_jobs{state=\"succeeded\"}"))
+        .find(|l| l.split_whitespace().next() == Some(name))
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|v| v.parse().ok())
         .unwrap_or(0)
+}
+
+async fn queue_depth(c: &reqwest::Client, base: &str) -> i64 {
+    metric(c, base, "motorgear_queue_depth").await
 }
 
 async fn submit_many(
@@ -151,18 +161,95 @@ async fn throughput_and_latency(dir: &Path) {
         n as f64 / total
     );
 
-    // Latency of GET /v1/jobs/{id} with 50 clients, first with the queue idle (the read
-    // path alone), then while more jobs are submitted and run (the target).
+    // Latency of GET /v1/jobs/{id} with 50 clients: with the queue idle (the read path
+    // alone); while jobs run (the target): a backlog keeps both workers busy and new jobs
+    // arrive at the target rate, 300/s; and in overload, with 8 clients uploading as fast
+    // as they can, beyond what the workers can run.
     let ids = Arc::new(ids);
     let (lat, secs) = poll_jobs(&c, &s.base, &ids).await;
-    report_latency("queue idle", &lat, secs);
+    report_latency("queue idle", &lat, secs, None);
+
+    submit_many(&c, &s.base, 800, 16, body.clone()).await;
+    let stop = Arc::new(AtomicBool::new(false));
+    let paced = {
+        let (c, base, body, stop) = (c.clone(), s.base.clone(), body.clone(), stop.clone());
+        tokio::spawn(async move { submit_paced(&c, &base, 300.0, 8, body, &stop).await })
+    };
+    let done_before = succeeded(&c, &s.base).await;
+    let (lat, secs) = poll_jobs(&c, &s.base, &ids).await;
+    let done = succeeded(&c, &s.base).await - done_before;
+    stop.store(true, Ordering::Relaxed);
+    let arrived = paced.await.unwrap();
+    let queued = queue_depth(&c, &s.base).await;
+    report_latency(
+        "while jobs run",
+        &lat,
+        secs,
+        Some(format!(
+            "{:.0} jobs/s arriving, {:.0} jobs/s completed meanwhile, {queued} still queued after",
+            arrived as f64 / secs,
+            done as f64 / secs
+        )),
+    );
+    while queue_depth(&c, &s.base).await > 0 {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+
+    let done_before = succeeded(&c, &s.base).await;
     let background = {
         let (c, base, body) = (c.clone(), s.base.clone(), body.clone());
         tokio::spawn(async move { submit_many(&c, &base, 1600, 8, body).await })
     };
     let (lat, secs) = poll_jobs(&c, &s.base, &ids).await;
+    let done = succeeded(&c, &s.base).await - done_before;
     let _ = background.await;
-    report_latency("while jobs run", &lat, secs);
+    report_latency(
+        "overload",
+        &lat,
+        secs,
+        Some(format!(
+            "8 clients uploading back to back, {:.0} jobs/s completed meanwhile",
+            done as f64 / secs
+        )),
+    );
+}
+
+/// Submits at `rate` jobs/s from `clients` clients until `stop`; returns how many.
+async fn submit_paced(
+    c: &reqwest::Client,
+    base: &str,
+    rate: f64,
+    clients: usize,
+    body: Arc<Vec<u8>>,
+    stop: &Arc<AtomicBool>,
+) -> usize {
+    let mut tasks = Vec::new();
+    for k in 0..clients {
+        let (c, base, body, stop) = (c.clone(), base.to_string(), body.clone(), stop.clone());
+        tasks.push(tokio::spawn(async move {
+            let mut tick =
+                tokio::time::interval(Duration::from_secs_f64(clients as f64 / rate));
+            let mut n = 0;
+            while !stop.load(Ordering::Relaxed) {
+                tick.tick().await;
+                let r = c
+                    .post(format!("{base}/v1/assets/paced-{k}/records?signal=vib&period_samples=128&mesh_order=8"))
+                    .header("content-type", "text/csv")
+                    .body(body.as_ref().clone())
+                    .send()
+                    .await
+                    .unwrap();
+                assert_eq!(r.status(), 202);
+                n += 1;
+            }
+            n
+        }));
+    }
+    let mut n = 0;
+    for t in tasks {
+        n += t.await.unwrap();
+    }
+    n
 }
 
 /// 50 clients, 200 `GET /v1/jobs/{id}` each back to back: sorted latencies (ms) and the
@@ -193,16 +280,17 @@ async fn poll_jobs(c: &reqwest::Client, base: &str, ids: &Arc<Vec<String>>) -> (
     (lat, start.elapsed().as_secs_f64())
 }
 
-fn report_latency(when: &str, lat: &[f64], secs: f64) {
+fn report_latency(when: &str, lat: &[f64], secs: f64, load: Option<String>) {
     let q = |p: f64| lat[((lat.len() - 1) as f64 * p) as usize];
     println!(
-        "latency ({when}): GET /v1/jobs/{{id}}, 50 concurrent clients, {} requests ({:.0}/s): p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        "latency ({when}): GET /v1/jobs/{{id}}, 50 concurrent clients, {} requests ({:.0}/s): p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms{}",
         lat.len(),
         lat.len() as f64 / secs,
         q(0.5),
         q(0.9),
         q(0.99),
-        lat[lat.len() - 1]
+        lat[lat.len() - 1],
+        load.map(|l| format!("; {l}")).unwrap_or_default()
     );
 }
 

@@ -42,10 +42,23 @@ impl Histogram {
     }
 }
 
+/// The value under `key`, inserted (the only allocation) when missing.
+fn slot<'a, V: Default>(m: &'a mut BTreeMap<String, V>, key: &str) -> &'a mut V {
+    if !m.contains_key(key) {
+        m.insert(key.to_string(), V::default());
+    }
+    m.get_mut(key).expect("present: inserted above")
+}
+
+/// Route → status → latencies, for one method.
+type RouteLatencies = BTreeMap<String, BTreeMap<u16, Histogram>>;
+
 /// The registry.
 #[derive(Debug, Default)]
 pub struct Metrics {
-    http: Mutex<BTreeMap<(String, String, u16), Histogram>>,
+    /// Method → route → status → latencies (nested, so that recording a request looks the
+    /// labels up by reference and allocates nothing once they were seen).
+    http: Mutex<BTreeMap<String, RouteLatencies>>,
     jobs: Mutex<BTreeMap<(String, String), Histogram>>,
 }
 
@@ -53,7 +66,9 @@ impl Metrics {
     /// Records one HTTP request.
     pub fn observe_http(&self, method: &str, route: &str, status: u16, seconds: f64) {
         if let Ok(mut m) = self.http.lock() {
-            m.entry((method.to_string(), route.to_string(), status))
+            let routes = slot(&mut m, method);
+            slot(routes, route)
+                .entry(status)
                 .or_default()
                 .observe(seconds);
         }
@@ -95,12 +110,16 @@ impl Metrics {
         }
         out.push_str("# HELP motorgear_http_request_seconds HTTP request latency by method, route and status.\n# TYPE motorgear_http_request_seconds histogram\n");
         if let Ok(m) = self.http.lock() {
-            for ((method, route, status), h) in m.iter() {
-                h.render(
-                    &mut out,
-                    "motorgear_http_request_seconds",
-                    &format!("method=\"{method}\",route=\"{route}\",status=\"{status}\""),
-                );
+            for (method, routes) in m.iter() {
+                for (route, statuses) in routes {
+                    for (status, h) in statuses {
+                        h.render(
+                            &mut out,
+                            "motorgear_http_request_seconds",
+                            &format!("method=\"{method}\",route=\"{route}\",status=\"{status}\""),
+                        );
+                    }
+                }
             }
         }
         out

@@ -127,7 +127,8 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         notify.clone(),
         metrics.clone(),
         shutdown_rx.clone(),
-    );
+    )
+    .map_err(|e| format!("cannot start the job threads: {e}"))?;
     let maintenance = spawn_maintenance(store.clone(), notify.clone(), shutdown_rx.clone());
     let state = AppState::new(AppShared {
         store: store.clone(),

@@ -4,7 +4,7 @@ use axum::extract::{Path, Query, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 
@@ -17,37 +17,80 @@ use super::time_format::rfc3339;
 use super::upload::hex;
 use super::AppState;
 
-/// The job resource.
-pub fn job_json(j: &JobRow) -> Value {
-    let error: Value = j
-        .error
-        .as_deref()
-        .and_then(|e| serde_json::from_str(e).ok())
-        .unwrap_or(Value::Null);
-    let mut links = json!({
-        "self": format!("/v1/jobs/{}", j.id),
-        "cancel": format!("/v1/jobs/{}/cancel", j.id),
-    });
-    if j.state == JobState::Succeeded {
-        links["result"] = json!(format!("/v1/jobs/{}/result", j.id));
+/// The job resource, serialized straight from the row (the hottest response: clients poll
+/// it).
+#[derive(Serialize)]
+pub struct JobView<'a> {
+    id: &'a str,
+    kind: &'a str,
+    state: &'static str,
+    priority: i64,
+    asset: Option<&'a str>,
+    attempts: i64,
+    max_attempts: i64,
+    cancel_requested: bool,
+    progress: ProgressView<'a>,
+    error: Value,
+    created_at: String,
+    started_at: Option<String>,
+    finished_at: Option<String>,
+    run_at: String,
+    links: JobLinks,
+}
+
+#[derive(Serialize)]
+struct ProgressView<'a> {
+    fraction: f64,
+    message: Option<&'a str>,
+}
+
+#[derive(Serialize)]
+struct JobLinks {
+    #[serde(rename = "self")]
+    this: String,
+    cancel: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    result: Option<String>,
+}
+
+impl<'a> JobView<'a> {
+    /// The view of a row.
+    pub fn of(j: &'a JobRow) -> JobView<'a> {
+        JobView {
+            id: &j.id,
+            kind: &j.kind,
+            state: j.state.as_str(),
+            priority: j.priority,
+            asset: j.asset.as_deref(),
+            attempts: j.attempts,
+            max_attempts: j.max_attempts,
+            cancel_requested: j.cancel_requested,
+            progress: ProgressView {
+                fraction: j.progress,
+                message: j.progress_message.as_deref(),
+            },
+            error: j
+                .error
+                .as_deref()
+                .and_then(|e| serde_json::from_str(e).ok())
+                .unwrap_or(Value::Null),
+            created_at: rfc3339(j.created_at),
+            started_at: j.started_at.map(rfc3339),
+            finished_at: j.finished_at.map(rfc3339),
+            run_at: rfc3339(j.run_at),
+            links: JobLinks {
+                this: format!("/v1/jobs/{}", j.id),
+                cancel: format!("/v1/jobs/{}/cancel", j.id),
+                result: (j.state == JobState::Succeeded)
+                    .then(|| format!("/v1/jobs/{}/result", j.id)),
+            },
+        }
     }
-    json!({
-        "id": j.id,
-        "kind": j.kind,
-        "state": j.state.as_str(),
-        "priority": j.priority,
-        "asset": j.asset,
-        "attempts": j.attempts,
-        "max_attempts": j.max_attempts,
-        "cancel_requested": j.cancel_requested,
-        "progress": { "fraction": j.progress, "message": j.progress_message },
-        "error": error,
-        "created_at": rfc3339(j.created_at),
-        "started_at": j.started_at.map(rfc3339),
-        "finished_at": j.finished_at.map(rfc3339),
-        "run_at": rfc3339(j.run_at),
-        "links": links,
-    })
+}
+
+/// The job resource as a JSON value (for responses that add to it).
+pub fn job_json(j: &JobRow) -> Value {
+    serde_json::to_value(JobView::of(j)).unwrap_or(Value::Null)
 }
 
 /// 202 Accepted with Location and the job.
@@ -150,7 +193,7 @@ pub async fn get_one(
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     let j = load(&state, &id).await?;
-    Ok(Json(job_json(&j)).into_response())
+    Ok(Json(JobView::of(&j)).into_response())
 }
 
 /// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once (200); a running one is

@@ -172,15 +172,14 @@ pub fn router(state: AppState) -> Router {
 /// Records latency per route and logs each request.
 async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let start = Instant::now();
-    let method = req.method().to_string();
-    let route = req
-        .extensions()
-        .get::<MatchedPath>()
-        .map_or_else(|| "unmatched".to_string(), |m| m.as_str().to_string());
+    let method = req.method().clone();
+    let matched = req.extensions().get::<MatchedPath>().cloned();
+    let route = matched.as_ref().map_or("unmatched", MatchedPath::as_str);
     let resp = next.run(req).await;
     let status = resp.status().as_u16();
     let seconds = start.elapsed().as_secs_f64();
-    state.metrics.observe_http(&method, &route, status, seconds);
+    let method = method.as_str();
+    state.metrics.observe_http(method, route, status, seconds);
     tracing::debug!(%method, %route, status, seconds, "request");
     resp.into_response()
 }

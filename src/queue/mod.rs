@@ -2,6 +2,7 @@
 //! job on a blocking thread, write the outcome fenced by the lease. Plus the maintenance tasks
 //! (expired-lease rescue, WAL checkpoint).
 
+mod compute_pool;
 pub mod finish;
 mod settle;
 pub mod worker;

@@ -9,20 +9,21 @@ use std::time::Duration;
 
 use serde_json::json;
 use tokio::sync::mpsc;
-use tokio::task::{JoinError, JoinHandle};
+use tokio::task::JoinHandle;
 
 use crate::jobs::{self, JobError, JobKind, JobOutput};
 use crate::metrics::Metrics;
 use crate::store::jobs::FailAction;
 use crate::store::{now_ms, JobRow, Store};
 
+use super::compute_pool::Stopped;
 use super::finish::finish_analysis;
 use super::worker::{WorkerConfig, SETTLE_BACKLOG};
 
 /// What the job's blocking thread returned: its output and the spectra files it wrote, or
 /// the job's error, or a panic, or a failure of the thread itself.
 pub(crate) type Computed =
-    Result<std::thread::Result<Result<(JobOutput, Vec<Option<String>>), JobError>>, JoinError>;
+    Result<std::thread::Result<Result<(JobOutput, Vec<Option<String>>), JobError>>, Stopped>;
 
 /// One attempt at a job, computed, waiting to be written.
 pub(crate) struct Attempt {

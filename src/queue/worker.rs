@@ -2,9 +2,9 @@
 //!
 //! A worker claims a job (lease `lease`), starts a heartbeat task that every `heartbeat`
 //! extends the lease, writes the latest progress (at most one write per beat) and picks up
-//! cancel requests, and runs the job itself on a blocking thread (`spawn_blocking`), so CPU
-//! work never runs on the async runtime and the heartbeat keeps beating however long the
-//! computation takes.
+//! cancel requests, and runs the job itself on a computation thread ([`ComputePool`], at a
+//! lower priority than the API), so CPU work never runs on the async runtime and the
+//! heartbeat keeps beating however long the computation takes.
 //!
 //! The outcome goes to the worker's settler ([`super::settle`]), which writes it fenced by
 //! lease owner and attempt while the worker claims and computes the next job. A worker is one
@@ -14,7 +14,6 @@
 //! ([`SETTLE_BACKLOG`]), so a slow store slows the workers down instead of piling up
 //! computed results.
 
-use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -29,6 +28,7 @@ use crate::progress::Progress;
 use crate::store::jobs::Heartbeat;
 use crate::store::{JobRow, Store};
 
+use super::compute_pool::ComputePool;
 use super::finish::store_spectra;
 use super::settle::{settler, Attempt};
 
@@ -82,11 +82,16 @@ pub fn spawn_workers(
     notify: Arc<Notify>,
     metrics: Arc<Metrics>,
     shutdown: watch::Receiver<bool>,
-) -> Vec<JoinHandle<()>> {
-    (0..n)
+) -> std::io::Result<Vec<JoinHandle<()>>> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let compute = Arc::new(ComputePool::new(n)?);
+    Ok((0..n)
         .map(|i| {
             let w = Worker {
                 owner: format!("{}-w{i}", cfg.owner_prefix),
+                compute: compute.clone(),
                 store: store.clone(),
                 cfg: cfg.clone(),
                 notify: notify.clone(),
@@ -95,7 +100,7 @@ pub fn spawn_workers(
             };
             tokio::spawn(w.run())
         })
-        .collect()
+        .collect())
 }
 
 /// Starts the expired-lease rescuer (every second) and the WAL checkpoint (every 30 s).
@@ -132,6 +137,7 @@ pub fn spawn_maintenance(
 
 struct Worker {
     owner: String,
+    compute: Arc<ComputePool>,
     store: Store,
     cfg: WorkerConfig,
     notify: Arc<Notify>,
@@ -235,24 +241,23 @@ impl Worker {
         let input = job.input.clone();
         let run_sink = sink.clone();
         let data_dir = self.cfg.data_dir.clone();
-        let mut handle = tokio::task::spawn_blocking(move || {
-            std::panic::catch_unwind(AssertUnwindSafe(|| {
-                let mut out = jobs::run(kind, &input, run_sink.as_ref())?;
-                // Spectra go to files here, on the blocking thread.
-                let mut paths = Vec::new();
-                if let JobOutput::Analysis(results, _) = &mut out {
-                    if let Ok(i) = serde_json::from_str::<jobs::analyze::AnalyzeInput>(&input) {
-                        paths = store_spectra(&data_dir, &i.record_id, results);
-                    }
+        let computation = self.compute.run(move || {
+            let mut out = jobs::run(kind, &input, run_sink.as_ref())?;
+            // Spectra go to files here, on the computation thread.
+            let mut paths = Vec::new();
+            if let JobOutput::Analysis(results, _) = &mut out {
+                if let Ok(i) = serde_json::from_str::<jobs::analyze::AnalyzeInput>(&input) {
+                    paths = store_spectra(&data_dir, &i.record_id, results);
                 }
-                Ok((out, paths))
-            }))
+            }
+            Ok((out, paths))
         });
+        tokio::pin!(computation);
         let mut shutdown = self.shutdown.clone();
         let mut shutting_down = false;
         let outcome = loop {
             tokio::select! {
-                r = &mut handle => break r,
+                r = &mut computation => break r,
                 _ = shutdown.changed(), if !shutting_down => {
                     shutting_down = true;
                     let grace = self.cfg.shutdown_grace;

@@ -198,7 +198,7 @@ impl Store {
             " FROM jobs WHERE id = ?1"
         ))
         .bind(id)
-        .fetch_optional(self.reader())
+        .fetch_optional(&mut *self.read().await?)
         .await?;
         Ok(row.map(|r| job_from_row(&r)).transpose()?)
     }
@@ -233,7 +233,7 @@ impl Store {
         .bind(&filter.asset)
         .bind(before)
         .bind(limit)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         Ok(rows.iter().map(job_from_row).collect::<Result<_, _>>()?)
     }
@@ -241,7 +241,7 @@ impl Store {
     /// Job counts per state.
     pub async fn count_by_state(&self) -> Result<Vec<(JobState, i64)>, StoreError> {
         let rows = sqlx::query("SELECT state, COUNT(*) AS n FROM jobs GROUP BY state")
-            .fetch_all(self.reader())
+            .fetch_all(&mut *self.read().await?)
             .await?;
         let mut out: Vec<(JobState, i64)> = JobState::ALL.iter().map(|s| (*s, 0)).collect();
         for r in rows {
@@ -442,7 +442,7 @@ impl Store {
         Ok(
             sqlx::query_scalar("SELECT result FROM job_results WHERE job_id = ?1")
                 .bind(id)
-                .fetch_optional(self.reader())
+                .fetch_optional(&mut *self.read().await?)
                 .await?,
         )
     }

@@ -15,12 +15,14 @@ macro_rules! job_columns {
 
 pub(crate) mod batch;
 pub mod jobs;
+mod read_pool;
 pub mod records;
 #[cfg(test)]
 mod tests;
 
 use std::path::Path;
 use std::str::FromStr;
+use std::sync::Arc;
 use std::time::Duration;
 
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
@@ -63,7 +65,7 @@ pub enum StoreError {
 #[derive(Clone)]
 pub struct Store {
     write: SqlitePool,
-    read: SqlitePool,
+    read: Arc<read_pool::ReadPool>,
     batcher: tokio::sync::mpsc::Sender<batch::Op>,
 }
 
@@ -104,12 +106,7 @@ impl Store {
             .connect_with(base.clone())
             .await?;
         sqlx::migrate!("./migrations").run(&write).await?;
-        let read = SqlitePoolOptions::new()
-            .max_connections(readers.max(1))
-            .test_before_acquire(false)
-            .acquire_timeout(Duration::from_secs(30))
-            .connect_with(base.read_only(true))
-            .await?;
+        let read = Arc::new(read_pool::ReadPool::open(&base.read_only(true), readers).await?);
         let batcher = batch::spawn(write.clone());
         Ok(Store {
             write,
@@ -120,8 +117,11 @@ impl Store {
 
     /// Whether both pools answer.
     pub async fn ping(&self) -> bool {
-        sqlx::query("SELECT 1").execute(&self.read).await.is_ok()
-            && sqlx::query("SELECT 1").execute(&self.write).await.is_ok()
+        let read = match self.read().await {
+            Ok(mut c) => sqlx::query("SELECT 1").execute(&mut *c).await.is_ok(),
+            Err(_) => false,
+        };
+        read && sqlx::query("SELECT 1").execute(&self.write).await.is_ok()
     }
 
     /// Folds the WAL back into the database and truncates it (run periodically: long-lived
@@ -144,7 +144,8 @@ impl Store {
         &self.write
     }
 
-    pub(crate) fn reader(&self) -> &SqlitePool {
-        &self.read
+    /// A read-only connection (WAL: readers never wait for the writer).
+    pub(crate) async fn read(&self) -> Result<read_pool::ReadConn<'_>, StoreError> {
+        self.read.get().await
     }
 }

@@ -198,7 +198,7 @@ impl Store {
         let rows = sqlx::query(
             "SELECT a.name, a.created_at, COUNT(r.id) AS n, COALESCE(SUM(r.baseline), 0) AS nb, MAX(r.measured_at) AS last FROM assets a LEFT JOIN records r ON r.asset = a.name GROUP BY a.name ORDER BY a.name",
         )
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         rows.iter()
             .map(|r| {
@@ -217,7 +217,7 @@ impl Store {
     pub async fn asset_exists(&self, asset: &str) -> Result<bool, StoreError> {
         let n: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM assets WHERE name = ?1")
             .bind(asset)
-            .fetch_one(self.reader())
+            .fetch_one(&mut *self.read().await?)
             .await?;
         Ok(n > 0)
     }
@@ -227,7 +227,7 @@ impl Store {
             "SELECT record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path FROM record_channels WHERE record_id = ?1 ORDER BY position",
         )
         .bind(record_id)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         rows.iter()
             .map(|r| {
@@ -279,7 +279,7 @@ impl Store {
         .bind(t)
         .bind(id)
         .bind(limit)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         let mut out = Vec::with_capacity(rows.len());
         for r in &rows {
@@ -297,7 +297,7 @@ impl Store {
         )
         .bind(asset)
         .bind(id)
-        .fetch_optional(self.reader())
+        .fetch_optional(&mut *self.read().await?)
         .await?;
         match row {
             None => Ok(None),
@@ -380,7 +380,7 @@ impl Store {
         )
         .bind(asset)
         .bind(channel)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         rows.iter()
             .map(|r| {
@@ -405,7 +405,7 @@ impl Store {
             "SELECT c.channel FROM record_channels c JOIN records r ON r.id = c.record_id WHERE r.asset = ?1 GROUP BY c.channel ORDER BY MIN(r.measured_at)",
         )
         .bind(asset)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?)
     }
 
@@ -455,7 +455,7 @@ impl Store {
         .bind(asset)
         .bind(record_id)
         .bind(channel)
-        .fetch_all(self.reader())
+        .fetch_all(&mut *self.read().await?)
         .await?;
         let mut placement: Option<Placement> = None;
         for r in &rows {
