@@ -20,7 +20,7 @@ use super::compute_pool::Stopped;
 use super::finish::finish_analysis;
 use super::worker::{WorkerConfig, SETTLE_BACKLOG};
 
-/// What the job's blocking thread returned: its output and the spectra files it wrote, or
+/// What the job's computation thread returned: its output and the spectra files it wrote, or
 /// the job's error, or a panic, or a failure of the thread itself.
 pub(crate) type Computed =
     Result<std::thread::Result<Result<(JobOutput, Vec<Option<String>>), JobError>>, Stopped>;
