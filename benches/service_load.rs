@@ -96,6 +96,26 @@ async fn queue_depth(c: &reqwest::Client, base: &str) -> i64 {
     metric(c, base, "motorgear_queue_depth").await
 }
 
+/// Uploads one small record for `asset`; asserts the 202.
+async fn upload_small(
+    c: &reqwest::Client,
+    base: &str,
+    asset: &str,
+    body: &[u8],
+) -> reqwest::Response {
+    let r = c
+        .post(format!(
+            "{base}/v1/assets/{asset}/records?signal=vib&period_samples=128&mesh_order=8"
+        ))
+        .header("content-type", "text/csv")
+        .body(body.to_vec())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    r
+}
+
 async fn submit_many(
     c: &reqwest::Client,
     base: &str,
@@ -110,14 +130,7 @@ async fn submit_many(
         tasks.push(tokio::spawn(async move {
             let mut ids = Vec::with_capacity(per);
             for _ in 0..per {
-                let r = c
-                    .post(format!("{base}/v1/assets/bench-{k}/records?signal=vib&period_samples=128&mesh_order=8"))
-                    .header("content-type", "text/csv")
-                    .body(body.as_ref().clone())
-                    .send()
-                    .await
-                    .unwrap();
-                assert_eq!(r.status(), 202);
+                let r = upload_small(&c, &base, &format!("bench-{k}"), &body).await;
                 let v: Value = r.json().await.unwrap();
                 ids.push(v["id"].as_str().unwrap().to_string());
             }
@@ -227,19 +240,11 @@ async fn submit_paced(
     for k in 0..clients {
         let (c, base, body, stop) = (c.clone(), base.to_string(), body.clone(), stop.clone());
         tasks.push(tokio::spawn(async move {
-            let mut tick =
-                tokio::time::interval(Duration::from_secs_f64(clients as f64 / rate));
+            let mut tick = tokio::time::interval(Duration::from_secs_f64(clients as f64 / rate));
             let mut n = 0;
             while !stop.load(Ordering::Relaxed) {
                 tick.tick().await;
-                let r = c
-                    .post(format!("{base}/v1/assets/paced-{k}/records?signal=vib&period_samples=128&mesh_order=8"))
-                    .header("content-type", "text/csv")
-                    .body(body.as_ref().clone())
-                    .send()
-                    .await
-                    .unwrap();
-                assert_eq!(r.status(), 202);
+                upload_small(&c, &base, &format!("paced-{k}"), &body).await;
                 n += 1;
             }
             n

@@ -52,7 +52,7 @@ pub fn store_spectra(
 
 /// A stored baseline row as the trend computation takes it (an unreadable indicator
 /// document reads as all-undefined, as in [`history_entry`]).
-fn stored_baseline(b: &BaselineRow) -> StoredBaseline {
+pub(crate) fn stored_baseline(b: &BaselineRow) -> StoredBaseline {
     StoredBaseline {
         indicators: serde_json::from_str::<Indicators>(&b.indicators).unwrap_or_default(),
         residual: Moments {

@@ -6,7 +6,7 @@ use serde_json::json;
 
 use super::*;
 use crate::analysis::trend::{evaluate, EvaluatedRecord, StoredBaseline, VariancePrefix};
-use crate::queue::finish::history_entry;
+use crate::queue::finish::{history_entry, stored_baseline};
 
 async fn open() -> (tempfile::TempDir, Store) {
     let dir = tempfile::tempdir().unwrap();
@@ -242,26 +242,7 @@ async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
             sum_m2: 3.5
         }
     );
-    let baselines: Vec<StoredBaseline> = c
-        .baselines
-        .iter()
-        .map(|b| StoredBaseline {
-            indicators: serde_json::from_str(&b.indicators).unwrap(),
-            residual: crate::diagnostics::indicators::Moments {
-                n: b.residual_n as usize,
-                mean: 0.0,
-                m2: b.residual_m2,
-                m4: b.residual_m4,
-                m6: 0.0,
-                m8: 0.0,
-            },
-            prefix: VariancePrefix {
-                count: b.prefix_count as usize,
-                sum_m2: b.prefix_sum_m2,
-            },
-            after_new: b.after,
-        })
-        .collect();
+    let baselines: Vec<StoredBaseline> = c.baselines.iter().map(stored_baseline).collect();
     assert_eq!(baselines.len(), 3);
     let new = crate::analysis::trend::HistoryEntry {
         indicators: crate::diagnostics::indicators::Indicators {
