@@ -15,6 +15,7 @@ macro_rules! job_columns {
 
 pub(crate) mod batch;
 pub mod jobs;
+mod planner_stability;
 mod read_pool;
 pub mod records;
 #[cfg(test)]
@@ -102,6 +103,7 @@ impl Store {
             .max_connections(1)
             .min_connections(1)
             .test_before_acquire(false)
+            .after_connect(|conn, _| Box::pin(planner_stability::enable(conn)))
             .acquire_timeout(Duration::from_secs(60))
             .connect_with(base.clone())
             .await?;

@@ -35,7 +35,9 @@ impl ReadPool {
         let n = n.max(1) as usize;
         let mut idle = Vec::with_capacity(n);
         for _ in 0..n {
-            idle.push(options.connect().await?);
+            let mut conn = options.connect().await?;
+            super::planner_stability::enable(&mut conn).await?;
+            idle.push(conn);
         }
         Ok(ReadPool {
             idle: Mutex::new(idle),

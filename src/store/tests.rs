@@ -288,3 +288,13 @@ async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
     let other = store.placement("rig", "r4", "acc").await.unwrap().unwrap();
     assert_eq!(other.channel, ChannelPlacement::default());
 }
+
+#[tokio::test]
+async fn every_connection_plans_without_looking_at_bound_values() {
+    let (_dir, store) = open().await;
+    let mut read = store.read().await.unwrap();
+    assert!(super::planner_stability::is_enabled(&mut read).await);
+    drop(read);
+    let mut write = store.writer().acquire().await.unwrap();
+    assert!(super::planner_stability::is_enabled(&mut write).await);
+}
