@@ -1,9 +1,9 @@
 //! SQLite's query planner stability guarantee (`SQLITE_DBCONFIG_ENABLE_QPSG`), turned on for
 //! every connection.
 //!
-//! Without it SQLite marks a prepared join whose WHERE clause holds a bound parameter as
-//! "re-prepare when rebound", and sqlx clears the bindings after every execution, so such a
-//! statement was parsed and planned again on every run: measured with the bundled SQLite
+//! Without it SQLite marks some statements with bound parameters (joins, `ORDER BY … LIMIT`)
+//! as "re-prepare when rebound", and sqlx clears the bindings after every execution, so such
+//! a statement was parsed and planned again on every run: measured with the bundled SQLite
 //! (3.54) through its C API, 99 re-prepares in 100 runs of `Store::placement`, and 6–10 % of
 //! the read threads' time under the service benchmark. With the guarantee the plan is made
 //! once per connection, from the schema alone, which is also what a service wants: plans do
