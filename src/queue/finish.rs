@@ -29,7 +29,7 @@ pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
 
 /// Writes each channel's spectra to `data_dir/spectra/{record}-{position}.json` and takes them
 /// out of the reports (they are served from the files). Blocking file I/O: called on the
-/// job's blocking thread.
+/// job's computation thread.
 pub fn store_spectra(
     data_dir: &Path,
     record_id: &str,
