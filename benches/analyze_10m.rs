@@ -5,8 +5,9 @@
 //! `cargo bench --bench analyze_10m` generates the file once under `target/bench-data/`, then
 //! times (1) the CSV reader alone with 1 and 2 threads and (2) the whole analysis (read,
 //! encoder edges, spline angle, ASA over planet revolutions, difference signal, indicators,
-//! amplitude spectrum and peaks) as the CLI runs it, and prints the peak resident memory of
-//! this process. Timings are printed, never asserted.
+//! amplitude spectrum and peaks) in this process, and (3) the `motorgear analyze` binary itself
+//! as a user runs it, with its wall time and its peak resident memory (`ru_maxrss` from
+//! `wait4`). Timings are printed, never asserted.
 
 use std::f64::consts::TAU;
 use std::io::Write;
@@ -51,6 +52,39 @@ fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+fn warm_page_cache(path: &Path) {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).expect("bench file");
+    let mut buf = vec![0u8; 1 << 20];
+    while file.read(&mut buf).expect("read bench file") > 0 {}
+}
+
+/// Runs the release `motorgear` binary with `args`, output discarded, and returns its wall
+/// time (s) and peak resident memory (MB).
+// The child is reaped by `wait4` (for its rusage), which clippy cannot see.
+#[allow(clippy::zombie_processes)]
+fn run_cli(args: &[&str]) -> (f64, f64) {
+    use std::os::unix::process::ExitStatusExt;
+    let t = Instant::now();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_motorgear"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("start motorgear");
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value, and wait4 only writes into the two
+    // out-parameters, which live for the call.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    let wall = t.elapsed().as_secs_f64();
+    assert_eq!(waited, pid, "wait4 failed");
+    let status = std::process::ExitStatus::from_raw(status);
+    assert!(status.success(), "motorgear analyze failed: {status}");
+    // ru_maxrss is in kilobytes on Linux.
+    (wall, usage.ru_maxrss as f64 / 1024.0)
+}
+
 fn main() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
     std::fs::create_dir_all(&dir).expect("bench data dir");
@@ -65,8 +99,9 @@ fn main() {
         );
     }
     let bytes = std::fs::metadata(&path).expect("bench file").len() as f64;
-    // Warm the page cache so that the figures are about parsing, not the disk.
-    let _ = std::fs::read(&path);
+    // Warm the page cache so that the figures are about parsing, not the disk. Read in small
+    // chunks: one 270 MB buffer would raise this process's peak memory above the analysis's.
+    warm_page_cache(&path);
     println!(
         "file: {} ({:.1} MB, {ROWS} rows)",
         path.display(),
@@ -137,4 +172,32 @@ fn main() {
     if let Some(mb) = peak_rss_mb() {
         println!("peak resident memory of this process: {mb:.0} MB");
     }
+
+    // The binary, as a user runs it (JSON report to /dev/null).
+    let path_arg = path.to_string_lossy().into_owned();
+    let args = [
+        "analyze",
+        path_arg.as_str(),
+        "--signal",
+        "vibration",
+        "--time",
+        "time",
+        "--encoder",
+        "encoder",
+        "--encoder-kind",
+        "pulses",
+        "--ppr",
+        "60",
+        "--target",
+        "planet",
+        "--json",
+    ];
+    let runs: Vec<(f64, f64)> = (0..3).map(|_| run_cli(&args)).collect();
+    println!(
+        "motorgear analyze (process): wall {:?} s, peak RSS {:?} MB",
+        runs.iter()
+            .map(|r| (r.0 * 1000.0).round() / 1000.0)
+            .collect::<Vec<_>>(),
+        runs.iter().map(|r| r.1.round()).collect::<Vec<_>>()
+    );
 }
