@@ -419,6 +419,7 @@ paths:
         - $ref: '#/components/parameters/opt-shaft_hz'
         - $ref: '#/components/parameters/opt-period_samples'
         - $ref: '#/components/parameters/opt-period_tolerance'
+        - $ref: '#/components/parameters/opt-period_method'
         - $ref: '#/components/parameters/opt-zs'
         - $ref: '#/components/parameters/opt-zp'
         - $ref: '#/components/parameters/opt-zr'
@@ -1245,6 +1246,17 @@ components:
         minimum: 0
         exclusiveMaximum: 0.5
         default: 0.05
+    opt-period_method:
+      name: period_method
+      in: query
+      description: |
+        No encoder: how the period is estimated (`--period-method`). `mesh` measures the
+        mesh period and multiplies it by the mesh order per encoder-shaft revolution from the
+        kinematics; `autocorrelation` compares successive revolutions; `auto` uses `mesh`
+        when the mesh clearly repeats in the signal (autocorrelation ≥ 0.3 at one mesh
+        period) and `autocorrelation` otherwise, with a warning.
+      schema:
+        $ref: '#/components/schemas/PeriodMethod'
     opt-zs:
       name: zs
       in: query
@@ -2274,7 +2286,14 @@ components:
           description: The nominal period searched around (samples); only without an encoder.
         period_correlation:
           type: number
-          description: Normalised autocorrelation at that period (1 = identical revolutions); only without an encoder.
+          description: Normalised autocorrelation at that period (1 = identical revolutions), or at one mesh period for the `mesh` method; only without an encoder.
+        period_method:
+          type: string
+          enum: [autocorrelation, mesh]
+          description: How the period was estimated; only when it was estimated.
+        period_mesh_samples:
+          type: number
+          description: The mesh period (samples) behind a `mesh` estimate.
         pulses:
           type: integer
           description: Encoder pulses detected; only for pulse encoders.
@@ -2377,6 +2396,18 @@ components:
         `encoder` the shaft the encoder is on; `sun`; `carrier`; `planet` a planet's spin
         relative to the carrier.
 
+    PeriodMethod:
+      type: string
+      enum: [auto, autocorrelation, mesh]
+      default: auto
+      description: |
+        `mesh` the mesh period (autocorrelation at one mesh period, refined on the mesh's
+        lines) times the mesh order per encoder-shaft revolution; needed when the mesh
+        dominates and is not an integer order of the shaft (a planetary sun), where
+        successive revolutions look most alike a whole number of mesh periods apart.
+        `autocorrelation` successive revolutions. `auto` mesh if the mesh clearly repeats,
+        else autocorrelation (with a warning). Only without an encoder.
+
     AnalysisOptions:
       type: object
       description: |
@@ -2441,6 +2472,8 @@ components:
           exclusiveMaximum: 0.5
           default: 0.05
           description: Relative half-width (fraction) of the period search around the nominal (0 = use the nominal).
+        period_method:
+          $ref: '#/components/schemas/PeriodMethod'
         zs:
           type: integer
           minimum: 3

@@ -61,7 +61,50 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
         assert_eq!(r["asa"]["revolutions"].as_u64().unwrap(), 41);
         assert!(r["asa"]["mean_speed_hz"].is_null(), "no fs, no speed");
         assert_eq!(r["asa"]["source"], "period-estimated");
+        // This rig is not the paper's stage: nothing repeats at its mesh period, so the
+        // default method falls back to whole revolutions and says why.
+        assert_eq!(r["asa"]["period_method"], "autocorrelation");
+        let warnings = r["warnings"].to_string();
+        assert!(
+            warnings.contains("not from the mesh") && warnings.contains("below 0.3"),
+            "{warnings}"
+        );
     }
+    // Asked for whole revolutions, the same period comes without the fallback warning.
+    let explicit = json(&motorgear(&[
+        "analyze",
+        &healthy,
+        "--signal",
+        "a1",
+        "--period-samples",
+        "2151",
+        "--period-method",
+        "autocorrelation",
+        "--json",
+    ]));
+    let r = &explicit["records"][0];
+    assert_eq!(
+        r["asa"]["period_samples"].as_f64(),
+        recs[0]["asa"]["period_samples"].as_f64()
+    );
+    assert!(!r["warnings"].to_string().contains("not from the mesh"));
+    // The mesh method alone refuses, naming the way out.
+    let e = motorgear(&[
+        "analyze",
+        &healthy,
+        "--signal",
+        "a1",
+        "--period-samples",
+        "2151",
+        "--period-method",
+        "mesh",
+    ]);
+    assert_eq!(e.code, 1);
+    assert!(
+        e.stderr.contains("mesh does not dominate") && e.stderr.contains("autocorrelation"),
+        "{}",
+        e.stderr
+    );
     assert_eq!(recs[0]["baseline"], true);
     assert_eq!(recs[0]["iratio_percent"]["fm4"].as_f64().unwrap(), 0.0);
     let share = |r: &Value| {

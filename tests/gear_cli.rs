@@ -101,6 +101,10 @@ const ANALYZE: [&str; 8] = [
 struct Presets {
     /// `analyze g0 g25 g75 --baseline 1 --json --time time`.
     analysis: Value,
+    /// f_sp1 and ring_ax of the three records over planet revolutions without an encoder:
+    /// [nominal 3 % low with the default period method, the same with
+    /// `--period-method autocorrelation`, the exact period taken as it is].
+    without_encoder: [Value; 3],
     g0: Table,
     g75: Table,
 }
@@ -151,8 +155,36 @@ fn presets() -> &'static Presets {
         args.extend(ANALYZE);
         args.extend(["--time", "time", "--baseline", "1", "--json"]);
         let analysis = json(&motorgear(&args));
+        let exact = format!("{}", FS / PAPER_SUN_SPEED_HZ);
+        let nominal_low = format!("{}", PAPER_SUN_SPEED_HZ * 0.97);
+        let without_encoder = [
+            vec!["--shaft-hz", nominal_low.as_str()],
+            vec![
+                "--shaft-hz",
+                nominal_low.as_str(),
+                "--period-method",
+                "autocorrelation",
+            ],
+            vec![
+                "--period-samples",
+                exact.as_str(),
+                "--period-tolerance",
+                "0",
+            ],
+        ]
+        .map(|how| {
+            let mut args: Vec<&str> = vec!["analyze"];
+            args.extend(paths.iter().map(String::as_str));
+            args.extend([
+                "--signal", "f_sp1", "--signal", "ring_ax", "--target", "planet", "--time", "time",
+                "--json",
+            ]);
+            args.extend(how);
+            json(&motorgear(&args))
+        });
         Presets {
             analysis,
+            without_encoder,
             g0: Table::read(Path::new(&paths[0])),
             g75: Table::read(Path::new(&paths[2])),
         }
@@ -242,6 +274,57 @@ fn fm4_and_m6a_rise_with_the_crack_level_as_in_table_5() {
         assert_eq!(ir[0], 0.0);
         assert!(0.0 < ir[1] && ir[1] < ir[2], "{k} IRatio: {ir:?}");
     }
+}
+
+#[test]
+fn planetary_records_without_encoder_get_their_period_from_the_mesh() {
+    let [auto, by_revolution, exact] = &presets().without_encoder;
+    let period = FS / PAPER_SUN_SPEED_HZ;
+    let mesh_order = 13.0 * 62.0 / 75.0;
+    let records = |v: &Value| v["records"].as_array().unwrap().clone();
+    let fm4 = |r: &Value| r["indicators"]["fm4"].as_f64().unwrap();
+    for ((a, r), x) in records(auto)
+        .iter()
+        .zip(records(by_revolution))
+        .zip(records(exact))
+    {
+        let name = format!("{} {}", a["file"], a["channel"]);
+        // The mesh (10.7467 events per sun revolution) dominates both the planet's mesh force
+        // and the ring's acceleration; the kinematics give the period to better than 1e-7.
+        assert_eq!(a["asa"]["period_method"], "mesh", "{name}");
+        let p = a["asa"]["period_samples"].as_f64().unwrap();
+        assert!(
+            ((p - period) / period).abs() < 1e-7,
+            "{name}: {p} against {period}"
+        );
+        let mesh = a["asa"]["period_mesh_samples"].as_f64().unwrap();
+        assert!((mesh * mesh_order - p).abs() < 1e-6, "{name}");
+        assert!(
+            a["warnings"].as_array().unwrap().is_empty(),
+            "{name}: {}",
+            a["warnings"]
+        );
+        // So the indicators are those of the exact period.
+        assert!(
+            (fm4(a) - fm4(&x)).abs() < 0.01 * fm4(&x),
+            "{name}: FM4 {} against {} with the exact period",
+            fm4(a),
+            fm4(&x)
+        );
+        // Whole revolutions alone lock onto 11 mesh periods, 2.4 % long.
+        let q = r["asa"]["period_samples"].as_f64().unwrap();
+        assert!(
+            (q - 11.0 * period / mesh_order).abs() < 0.5,
+            "{name}: revolution autocorrelation gave {q}"
+        );
+    }
+    // The crack's trend survives: FM4 of the planet's mesh force rises g0 < g25 < g75.
+    let f: Vec<f64> = records(auto)
+        .iter()
+        .filter(|r| r["channel"] == "f_sp1")
+        .map(fm4)
+        .collect();
+    assert!(f.len() == 3 && f[0] < f[1] && f[1] < f[2], "{f:?}");
 }
 
 #[test]

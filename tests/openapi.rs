@@ -54,3 +54,48 @@ fn spec_and_router_agree() {
         );
     }
 }
+
+/// The upload's query parameters and the `AnalysisOptions` schema list exactly the analysis
+/// options the CLI and the server parse (one clap definition serves both).
+#[test]
+fn analysis_options_in_the_spec_are_the_parsed_ones() {
+    use clap::Args;
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml")).unwrap();
+    let spec: serde_yaml::Value = serde_yaml::from_str(&text).expect("openapi.yaml parses");
+    let parsed: BTreeSet<String> =
+        motorgear::analysis::AnalysisOptions::augment_args(clap::Command::new("analyze"))
+            .get_arguments()
+            .map(|a| a.get_id().to_string())
+            .collect();
+    assert!(parsed.contains("period_method") && parsed.contains("signal"));
+    let upload = &spec["paths"]["/v1/assets/{asset}/records"]["post"];
+    let in_query: BTreeSet<String> = upload["parameters"]
+        .as_sequence()
+        .expect("upload parameters")
+        .iter()
+        .filter_map(|p| p["$ref"].as_str())
+        .filter_map(|r| r.strip_prefix("#/components/parameters/opt-"))
+        .map(str::to_string)
+        .collect();
+    // The encoder file comes as a multipart part, never as a parameter.
+    let expected: BTreeSet<String> = parsed
+        .iter()
+        .filter(|p| !["encoder_file"].contains(&p.as_str()))
+        .cloned()
+        .collect();
+    assert_eq!(in_query, expected, "upload query parameters");
+    for name in &in_query {
+        let param = &spec["components"]["parameters"][format!("opt-{name}").as_str()];
+        assert_eq!(param["name"].as_str(), Some(name.as_str()));
+        assert_eq!(param["in"].as_str(), Some("query"));
+    }
+    let properties: BTreeSet<String> = spec["components"]["schemas"]["AnalysisOptions"]
+        ["properties"]
+        .as_mapping()
+        .expect("AnalysisOptions properties")
+        .keys()
+        .map(|k| k.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(properties, expected, "AnalysisOptions schema");
+}

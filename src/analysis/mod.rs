@@ -11,6 +11,6 @@ pub mod trend;
 
 pub use error::AnalysisError;
 pub use history::analyze_records;
-pub use options::{AnalysisOptions, AngleSource, EncoderKind, EncoderShaft, Target};
+pub use options::{AnalysisOptions, AngleSource, EncoderKind, EncoderShaft, PeriodMethod, Target};
 pub use record::Outputs;
 pub use report::AnalysisReport;

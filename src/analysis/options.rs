@@ -33,6 +33,32 @@ impl EncoderKind {
     }
 }
 
+/// How the period of a record without an encoder is estimated around the nominal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PeriodMethod {
+    /// The mesh method when the mesh clearly repeats in the signal, the revolution
+    /// autocorrelation otherwise (with a warning).
+    #[default]
+    Auto,
+    /// Autocorrelation of successive revolutions of the encoder shaft.
+    Autocorrelation,
+    /// The mesh period (autocorrelation at one mesh period, sharpened over many) times the
+    /// mesh order per encoder-shaft revolution from the kinematics.
+    Mesh,
+}
+
+impl PeriodMethod {
+    /// Name as in the CLI and the reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            PeriodMethod::Auto => "auto",
+            PeriodMethod::Autocorrelation => "autocorrelation",
+            PeriodMethod::Mesh => "mesh",
+        }
+    }
+}
+
 /// The shaft the encoder (or the nominal speed/period) measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -110,6 +136,11 @@ pub struct AnalysisOptions {
     /// Relative half-width of the period search around the nominal (0 = use the nominal).
     #[arg(long, default_value_t = 0.05, value_name = "FRACTION")]
     pub period_tolerance: f64,
+    /// No encoder: how the period is estimated. `mesh` uses the kinematics and is needed when
+    /// the mesh dominates and is not an integer order of the shaft (a planetary sun), where
+    /// successive revolutions look most alike a whole number of mesh periods apart instead.
+    #[arg(long, value_enum, default_value_t = PeriodMethod::Auto)]
+    pub period_method: PeriodMethod,
     /// Sun teeth Z_s.
     #[arg(long, default_value_t = 13)]
     pub zs: u32,
@@ -185,6 +216,7 @@ impl Default for AnalysisOptions {
             shaft_hz: None,
             period_samples: None,
             period_tolerance: 0.05,
+            period_method: PeriodMethod::Auto,
             zs: stage.sun_teeth,
             zp: stage.planet_teeth,
             zr: stage.ring_teeth,
@@ -246,11 +278,24 @@ fn bad(field: &'static str, message: impl Into<String>) -> AnalysisError {
     }
 }
 
+/// A number as a user would write it: plain in the usual range, in exponent form when it
+/// is huge or tiny (so that `1e300` is not echoed as 301 digits).
+fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 fn positive(field: &'static str, v: Option<f64>, max: f64) -> Result<(), AnalysisError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0 && x <= max) => Err(bad(
             field,
-            format!("must be a positive number not above {max:e}, got {x}"),
+            format!(
+                "must be a positive number not above {max:e}, got {}",
+                shown(x)
+            ),
         )),
         _ => Ok(()),
     }
@@ -322,7 +367,7 @@ impl AnalysisOptions {
         }
         self.stage()
             .validate()
-            .map_err(|e| bad("zs", e.to_string()))?;
+            .map_err(|e| bad(e.field(), e.to_string()))?;
         if let Some(n) = self.samples_per_rev {
             if !n.is_power_of_two()
                 || !(8..=crate::diagnostics::asa::MAX_SAMPLES_PER_REV).contains(&n)
@@ -389,6 +434,15 @@ impl AnalysisOptions {
         }
         let has_time_base = self.time.is_some() || self.fs.is_some();
         let nominal = self.shaft_hz.is_some() || self.period_samples.is_some();
+        if self.period_method != PeriodMethod::Auto && !nominal {
+            return Err(bad(
+                "period_method",
+                format!(
+                    "period_method {} applies only without an encoder, with a nominal shaft_hz or period_samples",
+                    self.period_method.name()
+                ),
+            ));
+        }
         if self.shaft_hz.is_some() && self.period_samples.is_some() {
             return Err(bad(
                 "period_samples",
@@ -540,7 +594,29 @@ mod tests {
             }),
             "samples_per_rev"
         );
-        assert_eq!(field(AnalysisOptions { zr: 10, ..base() }), "zs");
+        assert_eq!(
+            field(AnalysisOptions {
+                period_method: PeriodMethod::Mesh,
+                ..base()
+            }),
+            "period_method"
+        );
+        let nominal = AnalysisOptions {
+            encoder: None,
+            shaft_hz: Some(30.0),
+            period_method: PeriodMethod::Mesh,
+            ..base()
+        };
+        assert!(nominal.validate().is_ok());
+        assert_eq!(field(AnalysisOptions { zr: 10, ..base() }), "zr");
+        assert_eq!(field(AnalysisOptions { zp: 2, ..base() }), "zp");
+        assert_eq!(
+            field(AnalysisOptions {
+                planets: 0,
+                ..base()
+            }),
+            "planets"
+        );
         assert_eq!(
             field(AnalysisOptions {
                 encoder_kind: Some(EncoderKind::PulseTimes),

@@ -14,15 +14,16 @@ use crate::diagnostics::frequencies::{
     gear_frequencies, label_candidates, motor_frequencies, MotorSpec,
 };
 use crate::diagnostics::indicators::{record_indicators, Indicators, Moments, INDICATOR_KEYS};
+use crate::diagnostics::mesh_period::estimate_period_from_mesh;
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
-use crate::diagnostics::period::estimate_period;
+use crate::diagnostics::period::{estimate_period, PeriodError, PeriodEstimate};
 use crate::diagnostics::residual::{decompose, OrderFilter};
 use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
 
 use super::error::AnalysisError;
-use super::options::{AnalysisOptions, AngleSource, EncoderKind};
+use super::options::{AnalysisOptions, AngleSource, EncoderKind, PeriodMethod};
 use super::report::{
     AsaReport, HzSpectrum, Keyed, OrderSpectrum, PeakReport, PsdSpectrum, RecordReport,
     SpectraReport, Waveforms,
@@ -80,7 +81,7 @@ fn encoder_error(e: EncoderError, table: &ColumnTable, column: &str) -> Analysis
 struct Angle {
     track: AngleTrack,
     source: &'static str,
-    period: Option<crate::diagnostics::period::PeriodEstimate>,
+    period: Option<PeriodEstimate>,
 }
 
 /// Analyses every signal channel of one file.
@@ -333,10 +334,10 @@ fn build_angle(
                     ),
                 });
             }
-            let est = estimate_period(channels, nominal, opts.period_tolerance)
+            let (est, warning) = nominal_period(channels, nominal, opts, &table.file)?;
+            let mut track = angle_track(EncoderInput::Period(est.period_samples), rows)
                 .map_err(|e| AnalysisError::data(&table.file, None, e.to_string()))?;
-            let track = angle_track(EncoderInput::Period(est.period_samples), rows)
-                .map_err(|e| AnalysisError::data(&table.file, None, e.to_string()))?;
+            track.warnings.extend(warning);
             Ok(Angle {
                 track,
                 source: if opts.period_tolerance > 0.0 {
@@ -347,6 +348,65 @@ fn build_angle(
                 period: Some(est),
             })
         }
+    }
+}
+
+/// The encoder-shaft period of a record without an encoder, by `opts.period_method`, and a
+/// warning when `auto` had to fall back from the mesh to whole revolutions.
+fn nominal_period(
+    channels: &[&[f64]],
+    nominal: f64,
+    opts: &AnalysisOptions,
+    file: &str,
+) -> Result<(PeriodEstimate, Option<String>), AnalysisError> {
+    let data_error = |e: PeriodError| AnalysisError::data(file, None, e.to_string());
+    let by_revolution = || estimate_period(channels, nominal, opts.period_tolerance);
+    // Mesh events per revolution of the encoder shaft, which the nominal refers to.
+    let mesh_order = opts.mesh_order_value() * opts.ratio();
+    // The mesh's sidebands: carrier orders on the (ring-fixed) planetary stage, whose forces a
+    // housing sensor sees turn with the carrier; encoder-shaft orders for a mesh order given
+    // by hand.
+    let sideband_spacing = match opts.mesh_order {
+        None => 1.0 / f64::from(opts.zr),
+        Some(_) if mesh_order > 2.0 => 1.0 / mesh_order,
+        Some(_) => 0.0,
+    };
+    let by_mesh = || {
+        estimate_period_from_mesh(
+            channels,
+            nominal,
+            opts.period_tolerance,
+            mesh_order,
+            sideband_spacing,
+        )
+    };
+    if opts.period_tolerance == 0.0 {
+        return by_revolution().map(|e| (e, None)).map_err(data_error);
+    }
+    match opts.period_method {
+        PeriodMethod::Autocorrelation => by_revolution().map(|e| (e, None)).map_err(data_error),
+        PeriodMethod::Mesh => by_mesh().map(|e| (e, None)).map_err(|e| {
+            AnalysisError::data(
+                file,
+                None,
+                format!("{e}; check the kinematics (zs, zp, zr, encoder_shaft, mesh_order), or use period_method autocorrelation"),
+            )
+        }),
+        PeriodMethod::Auto => match by_mesh() {
+            Ok(e) => Ok((e, None)),
+            Err(why) => {
+                let e = by_revolution().map_err(data_error)?;
+                let mut warning = format!(
+                    "the period comes from the autocorrelation of whole revolutions, not from the mesh ({why})"
+                );
+                if (mesh_order - mesh_order.round()).abs() > 1e-9 * mesh_order {
+                    warning.push_str(&format!(
+                        "; the mesh order per revolution, {mesh_order:.4}, is not an integer: if the mesh dominates this record, the period found may be a whole number of mesh periods instead; check the kinematics or give an encoder"
+                    ));
+                }
+                Ok((e, Some(warning)))
+            }
+        },
     }
 }
 
@@ -528,6 +588,15 @@ fn analyze_channel(
             period_samples: angle.period.as_ref().map(|p| p.period_samples),
             period_nominal_samples: angle.period.as_ref().map(|p| p.nominal_samples),
             period_correlation: angle.period.as_ref().map(|p| p.correlation),
+            period_method: angle
+                .period
+                .as_ref()
+                .filter(|_| angle.source == "period-estimated")
+                .map(|p| match p.mesh_period_samples {
+                    Some(_) => PeriodMethod::Mesh.name().to_string(),
+                    None => PeriodMethod::Autocorrelation.name().to_string(),
+                }),
+            period_mesh_samples: angle.period.as_ref().and_then(|p| p.mesh_period_samples),
             pulses: (angle.track.pulses > 0).then_some(angle.track.pulses),
             mesh_order,
             mesh_order_is_integer: dec.mesh_order_is_integer,

@@ -123,9 +123,16 @@ pub struct AsaReport {
     /// The nominal period searched around (samples), when there is no encoder.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub period_nominal_samples: Option<f64>,
-    /// Normalised autocorrelation at the estimated period (1 = identical revolutions).
+    /// Normalised autocorrelation at the estimated period (1 = identical revolutions); for the
+    /// mesh method, at one mesh period.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub period_correlation: Option<f64>,
+    /// How the period was estimated: `autocorrelation` (whole revolutions) or `mesh`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_method: Option<String>,
+    /// The mesh period (samples) behind a `mesh` estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_mesh_samples: Option<f64>,
     /// Encoder pulses detected (pulse encoders).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pulses: Option<usize>,

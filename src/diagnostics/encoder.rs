@@ -71,12 +71,14 @@ pub enum EncoderError {
         needed: usize,
     },
     /// Knot instants that do not increase.
-    #[error("encoder instants must strictly increase: entry {index} ({value}) is not after the previous one")]
+    #[error("encoder instants must strictly increase: entry {index} (at sample {value:.3} of the signal's clock) is not after the previous one (at sample {previous:.3})")]
     TimesNotIncreasing {
         /// 0-based index of the offending entry.
         index: usize,
         /// Its value (samples).
         value: f64,
+        /// The previous entry's value (samples).
+        previous: f64,
     },
     /// The shaft angle runs backwards.
     #[error("the encoder angle runs backwards at entry {index} (by {step:.3e} rad) after unwrapping; a shaft angle must be monotonic")]
@@ -229,6 +231,7 @@ fn check_increasing(times: &[f64]) -> Result<(), EncoderError> {
             return Err(EncoderError::TimesNotIncreasing {
                 index: i + 1,
                 value: w[1],
+                previous: w[0],
             });
         }
     }

@@ -71,6 +71,17 @@ pub enum KinematicsError {
     },
 }
 
+impl KinematicsError {
+    /// The option that is wrong: `zs`, `zp`, `zr` or `planets` (for a ring no larger than the
+    /// sun, `zr`).
+    pub fn field(&self) -> &'static str {
+        match self {
+            KinematicsError::BadCount { field, .. } => field,
+            KinematicsError::RingTooSmall { .. } => "zr",
+        }
+    }
+}
+
 impl PlanetaryStage {
     /// The paper's PG1 stage (table 1): Z_s = 13, Z_p = 24, Z_r = 62, four planets.
     pub const PAPER: PlanetaryStage = PlanetaryStage {

@@ -14,6 +14,7 @@ pub mod frequencies;
 pub mod indicators;
 pub mod interpolation;
 pub mod kinematics;
+pub mod mesh_period;
 pub mod peaks;
 pub mod period;
 pub mod residual;

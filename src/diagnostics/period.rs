@@ -8,6 +8,17 @@
 //! correlation at the multiple stays at least half that of the first period (speed drift
 //! smears distant peaks; then refining stops). Several channels are combined by summing their
 //! normalised autocorrelations.
+//!
+//! That search is ambiguous when the mesh dominates the signal and is not an integer order of
+//! the shaft, as on a planetary stage's sun (10.7467 mesh events per sun revolution for the
+//! paper's 13/62 stage): near one revolution the autocorrelation then peaks at the nearest
+//! *whole number of mesh periods* (11, i.e. 2.4 % off), not at the revolution.
+//! [`super::mesh_period::estimate_period_from_mesh`] removes the ambiguity with the kinematics: it finds the mesh
+//! period by the same search around the nominal mesh period (one mesh period, where no other
+//! multiple is near), sharpens it at many mesh periods, and multiplies it by the mesh order.
+//! This is the "spectral line at a known order" idea in the lag domain.
+
+use super::interpolation::SincInterpolator;
 
 /// The result of a period estimate.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,8 +29,12 @@ pub struct PeriodEstimate {
     pub nominal_samples: f64,
     /// Normalised autocorrelation at the first period (1 = identical revolutions).
     pub correlation: f64,
-    /// Largest multiple of the period used in the refinement.
+    /// Largest multiple of the searched period used in the refinement.
     pub multiple_used: usize,
+    /// The mesh period (samples) the estimate was derived from, for
+    /// [`super::mesh_period::estimate_period_from_mesh`]; `correlation` and `multiple_used`
+    /// then refer to it.
+    pub mesh_period_samples: Option<f64>,
 }
 
 /// Why no period can be estimated.
@@ -37,6 +52,18 @@ pub enum PeriodError {
         len: usize,
         /// Nominal period.
         nominal: f64,
+    },
+    /// The mesh is not periodic enough in the signal to define the period.
+    #[error("the mesh does not dominate the signal: the autocorrelation at one mesh period ({mesh_period:.2} samples, mesh order {mesh_order:.4} per revolution) is {correlation:.3}, below {threshold}")]
+    WeakMesh {
+        /// Nominal mesh period (samples).
+        mesh_period: f64,
+        /// Mesh events per revolution of the shaft the nominal refers to.
+        mesh_order: f64,
+        /// Autocorrelation found there.
+        correlation: f64,
+        /// [`super::mesh_period::MIN_MESH_CORRELATION`].
+        threshold: f64,
     },
     /// The best lag lies on the edge of the search window: the nominal value is too far off.
     #[error("no autocorrelation peak within ±{tolerance_percent:.1} % of the nominal period {nominal:.1} samples (the best lag, {lag}, is on the window's edge); check the nominal speed or widen the tolerance")]
@@ -86,6 +113,7 @@ pub fn estimate_period(
             nominal_samples: nominal,
             correlation: correlation(&centred, lag),
             multiple_used: 0,
+            mesh_period_samples: None,
         });
     }
     let lo = ((nominal * (1.0 - tolerance)).floor() as usize).max(2);
@@ -105,8 +133,12 @@ pub fn estimate_period(
     let r1 = correlation(&centred, best);
     let mut period = best as f64 + parabolic_offset(&centred, best);
     let mut multiple_used = 1;
+    let mut final_lag = best;
+    // Doubling multiples while they fit in half the record, then the largest multiple that
+    // fits (up to twice the last doubling's precision).
+    let k_max = ((len as f64 / 2.0) / period).floor() as usize;
     let mut k = 2usize;
-    while (k as f64) * period <= len as f64 / 2.0 {
+    while k <= k_max {
         let centre = (k as f64 * period).round() as usize;
         let (lag, r) = best_lag(&centred, centre.saturating_sub(3), centre + 3);
         if lag == centre.saturating_sub(3) || lag == centre + 3 || r < 0.5 * r1 {
@@ -114,13 +146,25 @@ pub fn estimate_period(
         }
         period = (lag as f64 + parabolic_offset(&centred, lag)) / k as f64;
         multiple_used = k;
-        k *= 2;
+        final_lag = lag;
+        k = if k == k_max {
+            k + 1
+        } else {
+            (2 * k).min(k_max)
+        };
+    }
+    // The parabola is biased on a sharp correlation peak by up to a tenth of a sample; the
+    // final lag is located on the band-limited (windowed-sinc) interpolation of the
+    // correlation instead.
+    if let Some(offset) = sinc_peak_offset(&centred, final_lag) {
+        period = (final_lag as f64 + offset) / multiple_used as f64;
     }
     Ok(PeriodEstimate {
         period_samples: period,
         nominal_samples: nominal,
         correlation: r1,
         multiple_used,
+        mesh_period_samples: None,
     })
 }
 
@@ -154,6 +198,46 @@ fn best_lag(channels: &[Vec<f64>], lo: usize, hi: usize) -> (usize, f64) {
         }
     }
     best
+}
+
+/// The offset (−0.75..0.75 samples) of the correlation maximum near the integer `lag`, on the
+/// windowed-sinc interpolation of the correlation at the 18 integer lags around it, found by
+/// golden-section search. `None` near the ends of the record.
+fn sinc_peak_offset(channels: &[Vec<f64>], lag: usize) -> Option<f64> {
+    const BELOW: usize = 8;
+    let len = channels.iter().map(Vec::len).min()?;
+    if lag < BELOW + 1 || lag + BELOW + 2 >= len {
+        return None;
+    }
+    let r: Vec<f64> = (lag - BELOW..=lag + BELOW + 1)
+        .map(|l| correlation(channels, l))
+        .collect();
+    let interp = SincInterpolator::shared();
+    let at = |t: f64| {
+        let p = BELOW as f64 + t;
+        let i = p.floor();
+        interp.at(&r, i as usize, p - i)
+    };
+    let (mut a, mut b) = (-0.75f64, 0.75f64);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (at(c), at(d));
+    while b - a > 1e-5 {
+        if fc >= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = at(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = at(d);
+        }
+    }
+    Some(0.5 * (a + b))
 }
 
 fn parabolic_offset(channels: &[Vec<f64>], lag: usize) -> f64 {
