@@ -2369,7 +2369,7 @@ components:
             $ref: '#/components/schemas/Peak'
         warnings:
           type: array
-          description: Suspected missing pulses, non-synchronous mesh, undefined indicators.
+          description: Suspected missing pulses, non-synchronous mesh, undefined indicators; without an encoder, a period method's fallback and a speed that drifts along the record.
           items:
             type: string
 

@@ -599,3 +599,64 @@ fn frequencies_from_the_carrier_speed() {
     assert!((v["sun_hz"].as_f64().unwrap() - 14.911).abs() < 1e-3);
     assert!((v["ring_fault_hz"].as_f64().unwrap() - 4.0 * 2.58457).abs() < 1e-6);
 }
+
+/// A planetary sun-shaft record without an encoder, mesh-dominated, whose sun speed ramps by
+/// `ramp` (relative) over the record: `time,vib` at 20 kHz.
+fn planetary_without_encoder(rows: usize, ramp: f64) -> String {
+    let fs = 20_000.0;
+    let mesh_order = 13.0 * 62.0 / 75.0;
+    let duration = rows as f64 / fs;
+    let mut s = String::from("time,vib\n");
+    for i in 0..rows {
+        let t = i as f64 / fs;
+        // Sun at 14.911 Hz · (1 + ramp · t / duration): its angle in revolutions.
+        let revs = 14.911 * (t + ramp * t * t / (2.0 * duration));
+        let mesh = std::f64::consts::TAU * mesh_order * revs;
+        let v = mesh.sin() + 0.4 * (2.0 * mesh).cos() + 0.1 * (std::f64::consts::TAU * revs).sin();
+        s.push_str(&format!("{t:.6},{v:.6}\n"));
+    }
+    s
+}
+
+#[test]
+fn a_speed_that_varies_along_a_record_without_encoder_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let analyze = |name: &str, ramp: f64| {
+        let p = write(dir.path(), name, &planetary_without_encoder(60_000, ramp));
+        json(&motorgear(&[
+            "analyze",
+            p.to_str().unwrap(),
+            "--signal",
+            "vib",
+            "--time",
+            "time",
+            "--shaft-hz",
+            "14.5",
+            "--target",
+            "planet",
+            "--json",
+        ]))["records"][0]
+            .clone()
+    };
+    let steady = analyze("steady.csv", 0.0);
+    assert_eq!(steady["asa"]["period_method"], "mesh");
+    let p = steady["asa"]["period_samples"].as_f64().unwrap();
+    assert!((p - 20_000.0 / 14.911).abs() < 1e-4, "{p}");
+    assert_eq!(steady["warnings"], serde_json::json!([]));
+    // 0.06 % faster by the end: the halves' mean speeds differ by 0.03 %, a slip of
+    // 3e-4 · 60000 / (4 · 124.8) = 0.036 mesh cycles at the ends, where the 8th harmonic
+    // keeps sin(2πφ)/(2πφ) = 0.68 of its amplitude (φ = 8 · 0.036).
+    let ramped = analyze("ramped.csv", 0.0006);
+    let w = ramped["warnings"].to_string();
+    assert!(
+        w.contains("speed varies along the record")
+            && w.contains("first half")
+            && w.contains("slips by 0.03")
+            && w.contains("8th mesh harmonic keeps"),
+        "{w}"
+    );
+    // 0.5 % by the end: each half is beyond the refinement's reach from the whole.
+    let fast = analyze("fast.csv", 0.005);
+    let w = fast["warnings"].to_string();
+    assert!(w.contains("more than the estimate can follow"), "{w}");
+}

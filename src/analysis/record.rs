@@ -14,7 +14,9 @@ use crate::diagnostics::frequencies::{
     gear_frequencies, label_candidates, motor_frequencies, MotorSpec,
 };
 use crate::diagnostics::indicators::{record_indicators, Indicators, Moments, INDICATOR_KEYS};
-use crate::diagnostics::mesh_period::estimate_period_from_mesh;
+use crate::diagnostics::mesh_period::{
+    estimate_period_from_mesh, mesh_period_drift, REFINE_HARMONICS,
+};
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
 use crate::diagnostics::period::{estimate_period, PeriodError, PeriodEstimate};
 use crate::diagnostics::residual::{decompose, OrderFilter};
@@ -383,9 +385,15 @@ fn nominal_period(
     if opts.period_tolerance == 0.0 {
         return by_revolution().map(|e| (e, None)).map_err(data_error);
     }
+    let with_drift = |e: PeriodEstimate| {
+        let warning = e
+            .mesh_period_samples
+            .and_then(|mesh| speed_drift_warning(channels, mesh, sideband_spacing));
+        (e, warning)
+    };
     match opts.period_method {
         PeriodMethod::Autocorrelation => by_revolution().map(|e| (e, None)).map_err(data_error),
-        PeriodMethod::Mesh => by_mesh().map(|e| (e, None)).map_err(|e| {
+        PeriodMethod::Mesh => by_mesh().map(with_drift).map_err(|e| {
             AnalysisError::data(
                 file,
                 None,
@@ -393,7 +401,7 @@ fn nominal_period(
             )
         }),
         PeriodMethod::Auto => match by_mesh() {
-            Ok(e) => Ok((e, None)),
+            Ok(e) => Ok(with_drift(e)),
             Err(why) => {
                 let e = by_revolution().map_err(data_error)?;
                 let mut warning = format!(
@@ -407,6 +415,29 @@ fn nominal_period(
                 Ok((e, Some(warning)))
             }
         },
+    }
+}
+
+/// The least share of its amplitude that the highest mesh harmonic the period refinement
+/// uses (the 8th) may keep in an average over one constant period before the speed's drift
+/// along the record is reported.
+const MIN_COHERENT_GAIN: f64 = 0.8;
+
+/// A warning when the mesh period differs between the record's halves by enough to smear an
+/// average over one constant period.
+fn speed_drift_warning(channels: &[&[f64]], mesh: f64, sideband_spacing: f64) -> Option<String> {
+    let drift = mesh_period_drift(channels, mesh, sideband_spacing);
+    let top = REFINE_HARMONICS;
+    match (drift.halves, drift.slip_cycles(), drift.coherent_gain(top as f64)) {
+        (_, _, Some(gain)) if gain >= MIN_COHERENT_GAIN => None,
+        ([Some(first), Some(second)], Some(slip), Some(gain)) => Some(format!(
+            "the speed varies along the record: the mesh period is {first:.4} samples in its first half and {second:.4} in its second, so an average over one constant period slips by {slip:.3} mesh cycles at the ends and the {top}th mesh harmonic keeps {:.0} % of its amplitude (less above it); give an encoder, or analyse shorter records",
+            100.0 * gain
+        )),
+        _ => Some(format!(
+            "the speed varies along the record: the mesh period of its halves differs from the whole record's ({:.4} samples) by more than the estimate can follow, so in an average over one constant period the {top}th mesh harmonic and everything above it average away; give an encoder, or analyse shorter records",
+            drift.whole
+        )),
     }
 }
 

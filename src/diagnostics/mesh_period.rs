@@ -25,6 +25,10 @@
 //!    step 1's value; a maximum on the bracket's edge means step 1 was too far off for the
 //!    lobe, and step 1's value is kept.
 //!
+//! [`mesh_period_drift`] repeats step 2 on each half of the record. A speed that drifts makes
+//! the halves differ, and an average over one constant period then slips against the record
+//! by |T₂ − T₁|/T · len/(4T) mesh cycles at its ends; the analysis reports it.
+//!
 //! The precision matters: kurtosis-type indicators of a cracked planet live in the sharp
 //! impulse content, hundreds of orders up, and a relative period error e shifts order q by
 //! e·q·R cycles over R averaged revolutions.
@@ -37,7 +41,7 @@ use super::period::{estimate_period, PeriodError, PeriodEstimate};
 pub const MIN_MESH_CORRELATION: f64 = 0.3;
 
 /// Mesh harmonics used by the refinement (fewer when they would pass 0.45 of the sample rate).
-const REFINE_HARMONICS: usize = 8;
+pub const REFINE_HARMONICS: usize = 8;
 
 /// Sidebands on each side of each harmonic used by the refinement.
 const REFINE_SIDEBANDS: i32 = 4;
@@ -89,6 +93,60 @@ pub fn estimate_period_from_mesh(
         multiple_used: mesh.multiple_used,
         mesh_period_samples: Some(mesh_period),
     })
+}
+
+/// The mesh period of each half of a record, to tell whether its speed is steady enough for
+/// an average over one constant period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshPeriodDrift {
+    /// The whole record's mesh period (samples).
+    pub whole: f64,
+    /// Mesh period of the first and the second half, refined from `whole`; `None` for a half
+    /// whose period lies beyond the refinement's bracket from `whole`.
+    pub halves: [Option<f64>; 2],
+    /// Samples in the record.
+    pub len: usize,
+}
+
+impl MeshPeriodDrift {
+    /// Mesh cycles by which a constant-period average slips against the record at its ends:
+    /// |T₂ − T₁| / T · len / (4 T). `None` when a half could not be refined (the speed moved
+    /// further still).
+    pub fn slip_cycles(&self) -> Option<f64> {
+        let [Some(a), Some(b)] = self.halves else {
+            return None;
+        };
+        Some((b - a).abs() / self.whole * self.len as f64 / (4.0 * self.whole))
+    }
+
+    /// The share of its amplitude that a line of `order` mesh orders keeps in an average
+    /// over one constant period: its phase slips linearly from −φ to +φ over the record
+    /// (φ = order · slip), and the average of e^{iθ} over that range is sin(2πφ)/(2πφ).
+    /// `None` as for [`Self::slip_cycles`].
+    pub fn coherent_gain(&self, order: f64) -> Option<f64> {
+        let phi = std::f64::consts::TAU * order * self.slip_cycles()?;
+        Some(if phi == 0.0 { 1.0 } else { phi.sin() / phi })
+    }
+}
+
+/// Refines the mesh period `whole` (samples) on each half of the record, as
+/// [`estimate_period_from_mesh`] does on the whole.
+pub fn mesh_period_drift(
+    channels: &[&[f64]],
+    whole: f64,
+    sideband_spacing: f64,
+) -> MeshPeriodDrift {
+    let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+    let half = len / 2;
+    let part = |range: std::ops::Range<usize>| -> Option<f64> {
+        let parts: Vec<&[f64]> = channels.iter().map(|c| &c[range.clone()]).collect();
+        refine_on_lines(&parts, whole, sideband_spacing)
+    };
+    MeshPeriodDrift {
+        whole,
+        halves: [part(0..half), part(half..2 * half)],
+        len,
+    }
 }
 
 /// The mesh period near `start` (samples) that maximises the energy of the mesh's lines
@@ -297,6 +355,41 @@ mod tests {
         );
         // A start outside the bracket's reach is left to the caller.
         assert!(refine_on_lines(&[&x], mesh_true * 1.001, 1.0 / 62.0).is_none());
+    }
+
+    #[test]
+    fn drift_of_the_mesh_period_between_the_halves() {
+        let period = 20_000.0 / 14.911;
+        let mesh = period / MESH_ORDER;
+        // Steady: both halves agree to far below a tenth of a mesh cycle over the record.
+        let x = planetary_record(period, 60_000, 0.01);
+        let d = mesh_period_drift(&[&x], mesh, 1.0 / 62.0);
+        assert!(d.slip_cycles().unwrap() < 0.01, "{d:?}");
+        // The speed steps by 0.02 % halfway: each half finds its own period, and the slip is
+        // |ΔT|/T · len/(4T) = 2e-4 · 60000 / (4 · 124.8) = 0.024 mesh cycles.
+        let mut y = planetary_record(period, 30_000, 0.01);
+        let phase_end = 30_000.0 / period;
+        let slower = period * 1.0002;
+        y.extend((30_000..60_000).map(|i| {
+            let sun = TAU * (phase_end + (i - 30_000) as f64 / slower);
+            (MESH_ORDER * sun).sin() + 0.4 * (2.0 * MESH_ORDER * sun + 0.3).cos()
+        }));
+        let d = mesh_period_drift(&[&y], mesh * 1.0001, 1.0 / 62.0);
+        let [a, b] = d.halves;
+        assert!((a.unwrap() / mesh - 1.0).abs() < 2e-6, "{d:?}");
+        assert!((b.unwrap() / mesh - 1.0002).abs() < 2e-6, "{d:?}");
+        let slip = d.slip_cycles().unwrap();
+        assert!((slip - 0.024).abs() < 0.002, "{slip}");
+        // φ = 8 · 0.024 = 0.19 cycles at the 8th harmonic: sin(2πφ)/(2πφ) = 0.78.
+        let gain = d.coherent_gain(8.0).unwrap();
+        let phi = TAU * 8.0 * slip;
+        assert!((gain - phi.sin() / phi).abs() < 1e-12 && (gain - 0.78).abs() < 0.04);
+        // A step of 2 % leaves the bracket: no value, and no slip figure.
+        let mut z = planetary_record(period, 30_000, 0.01);
+        z.extend(planetary_record(period * 1.02, 30_000, 0.01));
+        assert!(mesh_period_drift(&[&z], mesh, 1.0 / 62.0)
+            .slip_cycles()
+            .is_none());
     }
 
     #[test]
