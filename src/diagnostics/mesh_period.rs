@@ -33,7 +33,9 @@
 //! impulse content, hundreds of orders up, and a relative period error e shifts order q by
 //! e·q·R cycles over R averaged revolutions.
 
+use super::golden_section;
 use super::period::{estimate_period, PeriodError, PeriodEstimate};
+use super::spectrum::hann_periodic;
 
 /// The least normalised autocorrelation at one mesh period for the mesh to define the period.
 /// For a mesh line in uncorrelated noise the value is the mesh's share of the variance, so the
@@ -177,25 +179,20 @@ fn refine_on_lines(channels: &[&[f64]], start: f64, sideband_spacing: f64) -> Op
         return None;
     }
     // Hann-windowed, centred channels.
+    let window = hann_periodic(used);
     let windowed: Vec<Vec<f64>> = channels
         .iter()
         .map(|c| {
             let c = &c[offset..offset + used];
             let mean = c.iter().sum::<f64>() / used as f64;
-            c.iter()
-                .enumerate()
-                .map(|(n, v)| {
-                    let w = 0.5 - 0.5 * (std::f64::consts::TAU * n as f64 / used as f64).cos();
-                    w * (v - mean)
-                })
-                .collect()
+            c.iter().zip(&window).map(|(v, w)| w * (v - mean)).collect()
         })
         .collect();
     let energy = |period: f64| -> f64 { lines_energy(&windowed, &lines, period) };
     // A quarter of the narrowest main lobe (Hann: ±2 bins of the highest line).
     let half_width = 0.5 * start * start / (highest * used as f64);
     let (lo, hi) = (start - half_width, start + half_width);
-    let best = golden_section_max(energy, lo, hi, half_width * 1e-5);
+    let best = golden_section::maximise(energy, lo, hi, half_width * 1e-5);
     let edge = 0.02 * (hi - lo);
     (best > lo + edge && best < hi - edge).then_some(best)
 }
@@ -260,29 +257,6 @@ fn group_power(x: &[f64], omegas: &[f64]) -> f64 {
         }
     }
     (0..lanes).map(|j| re[j] * re[j] + im[j] * im[j]).sum()
-}
-
-/// The maximiser of a function unimodal on [lo, hi], to within `tol`.
-fn golden_section_max(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> f64 {
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut c, mut d) = (hi - g * (hi - lo), lo + g * (hi - lo));
-    let (mut fc, mut fd) = (f(c), f(d));
-    while hi - lo > tol {
-        if fc >= fd {
-            hi = d;
-            d = c;
-            fd = fc;
-            c = hi - g * (hi - lo);
-            fc = f(c);
-        } else {
-            lo = c;
-            c = d;
-            fc = fd;
-            d = lo + g * (hi - lo);
-            fd = f(d);
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 #[cfg(test)]

@@ -1,16 +1,18 @@
 //! Signal processing for gear diagnostics: pure functions, no I/O, no async, deterministic.
 //!
-//! Encoder → shaft angle ([`encoder`], [`spline`]) or an estimated period ([`period`]); target
-//! shaft from the stage's kinematics ([`kinematics`]); angular-synchronous average ([`asa`]);
-//! regular/residual/difference signals ([`residual`]); indicators ([`indicators`]); IRatio
-//! ([`baseline`]); spectra ([`spectrum`]) and labelled peaks ([`peaks`]) with the
-//! characteristic frequencies of paper eqs 8-12 ([`frequencies`]).
+//! Encoder → shaft angle ([`encoder`], [`spline`]) or an estimated period ([`period`]; from
+//! the mesh and the kinematics: [`mesh_period`]); target shaft from the stage's kinematics
+//! ([`kinematics`]); angular-synchronous average ([`asa`]); regular/residual/difference
+//! signals ([`residual`]); indicators ([`indicators`]); IRatio ([`baseline`]); spectra
+//! ([`spectrum`]) and labelled peaks ([`peaks`]) with the characteristic frequencies of paper
+//! eqs 8-12 ([`frequencies`]).
 
 pub mod asa;
 pub mod baseline;
 pub mod encoder;
 pub mod fft;
 pub mod frequencies;
+pub mod golden_section;
 pub mod indicators;
 pub mod interpolation;
 pub mod kinematics;

@@ -18,6 +18,7 @@
 //! multiple is near), sharpens it at many mesh periods, and multiplies it by the mesh order.
 //! This is the "spectral line at a known order" idea in the lag domain.
 
+use super::golden_section;
 use super::interpolation::SincInterpolator;
 
 /// The result of a period estimate.
@@ -218,26 +219,7 @@ fn sinc_peak_offset(channels: &[Vec<f64>], lag: usize) -> Option<f64> {
         let i = p.floor();
         interp.at(&r, i as usize, p - i)
     };
-    let (mut a, mut b) = (-0.75f64, 0.75f64);
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (at(c), at(d));
-    while b - a > 1e-5 {
-        if fc >= fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = at(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = at(d);
-        }
-    }
-    Some(0.5 * (a + b))
+    Some(golden_section::maximise(at, -0.75, 0.75, 1e-5))
 }
 
 fn parabolic_offset(channels: &[Vec<f64>], lag: usize) -> f64 {

@@ -236,7 +236,8 @@ fn check_finite(x: &[f64]) -> Result<(), SpectrumError> {
 }
 
 /// Periodic Hann window of `len` samples: `w[i] = 0.5 - 0.5 cos(2π i / len)`.
-fn hann_periodic(len: usize) -> Vec<f64> {
+/// The periodic Hann window w[n] = 0.5 − 0.5·cos(2πn/len), n = 0 … len − 1.
+pub(crate) fn hann_periodic(len: usize) -> Vec<f64> {
     let step = std::f64::consts::TAU / len as f64;
     (0..len)
         .map(|i| 0.5 - 0.5 * (step * i as f64).cos())
