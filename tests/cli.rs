@@ -70,18 +70,21 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
             "{warnings}"
         );
     }
+    let healthy_by = |method: &str| {
+        motorgear(&[
+            "analyze",
+            &healthy,
+            "--signal",
+            "a1",
+            "--period-samples",
+            "2151",
+            "--period-method",
+            method,
+            "--json",
+        ])
+    };
     // Asked for whole revolutions, the same period comes without the fallback warning.
-    let explicit = json(&motorgear(&[
-        "analyze",
-        &healthy,
-        "--signal",
-        "a1",
-        "--period-samples",
-        "2151",
-        "--period-method",
-        "autocorrelation",
-        "--json",
-    ]));
+    let explicit = json(&healthy_by("autocorrelation"));
     let r = &explicit["records"][0];
     assert_eq!(
         r["asa"]["period_samples"].as_f64(),
@@ -89,16 +92,7 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
     );
     assert!(!r["warnings"].to_string().contains("not from the mesh"));
     // The mesh method alone refuses, naming the way out.
-    let e = motorgear(&[
-        "analyze",
-        &healthy,
-        "--signal",
-        "a1",
-        "--period-samples",
-        "2151",
-        "--period-method",
-        "mesh",
-    ]);
+    let e = healthy_by("mesh");
     assert_eq!(e.code, 1);
     assert!(
         e.stderr.contains("mesh does not dominate") && e.stderr.contains("autocorrelation"),
