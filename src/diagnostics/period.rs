@@ -13,10 +13,13 @@
 //! the shaft, as on a planetary stage's sun (10.7467 mesh events per sun revolution for the
 //! paper's 13/62 stage): near one revolution the autocorrelation then peaks at the nearest
 //! *whole number of mesh periods* (11, i.e. 2.4 % off), not at the revolution.
-//! [`super::mesh_period::estimate_period_from_mesh`] removes the ambiguity with the kinematics: it finds the mesh
-//! period by the same search around the nominal mesh period (one mesh period, where no other
-//! multiple is near), sharpens it at many mesh periods, and multiplies it by the mesh order.
-//! This is the "spectral line at a known order" idea in the lag domain.
+//! [`super::mesh_period::estimate_period_from_mesh`] removes the ambiguity with the
+//! kinematics: it runs this search around one nominal mesh period (where no other multiple is
+//! near), refines the result on the mesh's spectral lines, and multiplies it by the mesh
+//! order.
+//!
+//! The last (longest) lag is located on the windowed-sinc interpolation of the correlation
+//! rather than by the parabola, which is biased on a sharp peak by up to a tenth of a sample.
 
 use super::golden_section;
 use super::interpolation::SincInterpolator;
