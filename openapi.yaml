@@ -3725,7 +3725,8 @@ components:
           type: array
           description: |
             Natural frequencies of the linearised stage at mean mesh stiffness and zero
-            carrier speed, ascending, one per distinct frequency.
+            carrier speed, ascending, one per distinct frequency. The gear stage alone: in
+            coupled runs the motor rotor and the shaft are not included.
           items:
             type: object
             required: [frequency_hz, kind, multiplicity]
