@@ -51,6 +51,11 @@ const REFINE_SIDEBANDS: i32 = 4;
 /// Samples used by the refinement: the centre of longer records (about 13 s at 20 kHz).
 const REFINE_SAMPLES: usize = 1 << 18;
 
+/// Samples used by the correlation search before the refinement (the centre of longer
+/// records). Its error, about a tenth of a sample over half this span, stays far inside the
+/// refinement's bracket (a quarter of a main lobe over [`REFINE_SAMPLES`]).
+const COARSE_SAMPLES: usize = 1 << 21;
+
 /// Estimates the period (samples per revolution of the shaft the nominal refers to) from the
 /// mesh period: `mesh_order` mesh events per revolution (from the kinematics, need not be an
 /// integer), `nominal` and `tolerance` as in [`estimate_period`], and `sideband_spacing` the
@@ -77,7 +82,15 @@ pub fn estimate_period_from_mesh(
             "one mesh period would last {mesh_nominal:.2} samples (a revolution of {nominal:.1} samples over {mesh_order} mesh events), too few to measure it"
         )));
     }
-    let mesh = estimate_period(channels, mesh_nominal, tolerance)?;
+    // Step 1 needs only to land inside step 2's bracket, which is set by step 2's own span:
+    // the centre of a long record is enough.
+    let len = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+    let span = len.min(COARSE_SAMPLES);
+    let centre: Vec<&[f64]> = channels
+        .iter()
+        .map(|c| &c[(len - span) / 2..(len - span) / 2 + span])
+        .collect();
+    let mesh = estimate_period(&centre, mesh_nominal, tolerance)?;
     if mesh.correlation < MIN_MESH_CORRELATION {
         return Err(PeriodError::WeakMesh {
             mesh_period: mesh.period_samples,
