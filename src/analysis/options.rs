@@ -43,8 +43,8 @@ pub enum PeriodMethod {
     Auto,
     /// Autocorrelation of successive revolutions of the encoder shaft.
     Autocorrelation,
-    /// The mesh period (autocorrelation at one mesh period, sharpened over many) times the
-    /// mesh order per encoder-shaft revolution from the kinematics.
+    /// The mesh period (autocorrelation at one mesh period, refined on the mesh's spectral
+    /// lines) times the mesh order per encoder-shaft revolution from the kinematics.
     Mesh,
 }
 

@@ -19,7 +19,7 @@ use crate::diagnostics::mesh_period::{
 };
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
 use crate::diagnostics::period::{estimate_period, PeriodError, PeriodEstimate};
-use crate::diagnostics::residual::{decompose, OrderFilter};
+use crate::diagnostics::residual::{decompose, is_integer_order, OrderFilter};
 use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
@@ -354,7 +354,8 @@ fn build_angle(
 }
 
 /// The encoder-shaft period of a record without an encoder, by `opts.period_method`, and a
-/// warning when `auto` had to fall back from the mesh to whole revolutions.
+/// warning when `auto` had to fall back from the mesh to whole revolutions, or when the mesh
+/// period shows the speed drifting along the record.
 fn nominal_period(
     channels: &[&[f64]],
     nominal: f64,
@@ -407,7 +408,7 @@ fn nominal_period(
                 let mut warning = format!(
                     "the period comes from the autocorrelation of whole revolutions, not from the mesh ({why})"
                 );
-                if (mesh_order - mesh_order.round()).abs() > 1e-9 * mesh_order {
+                if !is_integer_order(mesh_order) {
                     warning.push_str(&format!(
                         "; the mesh order per revolution, {mesh_order:.4}, is not an integer: if the mesh dominates this record, the period found may be a whole number of mesh periods instead; check the kinematics or give an encoder"
                     ));

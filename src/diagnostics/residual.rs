@@ -70,6 +70,12 @@ pub enum ResidualError {
 
 const INTEGER_TOLERANCE: f64 = 1e-6;
 
+/// Whether an order (events per revolution) is an integer, so that it is synchronous with
+/// the shaft, to the tolerance the order filters use.
+pub fn is_integer_order(m: f64) -> bool {
+    (m - m.round()).abs() < INTEGER_TOLERANCE
+}
+
 /// Splits a one-revolution average into regular, residual and difference signals.
 pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition, ResidualError> {
     let n = average.len();
@@ -90,7 +96,7 @@ pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition,
             "mesh order {m} is at or above the average's Nyquist order {nyquist}; use more samples per revolution"
         )));
     }
-    let is_integer = (m - m.round()).abs() < INTEGER_TOLERANCE;
+    let is_integer = is_integer_order(m);
     let max_h = ((nyquist as f64) / m).floor() as usize;
     let harmonics = filter.harmonics.map_or(max_h, |h| h.min(max_h));
     let mut mesh_bins: Vec<Vec<usize>> = Vec::with_capacity(harmonics);
