@@ -148,20 +148,29 @@ paths:
     get:
       tags: [health]
       operationId: getMetrics
-      summary: Prometheus metrics
+      summary: Prometheus/OpenMetrics metrics
       description: |
-        Prometheus text format: `motorgear_jobs{state}` (gauge), `motorgear_queue_depth`
-        (gauge), `motorgear_connections_open` (gauge), `motorgear_connections_refused_total`
-        (counter: connections answered 503 over `--max-connections`),
-        `motorgear_job_run_seconds{kind,outcome}` and
-        `motorgear_http_request_seconds{method,route,status}` (histograms; methods other than
-        the standard ones count as `OTHER`). Needs a token (read scope) when tokens are
-        configured.
+        OpenMetrics text format (Prometheus scrapes it as is):
+        `motorgear_build_info{version}`; `motorgear_jobs{state}` and `motorgear_queue_depth`
+        (gauges); `motorgear_connections_open` (gauge) and
+        `motorgear_connections_refused_total` (counter: connections answered 503 over
+        `--max-connections`); `motorgear_job_run_seconds{kind,outcome}` and
+        `motorgear_http_request_seconds{method,route,status}` (histograms, seconds; methods
+        other than the standard ones count as `OTHER`).
+
+        Per asset, channel and indicator (`fm4`, `m6a`, `kurtosis`, `na4`, `rms`, ...), gauges
+        of the latest record's value, `motorgear_indicator{asset,channel,indicator}`, and of
+        its IRatio against the asset's baseline,
+        `motorgear_indicator_iratio_percent{asset,channel,indicator}` (%, absent while
+        undefined), so an alert can fire on a threshold. Cardinality: one series per asset,
+        channel and indicator (never per record), for at most `--metrics-max-assets` assets
+        in name order; `motorgear_indicator_assets_omitted` counts the others. Needs a token
+        (read scope) when tokens are configured.
       responses:
         '200':
           description: The metrics.
           content:
-            text/plain; version=0.0.4:
+            application/openmetrics-text; version=1.0.0; charset=utf-8:
               schema:
                 type: string
         '401':
@@ -191,9 +200,11 @@ paths:
       operationId: getAuth
       summary: What this request's token may do
       description: |
-        `tokens_required`: whether the server has tokens configured; `scope`: `read` or
-        `write` for this request's token (`write` when no tokens are configured). A request
-        without a valid token, when tokens are required, is a 401 like any other route.
+        Open (no token needed). `tokens_required`: whether the server has tokens
+        configured; `scope`: `read` or `write` for this request's token (`write` when no
+        tokens are configured), null when tokens are required and the request has no valid
+        one, so that a client asks for a token without first provoking a 401.
+      security: []
       responses:
         '200':
           description: The scope.
@@ -206,10 +217,8 @@ paths:
                   tokens_required:
                     type: boolean
                   scope:
-                    type: string
-                    enum: [read, write]
-        '401':
-          $ref: '#/components/responses/Unauthorized'
+                    type: [string, 'null']
+                    enum: [read, write, null]
 
   /v1/jobs:
     get:

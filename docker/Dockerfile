@@ -5,10 +5,19 @@
 
 FROM rust:1.95-bookworm AS build
 WORKDIR /src
+# Dependencies first, in a layer of their own: it is rebuilt only when Cargo.toml or
+# Cargo.lock change, not at every change of the sources. The placeholder sources (and the
+# benches the manifest names) only let cargo resolve and compile the dependency graph.
 COPY Cargo.toml Cargo.lock ./
+COPY benches ./benches
+RUN mkdir src && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
+    && cargo build --release --locked --bin motorgear \
+    && rm -rf src target/release/.fingerprint/motorgear-* target/release/deps/motorgear-* \
+       target/release/deps/libmotorgear-*
+# Then the crate itself: its sources and the files it embeds at compile time.
 COPY src ./src
 COPY migrations ./migrations
-COPY benches ./benches
+COPY assets ./assets
 COPY openapi.yaml README.md ./
 RUN cargo build --release --locked --bin motorgear
 
@@ -21,5 +30,8 @@ ENV MOTORGEAR_DATA_DIR=/data
 VOLUME ["/data"]
 EXPOSE 8080
 STOPSIGNAL SIGTERM
+# The image has no curl: the binary checks its own /healthz.
+HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
+    CMD ["/usr/local/bin/motorgear", "healthcheck", "--url", "http://127.0.0.1:8080"]
 ENTRYPOINT ["/usr/local/bin/motorgear"]
 CMD ["serve", "--listen", "0.0.0.0:8080"]

@@ -40,8 +40,11 @@ enum Command {
     /// The motor's steady torque-speed curve: permeance network beside the equivalent
     /// circuit of the same geometry.
     TorqueSpeed(cli::torque_speed::TorqueSpeedArgs),
-    /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends.
+    /// The HTTP service: analysis jobs on a durable SQLite queue, assets, records, trends,
+    /// plots and the dashboard at `/`.
     Serve(motorgear::serve::ServeArgs),
+    /// Exit 0 when a running service's /healthz answers 200 (Docker's HEALTHCHECK).
+    Healthcheck(cli::healthcheck::HealthcheckArgs),
 }
 
 fn serve(args: motorgear::serve::ServeArgs) -> Result<(), String> {
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Campaign(c) => cli::campaign::run(*c),
         Command::TorqueSpeed(t) => cli::torque_speed::run(t),
         Command::Serve(s) => serve(s),
+        Command::Healthcheck(h) => cli::healthcheck::run(h),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,76 +1,163 @@
-//! Service metrics in the Prometheus text format: HTTP request latencies per route, job
-//! run durations per kind and outcome, and (read from the store at scrape time) jobs by state.
+//! Service metrics in the OpenMetrics text format (through `prometheus-client`): HTTP
+//! request latencies per route, job run durations per kind and outcome, connections, the
+//! build, and (read from the store at scrape time, see [`Snapshot`]) jobs by state and each
+//! asset's latest indicator values with their IRatio, so Prometheus or Grafana can alert on
+//! a threshold.
+//!
+//! Cardinality: the HTTP labels are bounded by the router (methods outside the standard set
+//! count as `OTHER`, unmatched paths as `unmatched`); the indicator gauges hold one series per
+//! (asset, channel, indicator) for at most `serve --metrics-max-assets` assets (in name
+//! order; `motorgear_indicator_assets_omitted` counts the others), each the latest record's
+//! value only, so a long history adds nothing.
 
-use std::collections::BTreeMap;
-use std::fmt::Write;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicI64, AtomicU64};
+
+use prometheus_client::encoding::text::{encode_eof, encode_registry};
+use prometheus_client::encoding::EncodeLabelSet;
+use prometheus_client::metrics::counter::Counter;
+use prometheus_client::metrics::family::Family;
+use prometheus_client::metrics::gauge::Gauge;
+use prometheus_client::metrics::histogram::Histogram;
+use prometheus_client::metrics::info::Info;
+use prometheus_client::registry::Registry;
+
+/// The content type of [`Metrics::render`]'s text.
+pub const CONTENT_TYPE: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
 
 /// Upper bounds (seconds) of the latency histogram buckets.
 const BUCKETS: [f64; 14] = [
     0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 10.0, 60.0,
 ];
 
+fn latency_histogram() -> Histogram {
+    Histogram::new(BUCKETS)
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct HttpLabels {
+    method: &'static str,
+    route: String,
+    status: u16,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct JobLabels {
+    kind: String,
+    outcome: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct BuildLabels {
+    version: &'static str,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct StateLabels {
+    state: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct IndicatorLabels {
+    asset: String,
+    channel: String,
+    indicator: &'static str,
+}
+
+/// One indicator of an asset's channel: its latest record's value and IRatio (%).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndicatorSample {
+    /// Asset name.
+    pub asset: String,
+    /// Channel (signal column).
+    pub channel: String,
+    /// Indicator key (`fm4`, `m6a`, ...).
+    pub indicator: &'static str,
+    /// The latest record's value.
+    pub value: f64,
+    /// Its IRatio against the asset's baseline (%), when defined.
+    pub iratio_percent: Option<f64>,
+}
+
+/// What the store says at scrape time.
 #[derive(Debug, Clone, Default)]
-struct Histogram {
-    counts: [u64; BUCKETS.len()],
-    count: u64,
-    sum: f64,
+pub struct Snapshot {
+    /// Jobs per state.
+    pub jobs_by_state: Vec<(String, i64)>,
+    /// The latest indicators of the exported assets.
+    pub indicators: Vec<IndicatorSample>,
+    /// Assets left out by the export limit.
+    pub assets_omitted: i64,
 }
 
-impl Histogram {
-    fn observe(&mut self, v: f64) {
-        for (i, b) in BUCKETS.iter().enumerate() {
-            if v <= *b {
-                self.counts[i] += 1;
-            }
-        }
-        self.count += 1;
-        self.sum += v;
-    }
-
-    fn render(&self, out: &mut String, name: &str, labels: &str) {
-        for (i, b) in BUCKETS.iter().enumerate() {
-            let _ = writeln!(
-                out,
-                "{name}_bucket{{{labels},le=\"{b}\"}} {}",
-                self.counts[i]
-            );
-        }
-        let _ = writeln!(out, "{name}_bucket{{{labels},le=\"+Inf\"}} {}", self.count);
-        let _ = writeln!(out, "{name}_sum{{{labels}}} {}", self.sum);
-        let _ = writeln!(out, "{name}_count{{{labels}}} {}", self.count);
-    }
-}
-
-/// The value under `key`, inserted (the only allocation) when missing.
-fn slot<'a, V: Default>(m: &'a mut BTreeMap<String, V>, key: &str) -> &'a mut V {
-    if !m.contains_key(key) {
-        m.insert(key.to_string(), V::default());
-    }
-    m.get_mut(key).expect("present: inserted above")
-}
-
-/// Route → status → latencies, for one method.
-type RouteLatencies = BTreeMap<String, BTreeMap<u16, Histogram>>;
-
-/// The registry.
-#[derive(Debug, Default)]
+/// The registry of the process-lifetime metrics.
+#[derive(Debug)]
 pub struct Metrics {
-    /// Method → route → status → latencies (nested, so that recording a request looks the
-    /// labels up by reference and allocates nothing once they were seen).
-    http: Mutex<BTreeMap<String, RouteLatencies>>,
-    jobs: Mutex<BTreeMap<(String, String), Histogram>>,
+    registry: Registry,
+    http: Family<HttpLabels, Histogram, fn() -> Histogram>,
+    jobs: Family<JobLabels, Histogram, fn() -> Histogram>,
     /// Connections open now.
-    pub connections_open: std::sync::atomic::AtomicI64,
+    pub connections_open: Gauge<i64, AtomicI64>,
     /// Connections answered 503 for being over `--max-connections`.
-    pub connections_refused: std::sync::atomic::AtomicU64,
+    pub connections_refused: Counter<u64, AtomicU64>,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        let mut registry = Registry::with_prefix("motorgear");
+        let http: Family<HttpLabels, Histogram, fn() -> Histogram> =
+            Family::new_with_constructor(latency_histogram);
+        let jobs: Family<JobLabels, Histogram, fn() -> Histogram> =
+            Family::new_with_constructor(latency_histogram);
+        let connections_open = Gauge::<i64, AtomicI64>::default();
+        let connections_refused = Counter::<u64, AtomicU64>::default();
+        registry.register(
+            "build",
+            "The running build",
+            Info::new(BuildLabels {
+                version: env!("CARGO_PKG_VERSION"),
+            }),
+        );
+        registry.register(
+            "http_request_seconds",
+            "HTTP request latency by method, route and status",
+            http.clone(),
+        );
+        registry.register(
+            "job_run_seconds",
+            "Run time of job attempts by kind and outcome",
+            jobs.clone(),
+        );
+        registry.register(
+            "connections_open",
+            "HTTP connections open",
+            connections_open.clone(),
+        );
+        registry.register(
+            "connections_refused",
+            "Connections answered 503 over --max-connections",
+            connections_refused.clone(),
+        );
+        Metrics {
+            registry,
+            http,
+            jobs,
+            connections_open,
+            connections_refused,
+        }
+    }
 }
 
 /// The methods recorded by name; any other (a client may send any token) counts as `OTHER`,
 /// so the label set stays bounded.
-fn method_label(method: &str) -> &str {
+fn method_label(method: &str) -> &'static str {
     match method {
-        "GET" | "HEAD" | "POST" | "PUT" | "PATCH" | "DELETE" | "OPTIONS" => method,
+        "GET" => "GET",
+        "HEAD" => "HEAD",
+        "POST" => "POST",
+        "PUT" => "PUT",
+        "PATCH" => "PATCH",
+        "DELETE" => "DELETE",
+        "OPTIONS" => "OPTIONS",
         _ => "OTHER",
     }
 }
@@ -78,75 +165,85 @@ fn method_label(method: &str) -> &str {
 impl Metrics {
     /// Records one HTTP request.
     pub fn observe_http(&self, method: &str, route: &str, status: u16, seconds: f64) {
-        if let Ok(mut m) = self.http.lock() {
-            let routes = slot(&mut m, method_label(method));
-            slot(routes, route)
-                .entry(status)
-                .or_default()
-                .observe(seconds);
-        }
+        let labels = HttpLabels {
+            method: method_label(method),
+            route: route.to_string(),
+            status,
+        };
+        self.http.get_or_create(&labels).observe(seconds);
     }
 
     /// Records one job attempt's run time.
     pub fn observe_job(&self, kind: &str, outcome: &str, seconds: f64) {
-        if let Ok(mut m) = self.jobs.lock() {
-            m.entry((kind.to_string(), outcome.to_string()))
-                .or_default()
-                .observe(seconds);
-        }
+        let labels = JobLabels {
+            kind: kind.to_string(),
+            outcome: outcome.to_string(),
+        };
+        self.jobs.get_or_create(&labels).observe(seconds);
     }
 
-    /// Renders everything, with the job counts per state and the queue depth given.
-    pub fn render(&self, jobs_by_state: &[(&str, i64)]) -> String {
+    /// Renders everything: the process metrics, then the store's [`Snapshot`] (a registry
+    /// of its own, built for this scrape, so concurrent scrapes never see each other's).
+    pub fn render(&self, snap: &Snapshot) -> String {
+        let scrape = snapshot_registry(snap);
         let mut out = String::new();
-        out.push_str(
-            "# HELP motorgear_jobs Jobs in the store by state.\n# TYPE motorgear_jobs gauge\n",
-        );
-        for (state, n) in jobs_by_state {
-            let _ = writeln!(out, "motorgear_jobs{{state=\"{state}\"}} {n}");
-        }
-        let depth = jobs_by_state
-            .iter()
-            .find(|(s, _)| *s == "queued")
-            .map_or(0, |(_, n)| *n);
-        out.push_str("# HELP motorgear_queue_depth Jobs waiting to run.\n# TYPE motorgear_queue_depth gauge\n");
-        let _ = writeln!(out, "motorgear_queue_depth {depth}");
-        let open = self
-            .connections_open
-            .load(std::sync::atomic::Ordering::Relaxed);
-        let refused = self
-            .connections_refused
-            .load(std::sync::atomic::Ordering::Relaxed);
-        out.push_str("# HELP motorgear_connections_open HTTP connections open.\n# TYPE motorgear_connections_open gauge\n");
-        let _ = writeln!(out, "motorgear_connections_open {open}");
-        out.push_str("# HELP motorgear_connections_refused_total Connections answered 503 over --max-connections.\n# TYPE motorgear_connections_refused_total counter\n");
-        let _ = writeln!(out, "motorgear_connections_refused_total {refused}");
-        out.push_str("# HELP motorgear_job_run_seconds Run time of job attempts by kind and outcome.\n# TYPE motorgear_job_run_seconds histogram\n");
-        if let Ok(m) = self.jobs.lock() {
-            for ((kind, outcome), h) in m.iter() {
-                h.render(
-                    &mut out,
-                    "motorgear_job_run_seconds",
-                    &format!("kind=\"{kind}\",outcome=\"{outcome}\""),
-                );
-            }
-        }
-        out.push_str("# HELP motorgear_http_request_seconds HTTP request latency by method, route and status.\n# TYPE motorgear_http_request_seconds histogram\n");
-        if let Ok(m) = self.http.lock() {
-            for (method, routes) in m.iter() {
-                for (route, statuses) in routes {
-                    for (status, h) in statuses {
-                        h.render(
-                            &mut out,
-                            "motorgear_http_request_seconds",
-                            &format!("method=\"{method}\",route=\"{route}\",status=\"{status}\""),
-                        );
-                    }
-                }
-            }
-        }
+        // Writing to a String cannot fail.
+        let _ = encode_registry(&mut out, &self.registry);
+        let _ = encode_registry(&mut out, &scrape);
+        let _ = encode_eof(&mut out);
         out
     }
+}
+
+/// The scrape-time gauges.
+fn snapshot_registry(snap: &Snapshot) -> Registry {
+    let mut r = Registry::with_prefix("motorgear");
+    let jobs = Family::<StateLabels, Gauge>::default();
+    let mut depth = 0;
+    for (state, n) in &snap.jobs_by_state {
+        jobs.get_or_create(&StateLabels {
+            state: state.clone(),
+        })
+        .set(*n);
+        if state == "queued" {
+            depth = *n;
+        }
+    }
+    r.register("jobs", "Jobs in the store by state", jobs);
+    let queue = Gauge::<i64, AtomicI64>::default();
+    queue.set(depth);
+    r.register("queue_depth", "Jobs waiting to run", queue);
+    let value = Family::<IndicatorLabels, Gauge<f64, AtomicU64>>::default();
+    let iratio = Family::<IndicatorLabels, Gauge<f64, AtomicU64>>::default();
+    for s in &snap.indicators {
+        let labels = IndicatorLabels {
+            asset: s.asset.clone(),
+            channel: s.channel.clone(),
+            indicator: s.indicator,
+        };
+        value.get_or_create(&labels).set(s.value);
+        if let Some(p) = s.iratio_percent {
+            iratio.get_or_create(&labels).set(p);
+        }
+    }
+    r.register(
+        "indicator",
+        "The latest record's indicator value per asset, channel and indicator",
+        value,
+    );
+    r.register(
+        "indicator_iratio_percent",
+        "IRatio (%) of the latest record's indicator against the asset's baseline",
+        iratio,
+    );
+    let omitted = Gauge::<i64, AtomicI64>::default();
+    omitted.set(snap.assets_omitted);
+    r.register(
+        "indicator_assets_omitted",
+        "Assets whose indicators are not exported (over --metrics-max-assets)",
+        omitted,
+    );
+    r
 }
 
 #[cfg(test)]
@@ -154,22 +251,41 @@ mod tests {
     use super::*;
 
     #[test]
-    fn renders_prometheus_text() {
+    fn renders_openmetrics_text() {
         let m = Metrics::default();
         m.observe_http("GET", "/v1/jobs/{id}", 200, 0.003);
         m.observe_job("analyze", "succeeded", 0.2);
-        let text = m.render(&[("queued", 3), ("running", 1)]);
-        assert!(text.contains("motorgear_queue_depth 3"));
-        assert!(text.contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\",le=\"0.005\"} 1"));
-        assert!(text.contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\",le=\"0.0025\"} 0"));
+        m.connections_refused.inc();
+        let snap = Snapshot {
+            jobs_by_state: vec![("queued".into(), 3), ("running".into(), 1)],
+            indicators: vec![IndicatorSample {
+                asset: "gb-1".into(),
+                channel: "a1".into(),
+                indicator: "fm4",
+                value: 4.5,
+                iratio_percent: Some(-24.0),
+            }],
+            assets_omitted: 0,
+        };
+        let text = m.render(&snap);
+        assert!(text.contains("motorgear_queue_depth 3"), "{text}");
+        assert!(text.contains("motorgear_http_request_seconds_bucket{le=\"0.005\",method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\"} 1")
+            || text.contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\",le=\"0.005\"} 1"), "{text}");
         assert!(text
             .contains("motorgear_job_run_seconds_count{kind=\"analyze\",outcome=\"succeeded\"} 1"));
         assert!(text.contains("motorgear_connections_open 0"));
+        assert!(text.contains("motorgear_connections_refused_total 1"));
+        assert!(text.contains("motorgear_build_info{version=\""));
+        assert!(text
+            .contains("motorgear_indicator{asset=\"gb-1\",channel=\"a1\",indicator=\"fm4\"} 4.5"));
+        assert!(text.contains("motorgear_indicator_iratio_percent{asset=\"gb-1\",channel=\"a1\",indicator=\"fm4\"} -24.0"));
+        assert!(text.ends_with("# EOF\n"));
         // Made-up methods share one label.
         let many = Metrics::default();
         for i in 0..100 {
             many.observe_http(&format!("M{i}"), "unmatched", 405, 0.001);
         }
-        assert_eq!(many.http.lock().unwrap().len(), 1);
+        let text = many.render(&Snapshot::default());
+        assert_eq!(text.matches("_count{method=\"OTHER\"").count(), 1, "{text}");
     }
 }

@@ -390,10 +390,10 @@ pub fn analysis_options(scenario: &Scenario, signals: Vec<String>) -> AnalysisOp
         encoder: Some("sun_angle".into()),
         encoder_kind: Some(EncoderKind::Angle),
         target: Target::Planet,
-        zs: scenario.gear.sun_teeth as u32,
-        zp: scenario.gear.planet_teeth as u32,
-        zr: scenario.gear.ring_teeth as u32,
-        planets: scenario.gear.n_planets as u32,
+        zs: Some(scenario.gear.sun_teeth as u32),
+        zp: Some(scenario.gear.planet_teeth as u32),
+        zr: Some(scenario.gear.ring_teeth as u32),
+        planets: Some(scenario.gear.n_planets as u32),
         // Spectra up to 2.5 kHz: the first 15 mesh harmonics and their sidebands, and a
         // result document of bounded size (the series itself is downloadable).
         max_frequency_hz: Some(2500.0),

@@ -628,6 +628,15 @@ fn a_speed_that_varies_along_a_record_without_encoder_is_reported() {
             "14.5",
             "--target",
             "planet",
+            // The paper's stage, said explicitly (no warning about defaults).
+            "--zs",
+            "13",
+            "--zp",
+            "24",
+            "--zr",
+            "62",
+            "--planets",
+            "4",
             "--json",
         ]))["records"][0]
             .clone()

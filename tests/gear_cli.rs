@@ -176,7 +176,22 @@ fn presets() -> &'static Presets {
             let mut args: Vec<&str> = vec!["analyze"];
             args.extend(paths.iter().map(String::as_str));
             args.extend([
-                "--signal", "f_sp1", "--signal", "ring_ax", "--target", "planet", "--time", "time",
+                "--signal",
+                "f_sp1",
+                "--signal",
+                "ring_ax",
+                "--target",
+                "planet",
+                "--time",
+                "time",
+                "--zs",
+                "13",
+                "--zp",
+                "24",
+                "--zr",
+                "62",
+                "--planets",
+                "4",
                 "--json",
             ]);
             args.extend(how);

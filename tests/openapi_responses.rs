@@ -128,8 +128,18 @@ async fn health_and_jobs(t: &Tour) {
         (me["scope"].as_str(), me["tokens_required"].as_bool()),
         (Some("read"), Some(true))
     );
-    t.check(t.request(Method::GET, "/v1/auth", None), "/v1/auth", 401)
-        .await;
+    // Open: without a token it says one is needed, with no scope.
+    let anonymous = t
+        .check(t.request(Method::GET, "/v1/auth", None), "/v1/auth", 200)
+        .await
+        .json();
+    assert_eq!(
+        (
+            anonymous["scope"].clone(),
+            anonymous["tokens_required"].as_bool()
+        ),
+        (serde_json::Value::Null, Some(true))
+    );
     t.check(t.request(Method::GET, "/metrics", None), "/metrics", 401)
         .await;
     t.check(

@@ -221,7 +221,7 @@ async fn upload_job_result_trend_end_to_end() {
         .unwrap();
     assert!(metrics.contains("motorgear_jobs{state=\"succeeded\"} 2"));
     assert!(metrics
-        .contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\""));
+        .contains("motorgear_http_request_seconds_count{method=\"GET\",route=\"/v1/jobs/{id}\""));
     assert_eq!(c.get(s.url("/readyz")).send().await.unwrap().status(), 200);
 }
 

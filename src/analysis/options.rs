@@ -141,18 +141,23 @@ pub struct AnalysisOptions {
     /// successive revolutions look most alike a whole number of mesh periods apart instead.
     #[arg(long, value_enum, default_value_t = PeriodMethod::Auto)]
     pub period_method: PeriodMethod,
-    /// Sun teeth Z_s.
-    #[arg(long, default_value_t = 13)]
-    pub zs: u32,
-    /// Planet teeth Z_p.
-    #[arg(long, default_value_t = 24)]
-    pub zp: u32,
-    /// Ring teeth Z_r.
-    #[arg(long, default_value_t = 62)]
-    pub zr: u32,
-    /// Number of planets.
-    #[arg(long, default_value_t = 4)]
-    pub planets: u32,
+    /// Sun teeth Z_s (default: the paper's 13; a warning names every machine option left
+    /// at the paper's value).
+    #[arg(long, value_name = "N")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zs: Option<u32>,
+    /// Planet teeth Z_p (default: the paper's 24).
+    #[arg(long, value_name = "N")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zp: Option<u32>,
+    /// Ring teeth Z_r (default: the paper's 62).
+    #[arg(long, value_name = "N")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zr: Option<u32>,
+    /// Number of planets (default: the paper's 4).
+    #[arg(long, value_name = "N")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planets: Option<u32>,
     /// The shaft the encoder (or nominal speed) refers to.
     #[arg(long, value_enum, default_value_t = EncoderShaft::Sun)]
     pub encoder_shaft: EncoderShaft,
@@ -203,7 +208,6 @@ pub struct AnalysisOptions {
 
 impl Default for AnalysisOptions {
     fn default() -> Self {
-        let stage = PlanetaryStage::PAPER;
         Self {
             signal: Vec::new(),
             time: None,
@@ -217,10 +221,10 @@ impl Default for AnalysisOptions {
             period_samples: None,
             period_tolerance: 0.05,
             period_method: PeriodMethod::Auto,
-            zs: stage.sun_teeth,
-            zp: stage.planet_teeth,
-            zr: stage.ring_teeth,
-            planets: stage.planets,
+            zs: None,
+            zp: None,
+            zr: None,
+            planets: None,
             encoder_shaft: EncoderShaft::Sun,
             target: Target::Encoder,
             mesh_order: None,
@@ -307,12 +311,55 @@ fn positive(field: &'static str, v: Option<f64>, max: f64) -> Result<(), Analysi
 impl AnalysisOptions {
     /// The planetary stage these options describe.
     pub fn stage(&self) -> PlanetaryStage {
+        let paper = PlanetaryStage::PAPER;
         PlanetaryStage {
-            sun_teeth: self.zs,
-            planet_teeth: self.zp,
-            ring_teeth: self.zr,
-            planets: self.planets,
+            sun_teeth: self.zs.unwrap_or(paper.sun_teeth),
+            planet_teeth: self.zp.unwrap_or(paper.planet_teeth),
+            ring_teeth: self.zr.unwrap_or(paper.ring_teeth),
+            planets: self.planets.unwrap_or(paper.planets),
         }
+    }
+
+    /// The machine options left at the paper's values (`zs=13`, ...), for the warning that
+    /// says the analysis assumes the paper's stage there.
+    pub fn paper_defaults(&self) -> Vec<String> {
+        let paper = PlanetaryStage::PAPER;
+        [
+            ("zs", self.zs, paper.sun_teeth),
+            ("zp", self.zp, paper.planet_teeth),
+            ("zr", self.zr, paper.ring_teeth),
+            ("planets", self.planets, paper.planets),
+        ]
+        .into_iter()
+        .filter(|(_, given, _)| given.is_none())
+        .map(|(name, _, value)| format!("{name}={value}"))
+        .collect()
+    }
+
+    /// The warning that the machine is (partly) the paper's because options were left out,
+    /// naming them and what they set; None when the gearbox was described.
+    pub fn machine_warning(&self) -> Option<String> {
+        let defaults = self.paper_defaults();
+        if defaults.is_empty() {
+            return None;
+        }
+        let mesh = match self.mesh_order {
+            None => format!(
+                "the mesh order ({:.4} per {} revolution) and the orders the difference signal removes",
+                self.mesh_order_value(),
+                self.target_shaft()
+            ),
+            Some(_) if self.target_shaft() == self.encoder_shaft.shaft() => String::from(
+                "only the stage's characteristic frequencies that label the spectra (carrier, planet spin, planet pass)",
+            ),
+            Some(_) => String::from(
+                "the target shaft's speed relative to the encoder's and the characteristic frequencies that label the spectra",
+            ),
+        };
+        Some(format!(
+            "machine options left at the paper's values: {}; they set {mesh}; describe your gearbox with zs, zp, zr and planets (or mesh_order)",
+            defaults.join(", ")
+        ))
     }
 
     /// The target as a shaft of the stage.
@@ -642,11 +689,23 @@ mod tests {
             ..base()
         };
         assert!(nominal.validate().is_ok());
-        assert_eq!(field(AnalysisOptions { zr: 10, ..base() }), "zr");
-        assert_eq!(field(AnalysisOptions { zp: 2, ..base() }), "zp");
         assert_eq!(
             field(AnalysisOptions {
-                planets: 0,
+                zr: Some(10),
+                ..base()
+            }),
+            "zr"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                zp: Some(2),
+                ..base()
+            }),
+            "zp"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                planets: Some(0),
                 ..base()
             }),
             "planets"
@@ -720,5 +779,40 @@ mod tests {
         assert!(serde_json::from_str::<AnalysisOptions>(r#"{"signals":["a1"]}"#).is_err());
         let k: EncoderKind = serde_json::from_str(r#""pulse-times""#).unwrap();
         assert_eq!(k, EncoderKind::PulseTimes);
+    }
+
+    #[test]
+    fn the_machine_warning_names_the_options_left_at_the_paper() {
+        let w = base().machine_warning().unwrap();
+        assert!(w.contains("zs=13, zp=24, zr=62, planets=4"), "{w}");
+        assert!(w.contains("mesh order"), "{w}");
+        let some = AnalysisOptions {
+            zs: Some(13),
+            zp: Some(24),
+            ..base()
+        };
+        let w = some.machine_warning().unwrap();
+        assert!(w.contains("zr=62, planets=4") && !w.contains("zs="), "{w}");
+        let given = AnalysisOptions {
+            zs: Some(32),
+            zp: Some(20),
+            zr: Some(72),
+            planets: Some(3),
+            ..base()
+        };
+        assert_eq!(given.machine_warning(), None);
+        assert_eq!(given.stage().sun_teeth, 32);
+        // With a mesh order given on the encoder's shaft, the counts only label the spectra.
+        let by_hand = AnalysisOptions {
+            mesh_order: Some(160.0),
+            ..base()
+        };
+        assert!(by_hand
+            .machine_warning()
+            .unwrap()
+            .contains("only the stage's characteristic frequencies"));
+        // Left out, they are not echoed in the JSON of the options.
+        let v = serde_json::to_value(base()).unwrap();
+        assert!(v.get("zs").is_none(), "{v}");
     }
 }

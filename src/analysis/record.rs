@@ -370,7 +370,7 @@ fn nominal_period(
     // housing sensor sees turn with the carrier; encoder-shaft orders for a mesh order given
     // by hand.
     let sideband_spacing = match opts.mesh_order {
-        None => 1.0 / f64::from(opts.zr),
+        None => 1.0 / f64::from(opts.stage().ring_teeth),
         Some(_) if mesh_order > 2.0 => 1.0 / mesh_order,
         Some(_) => 0.0,
     };
@@ -474,6 +474,7 @@ fn analyze_channel(
             opts.target_shaft()
         ));
     }
+    warnings.extend(opts.machine_warning());
     for key in INDICATOR_KEYS.iter().filter(|k| **k != "na4") {
         if indicators.get(key).is_none() {
             warnings.push(format!("{key} is undefined for this record: its denominator is zero (no variance or no mesh content)"));

@@ -95,12 +95,7 @@ pub async fn require_token(State(state): State<AppState>, req: Request, next: Ne
     if !state.tokens.enabled() || is_open(req.uri().path()) {
         return next.run(req).await;
     }
-    let token = req
-        .headers()
-        .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim);
+    let token = bearer(req.headers());
     let Some(scope) = token.and_then(|t| state.tokens.scope_of(t)) else {
         let mut resp = Problem::new(
             StatusCode::UNAUTHORIZED,
@@ -127,16 +122,32 @@ pub async fn require_token(State(state): State<AppState>, req: Request, next: Ne
     next.run(req).await
 }
 
-/// `GET /v1/auth`: whether tokens are required and the scope this request's token has (all
-/// writes allowed without tokens), so a client such as the dashboard shows only the
-/// controls the caller may use.
+/// The bearer token of a request, if any.
+fn bearer(headers: &axum::http::HeaderMap) -> Option<&str> {
+    headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim)
+}
+
+/// `GET /v1/auth` (open, like `/healthz`): whether tokens are required and the scope this
+/// request's token has (`write` when no tokens are configured, null without a valid
+/// token), so a client such as the dashboard asks for a token, or shows only the controls
+/// the caller may use, without first provoking a 401.
 pub async fn whoami(
     axum::extract::State(state): axum::extract::State<AppState>,
-    granted: Option<axum::Extension<Granted>>,
+    headers: axum::http::HeaderMap,
 ) -> axum::Json<serde_json::Value> {
-    let scope = match granted {
-        Some(axum::Extension(Granted(Scope::Read))) => "read",
-        _ => "write",
+    let scope = if !state.tokens.enabled() {
+        Some("write")
+    } else {
+        bearer(&headers)
+            .and_then(|t| state.tokens.scope_of(t))
+            .map(|s| match s {
+                Scope::Read => "read",
+                Scope::Write => "write",
+            })
     };
     axum::Json(serde_json::json!({
         "tokens_required": state.tokens.enabled(),

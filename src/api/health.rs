@@ -1,5 +1,5 @@
 //! `/healthz` (the process answers), `/readyz` (the store answers and the server is not
-//! shutting down), `/metrics` (Prometheus text), `/openapi.yaml` (the API description).
+//! shutting down), `/metrics` (OpenMetrics text), `/openapi.yaml` (the API description).
 
 use std::sync::atomic::Ordering;
 
@@ -40,16 +40,14 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
 
 /// Prometheus metrics.
 pub async fn metrics(State(state): State<AppState>) -> Response {
-    let counts = match state.store.count_by_state().await {
-        Ok(c) => c,
-        Err(e) => return Problem::from(e).into_response(),
-    };
-    let named: Vec<(&str, i64)> = counts.iter().map(|(s, n)| (s.as_str(), *n)).collect();
-    (
-        [(header::CONTENT_TYPE, "text/plain; version=0.0.4")],
-        state.metrics.render(&named),
-    )
-        .into_response()
+    match super::indicator_metrics::snapshot(&state).await {
+        Ok(snap) => (
+            [(header::CONTENT_TYPE, crate::metrics::CONTENT_TYPE)],
+            state.metrics.render(&snap),
+        )
+            .into_response(),
+        Err(p) => p.into_response(),
+    }
 }
 
 /// The OpenAPI description.

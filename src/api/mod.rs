@@ -12,6 +12,7 @@ pub mod campaigns;
 pub mod dashboard;
 pub mod health;
 pub mod idempotency;
+pub mod indicator_metrics;
 pub mod jobs;
 pub mod json_body;
 pub mod mesh_stiffness;
@@ -89,6 +90,10 @@ pub struct AppShared {
     pub test_jobs: bool,
     /// Cleared when shutting down (readiness).
     pub ready: Arc<AtomicBool>,
+    /// Most assets `/metrics` exports indicators of.
+    pub metrics_max_assets: usize,
+    /// Origins allowed to call the API from a browser (CORS).
+    pub cors_origins: Vec<axum::http::HeaderValue>,
 }
 
 /// JSON bodies other than uploads are small.
@@ -190,7 +195,7 @@ pub fn route_table() -> Vec<(String, String)> {
 }
 
 /// Paths served without a token (and the dashboard's files under `/ui/`).
-pub const OPEN_PATHS: [&str; 4] = ["/", "/healthz", "/readyz", "/openapi.yaml"];
+pub const OPEN_PATHS: [&str; 5] = ["/", "/healthz", "/readyz", "/openapi.yaml", "/v1/auth"];
 
 /// Whether a path is served without a token.
 pub fn is_open(path: &str) -> bool {
@@ -205,7 +210,8 @@ pub fn router(state: AppState) -> Router {
     for (path, _, handler) in definitions() {
         app = app.route(path, handler);
     }
-    app.fallback(|| async { Problem::not_found("no such route; see /openapi.yaml") })
+    let app = app
+        .fallback(|| async { Problem::not_found("no such route; see /openapi.yaml") })
         .method_not_allowed_fallback(|| async {
             Problem::new(
                 axum::http::StatusCode::METHOD_NOT_ALLOWED,
@@ -223,7 +229,36 @@ pub fn router(state: AppState) -> Router {
             slow_body::enforce,
         ))
         .layer(middleware::from_fn_with_state(state.clone(), observe))
-        .with_state(state)
+        // JSON, CSV and SVG answers compressed for clients that accept gzip or brotli.
+        .layer(tower_http::compression::CompressionLayer::new());
+    // Outermost, so that a browser's preflight is answered before the token check.
+    let app = match cors(&state.cors_origins) {
+        Some(layer) => app.layer(layer),
+        None => app,
+    };
+    app.with_state(state)
+}
+
+/// The CORS policy for `--cors-origin`: those origins may read every route with a bearer
+/// token (no cookies are used, so no credentials mode).
+fn cors(origins: &[axum::http::HeaderValue]) -> Option<tower_http::cors::CorsLayer> {
+    use axum::http::{header, HeaderName, Method};
+    if origins.is_empty() {
+        return None;
+    }
+    Some(
+        tower_http::cors::CorsLayer::new()
+            .allow_origin(tower_http::cors::AllowOrigin::list(origins.iter().cloned()))
+            .allow_methods([Method::GET, Method::POST, Method::PATCH, Method::DELETE])
+            .allow_headers([
+                header::AUTHORIZATION,
+                header::CONTENT_TYPE,
+                header::CONTENT_ENCODING,
+                HeaderName::from_static("idempotency-key"),
+            ])
+            .expose_headers([header::LOCATION, header::RETRY_AFTER])
+            .max_age(std::time::Duration::from_secs(3600)),
+    )
 }
 
 /// Records latency per route and logs each request.

@@ -5,7 +5,6 @@ use std::path::Path;
 
 use motorgear::analysis::{analyze_records, AnalysisOptions, AnalysisReport, Outputs};
 use motorgear::diagnostics::indicators::INDICATOR_KEYS;
-use motorgear::progress::Silent;
 
 /// Arguments of `analyze`.
 #[derive(clap::Args)]
@@ -25,6 +24,11 @@ pub struct AnalyzeArgs {
     /// Include the ASA, difference, residual and regular waveforms in the JSON.
     #[arg(long)]
     waveforms: bool,
+    /// Write SVG plots into this directory: per record its waveforms (ASA and difference
+    /// signal), amplitude and order spectra with the labelled peaks; with several records,
+    /// `trend-<indicator>.svg` of FM4, M6A, Kurtosis and NA4.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<std::path::PathBuf>,
     #[command(flatten)]
     options: AnalysisOptions,
 }
@@ -36,12 +40,33 @@ pub fn run(args: AnalyzeArgs) -> Result<(), String> {
         .iter()
         .map(|f| (Path::new(f.as_str()), f.as_str()))
         .collect();
+    let plotting = args.plot.is_some();
     let outputs = Outputs {
-        spectra: args.spectra,
-        waveforms: args.waveforms,
+        spectra: args.spectra || plotting,
+        waveforms: args.waveforms || plotting,
     };
-    let report = analyze_records(&files, &args.options, args.baseline, outputs, &Silent)
-        .map_err(|e| e.to_string())?;
+    let bar = super::progress_bar::for_files(&args.files);
+    let mut report = analyze_records(
+        &files,
+        &args.options,
+        args.baseline,
+        outputs,
+        bar.progress(),
+    )
+    .map_err(|e| e.to_string())?;
+    bar.finish();
+    if let Some(dir) = &args.plot {
+        let written = super::plots::write_analysis_plots(dir, &report)?;
+        eprintln!("wrote {} plots to {}", written.len(), dir.display());
+        for r in &mut report.records {
+            if !args.spectra {
+                r.spectra = None;
+            }
+            if !args.waveforms {
+                r.waveforms = None;
+            }
+        }
+    }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let written = if args.json {

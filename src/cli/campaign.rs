@@ -9,7 +9,6 @@ use motorgear::campaign::{
     run_campaign, scratch_dir, CampaignReport, CampaignRow, CampaignSpec, PAPER_DURATION_S,
 };
 use motorgear::gear::scenario::{preset, Scenario, PRESETS};
-use motorgear::progress::Silent;
 
 /// Arguments of `campaign`.
 #[derive(clap::Args)]
@@ -128,7 +127,9 @@ fn print_table(title: &str, rows: &[CampaignRow]) {
 pub fn run(args: CampaignArgs) -> Result<(), String> {
     let spec = spec_of(&args)?;
     let dir = scratch_dir(&std::env::temp_dir());
-    let result = run_campaign(&spec, &dir, &Silent);
+    let bar = super::progress_bar::ProgressBar::start("campaign");
+    let result = run_campaign(&spec, &dir, bar.progress());
+    bar.finish();
     let _ = std::fs::remove_dir_all(&dir);
     let report: CampaignReport = result.map_err(|e| e.to_string())?;
     if args.json {

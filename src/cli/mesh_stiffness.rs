@@ -30,6 +30,10 @@ pub struct MeshStiffnessArgs {
     /// A JSON file of gear parameters (openapi.yaml `GearParams`; omitted fields default).
     #[arg(long, value_name = "FILE")]
     gear: Option<std::path::PathBuf>,
+    /// Also draw the stiffness as SVG into this file: the healthy curve and, with a crack,
+    /// the cracked one.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<std::path::PathBuf>,
     /// Print JSON: `{"angle_rad": [...], "stiffness_n_per_m": [...], "summary": {...}}`.
     #[arg(long)]
     json: bool,
@@ -54,6 +58,24 @@ pub fn run(args: MeshStiffnessArgs) -> Result<(), String> {
     let doc =
         motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)
             .map_err(|e| e.to_string())?;
+    if let Some(path) = &args.plot {
+        let cracked = (crack.level > 0.0).then_some((&doc, crack.level));
+        let healthy_crack = ToothCrack {
+            level: 0.0,
+            ..crack.clone()
+        };
+        let healthy = motorgear::gear::mesh_stiffness_report::report(
+            &params,
+            args.pair,
+            &healthy_crack,
+            args.points,
+        )
+        .map_err(|e| e.to_string())?;
+        let svg = motorgear::plot::figures::mesh_stiffness_figure(&healthy, cracked)
+            .map_err(|e| e.to_string())?;
+        super::plots::write_svg(path, &svg)?;
+        eprintln!("wrote {}", path.display());
+    }
     if args.json {
         super::emit(&serde_json::to_string(&doc).map_err(|e| e.to_string())?)?;
     } else {

@@ -3,7 +3,10 @@
 pub mod analyze;
 pub mod campaign;
 pub mod frequencies;
+pub mod healthcheck;
 pub mod mesh_stiffness;
+pub mod plots;
+pub mod progress_bar;
 pub mod simulate;
 pub mod torque_speed;
 

@@ -33,6 +33,9 @@ pub struct SimulateArgs {
     /// Write the time series here (CSV with a header row).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Write one SVG per simulated column (against time) into this directory.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
     /// Print the scenario that would run (after presets and overrides) as JSON and stop.
     #[arg(long)]
     print_scenario: bool,
@@ -71,10 +74,16 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         super::emit(&serde_json::to_string_pretty(&scenario).map_err(|e| e.to_string())?)?;
         return Ok(());
     }
-    if args.out.is_none() && !args.json {
-        return Err("nothing to do: give --out FILE.csv and/or --json".into());
+    if args.out.is_none() && !args.json && args.plot.is_none() {
+        return Err("nothing to do: give --out FILE.csv, --plot DIR and/or --json".into());
     }
-    let run = simulate(&scenario, &Silent).map_err(|e| e.to_string())?;
+    let bar = super::progress_bar::ProgressBar::start("simulating");
+    let run = simulate(&scenario, bar.progress()).map_err(|e| e.to_string())?;
+    bar.finish();
+    if let Some(dir) = &args.plot {
+        let written = super::plots::write_series_plots(dir, &scenario.name, &run.table)?;
+        eprintln!("wrote {} plots to {}", written.len(), dir.display());
+    }
     let mut diagnostics = None;
     if let Some(path) = &args.out {
         let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -4,6 +4,7 @@
 
 use serde_json::Value;
 
+use crate::analysis::report::{SpectraReport, Waveforms};
 use crate::gear::mesh_stiffness_report::MeshStiffnessReport;
 
 use super::{
@@ -112,6 +113,20 @@ fn on_psd(peaks: Vec<Peak>, f: &[f64], psd: &[f64]) -> Vec<Peak> {
             })
         })
         .collect()
+}
+
+/// A record's spectra and waveforms as the spectra document [`record_figure`] reads (the
+/// form the service stores them in: the spectra's fields and `waveforms`).
+pub fn record_plot_data(spectra: Option<&SpectraReport>, waveforms: Option<&Waveforms>) -> Value {
+    let mut doc = spectra
+        .and_then(|s| serde_json::to_value(s).ok())
+        .unwrap_or_else(|| Value::Object(Default::default()));
+    if let (Some(w), Some(obj)) = (waveforms, doc.as_object_mut()) {
+        if let Ok(v) = serde_json::to_value(w) {
+            obj.insert("waveforms".into(), v);
+        }
+    }
+    doc
 }
 
 /// Draws a record figure from its record object (`report`: peaks, `asa.target`) and its

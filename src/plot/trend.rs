@@ -99,6 +99,8 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
         .chain(band.iter().flat_map(|b| [b.1, b.2]));
     let (y0, y1) = extent(ys).unwrap_or((0.0, 1.0));
     let (y0, y1) = padded(y0, y1, 0.08);
+    // Room above the data for the legend (upper left), so that it never hides a point.
+    let y1 = y1 + 0.3 * (y1 - y0);
     let span = t1 - t0;
     svg(p.size, |root| {
         let title = format!("{}: {} trend", p.title, p.indicator);
@@ -119,7 +121,13 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
         let axis = p.axis;
         let x_fmt = move |x: &f64| match axis {
             TrendAxis::MeasuredAt => date_label(*x, span),
-            TrendAxis::Order => format!("{x:.0}"),
+            // Records are counted: label whole positions only.
+            TrendAxis::Order if (x - x.round()).abs() < 1e-9 => format!("{x:.0}"),
+            TrendAxis::Order => String::new(),
+        };
+        let x_labels = match axis {
+            TrendAxis::MeasuredAt => 7,
+            TrendAxis::Order => 12,
         };
         let x_title = match axis {
             TrendAxis::MeasuredAt => "measured at (UTC)",
@@ -132,18 +140,19 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
             Some(m) => {
                 let to_ratio = |y: f64| (y - m) / m * 100.0;
                 let mut chart = chart.set_secondary_coord(t0..t1, to_ratio(y0)..to_ratio(y1));
-                chart
-                    .configure_mesh()
-                    .x_desc(x_title)
+                let mut mesh = chart.configure_mesh();
+                mesh.x_desc(x_title)
                     .y_desc(y_title.as_str())
                     .x_label_formatter(&x_fmt)
                     .y_label_formatter(&y_fmt)
                     .axis_desc_style(axis_label())
                     .label_style(tick_label())
-                    .x_labels(7)
-                    .light_line_style(WHITE.mix(0.0))
-                    .draw()
-                    .map_err(drawing)?;
+                    .x_labels(x_labels)
+                    .light_line_style(WHITE.mix(0.0));
+                if axis == TrendAxis::Order {
+                    mesh.disable_x_mesh();
+                }
+                mesh.draw().map_err(drawing)?;
                 chart
                     .configure_secondary_axes()
                     .y_desc("IRatio (%) against the baseline mean")
@@ -156,18 +165,19 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
             }
             None => {
                 let mut chart = chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(x_title)
+                let mut mesh = chart.configure_mesh();
+                mesh.x_desc(x_title)
                     .y_desc(y_title.as_str())
                     .x_label_formatter(&x_fmt)
                     .y_label_formatter(&y_fmt)
                     .axis_desc_style(axis_label())
                     .label_style(tick_label())
-                    .x_labels(7)
-                    .light_line_style(WHITE.mix(0.0))
-                    .draw()
-                    .map_err(drawing)?;
+                    .x_labels(x_labels)
+                    .light_line_style(WHITE.mix(0.0));
+                if axis == TrendAxis::Order {
+                    mesh.disable_x_mesh();
+                }
+                mesh.draw().map_err(drawing)?;
                 draw_content(&mut chart, &pts, band, (t0, t1))
             }
         }

@@ -88,6 +88,15 @@ pub struct ServeArgs {
     /// IRatio (%) of FM4 or M6A at or above which an asset's status is `alarm`.
     #[arg(long, default_value_t = 300.0, value_name = "PERCENT")]
     pub iratio_alarm_percent: f64,
+    /// Most assets whose latest indicators `/metrics` exports (in name order; the count of
+    /// the others is `motorgear_indicator_assets_omitted`), bounding its series to
+    /// assets × channels × indicators.
+    #[arg(long, default_value_t = 1000, value_name = "N")]
+    pub metrics_max_assets: usize,
+    /// An origin (`https://grafana.example.com`) whose pages may call the API from a
+    /// browser (CORS); repeatable. None by default: only the built-in dashboard.
+    #[arg(long = "cors-origin", value_name = "ORIGIN", value_parser = parse_origin)]
+    pub cors_origins: Vec<axum::http::HeaderValue>,
     /// Interval of the data directory's upkeep: the retention rule and the orphan sweep (s).
     #[arg(long, default_value_t = 600.0, value_name = "SECONDS")]
     pub sweep_interval_seconds: f64,
@@ -117,6 +126,24 @@ pub fn parse_size(s: &str) -> Result<u64, String> {
         .ok_or_else(|| format!("size {s:?} out of range"))
 }
 
+/// Parses a CORS origin: `scheme://host[:port]`, no path.
+pub fn parse_origin(s: &str) -> Result<axum::http::HeaderValue, String> {
+    let rest = s
+        .strip_prefix("https://")
+        .or_else(|| s.strip_prefix("http://"))
+        .ok_or_else(|| format!("origin {s:?} must start with http:// or https://"))?;
+    let ok = !rest.is_empty()
+        && rest
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'-' | b':' | b'[' | b']'));
+    if !ok {
+        return Err(format!(
+            "origin {s:?} must be scheme://host[:port] with no path, as a browser sends it"
+        ));
+    }
+    axum::http::HeaderValue::from_str(s).map_err(|e| format!("origin {s:?}: {e}"))
+}
+
 /// A duration option: positive, finite, at most a year.
 pub fn seconds(name: &str, v: f64) -> Result<std::time::Duration, String> {
     if v.is_finite() && v > 0.0 && v <= 366.0 * 86400.0 {
@@ -140,6 +167,21 @@ mod tests {
         assert!(parse_size("0").is_err());
         assert!(parse_size("1T").is_err());
         assert!(parse_size("lots").is_err());
+    }
+
+    #[test]
+    fn origins() {
+        assert!(parse_origin("https://grafana.example.com").is_ok());
+        assert!(parse_origin("http://127.0.0.1:3000").is_ok());
+        for bad in [
+            "grafana.example.com",
+            "https://x/path",
+            "https://",
+            "ftp://x",
+            "https://a b",
+        ] {
+            assert!(parse_origin(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

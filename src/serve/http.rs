@@ -20,7 +20,6 @@
 
 use std::future::Future;
 use std::pin::pin;
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -93,7 +92,7 @@ pub async fn serve(
                 serve_connection(stream, app.clone(), &limits, open, &graceful);
             }
             Err(_) => {
-                metrics.connections_refused.fetch_add(1, Ordering::Relaxed);
+                metrics.connections_refused.inc();
                 tokio::spawn(refuse(stream));
             }
         }
@@ -124,7 +123,7 @@ struct OpenConnection {
 
 impl OpenConnection {
     fn new(metrics: &Arc<Metrics>, permit: OwnedSemaphorePermit) -> OpenConnection {
-        metrics.connections_open.fetch_add(1, Ordering::Relaxed);
+        metrics.connections_open.inc();
         OpenConnection {
             metrics: metrics.clone(),
             _permit: permit,
@@ -134,9 +133,7 @@ impl OpenConnection {
 
 impl Drop for OpenConnection {
     fn drop(&mut self) {
-        self.metrics
-            .connections_open
-            .fetch_sub(1, Ordering::Relaxed);
+        self.metrics.connections_open.dec();
     }
 }
 

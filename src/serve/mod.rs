@@ -178,6 +178,8 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         },
         test_jobs,
         ready: ready.clone(),
+        metrics_max_assets: args.metrics_max_assets,
+        cors_origins: args.cors_origins.clone(),
     });
     let app = api::router(state);
     let listener = tokio::net::TcpListener::bind(args.listen)
