@@ -112,7 +112,11 @@ fn analyze_plots_each_record_and_the_trends_of_several() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     assert!(!one.join("trend-fm4.svg").exists());
     // Without fs there is no amplitude spectrum: said, and the other plots are drawn.
-    assert!(run.stderr.contains("no amplitude plot"), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("no amplitude plot") && run.stderr.contains("(1 record)"),
+        "{}",
+        run.stderr
+    );
     assert!(one.join("gfd_healthy_30hz_load0-a1-order.svg").exists());
     // Every machine option given: no warning about them.
     let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();

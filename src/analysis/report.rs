@@ -1,5 +1,5 @@
-//! The JSON output contract of `motorgear analyze --json` (documented field by field in the
-//! README) and of the service's analysis results.
+//! The JSON output contract of `motorgear analyze --json` (documented field by field in
+//! `docs/cli.md`) and of the service's analysis results.
 
 use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};

@@ -15,7 +15,7 @@ pub struct AnalyzeArgs {
     /// The first K files are the healthy baseline for IRatio (eq 14).
     #[arg(long, default_value_t = 0, value_name = "K")]
     baseline: usize,
-    /// Print the JSON report (the output contract in the README) instead of a table.
+    /// Print the JSON report (the output contract in docs/cli.md) instead of a table.
     #[arg(long)]
     json: bool,
     /// Include the amplitude spectrum, Welch PSD and order spectrum in the JSON.

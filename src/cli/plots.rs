@@ -54,6 +54,8 @@ fn stem(r: &RecordReport) -> String {
 /// report must carry spectra and waveforms. Returns the files written.
 pub fn write_analysis_plots(dir: &Path, report: &AnalysisReport) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
+    // Figures a record cannot have (no amplitude spectrum without fs), said once per reason.
+    let mut skipped: Vec<(String, usize)> = Vec::new();
     for r in &report.records {
         let data = record_plot_data(r.spectra.as_ref(), r.waveforms.as_ref());
         let summary = serde_json::to_value(r).map_err(|e| e.to_string())?;
@@ -70,9 +72,18 @@ pub fn write_analysis_plots(dir: &Path, report: &AnalysisReport) -> Result<Vec<P
                     written.push(path);
                 }
                 // A record without fs has no amplitude spectrum: say so, draw the rest.
-                Err(e) => eprintln!("{}: no {} plot: {e}", r.file, fig.name()),
+                Err(e) => {
+                    let why = format!("no {} plot: {e}", fig.name());
+                    match skipped.iter_mut().find(|(w, _)| *w == why) {
+                        Some((_, n)) => *n += 1,
+                        None => skipped.push((why, 1)),
+                    }
+                }
             }
         }
+    }
+    for (why, n) in skipped {
+        eprintln!("{why} ({n} record{})", if n == 1 { "" } else { "s" });
     }
     let channels: Vec<&str> = {
         let mut c: Vec<&str> = report.records.iter().map(|r| r.channel.as_str()).collect();
