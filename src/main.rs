@@ -68,8 +68,23 @@ fn serve(args: motorgear::serve::ServeArgs) -> Result<(), String> {
     result
 }
 
+/// Restores the default action of SIGPIPE (Rust ignores it), so that a command whose reader
+/// closed the pipe early (`motorgear frequencies | head`) ends quietly, as Unix tools do,
+/// instead of a panic in `println!`. Not for `serve`, which writes to sockets whose peers
+/// may go away at any time.
+fn default_sigpipe() {
+    // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::Serve(_)) {
+        default_sigpipe();
+    }
     let result = match cli.command {
         Command::Analyze(a) => cli::analyze::run(*a),
         Command::Frequencies(f) => cli::frequencies::run(f),

@@ -33,7 +33,8 @@ pub const MAX_SERVICE_DURATION_S: f64 = 60.0;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationRequest {
-    /// A preset (`g0`, `g25`, `g50`, `g75`) to start from.
+    /// A preset to start from: `g0`, `g25`, `g50`, `g75` (decoupled) or `b0g0`, `b1g0`,
+    /// `b1g25`, `b1g75`, `b0g25`, `b0g75` (coupled).
     #[serde(default)]
     preset: Option<String>,
     /// A scenario (fields not given take their defaults); not with `preset`.

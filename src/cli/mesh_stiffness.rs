@@ -34,7 +34,7 @@ pub struct MeshStiffnessArgs {
     /// the cracked one.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<std::path::PathBuf>,
-    /// Print JSON: `{"angle_rad": [...], "stiffness_n_per_m": [...], "summary": {...}}`.
+    /// Print JSON: `{"pair": ..., "angle_rad": [...], "stiffness_n_per_m": [...], "summary": {...}}`.
     #[arg(long)]
     json: bool,
 }

@@ -21,8 +21,9 @@
 //!
 //! Geometry of a section is parameterised by τ = tan α_r (the roll angle of the involute point,
 //! α_r its pressure angle), which keeps every integrand smooth down to the base circle.
-//! Integrals use 32-point Gauss-Legendre on each smooth piece (split at the crack's reach),
-//! accurate to far better than 1e-6 relative (checked in the tests against doubled panels).
+//! Integrals use 16-point Gauss-Legendre (`GL_ORDER`) on each smooth piece (split at the
+//! crack's reach), accurate to far better than 1e-6 relative (checked in the tests against
+//! doubled panels).
 
 use std::f64::consts::PI;
 use std::sync::OnceLock;
