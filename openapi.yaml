@@ -1485,11 +1485,11 @@ components:
     RecordLimit:
       name: limit
       in: query
-      description: Page size.
+      description: Page size (the dashboard reads an asset's records 1000 at a time).
       schema:
         type: integer
         minimum: 1
-        maximum: 500
+        maximum: 1000
         default: 100
     TrendIndicators:
       name: indicator

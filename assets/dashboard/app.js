@@ -42,15 +42,20 @@
   const FINAL = new Set(['succeeded', 'failed', 'cancelled']);
   const ASSET_RE = /^[A-Za-z0-9_-][A-Za-z0-9._-]{0,127}$/;
 
-  const app = { auth: null, thresholds: null, ctx: null };
+  const app = { auth: null, thresholds: null, ctx: null, early: null };
 
   // ---------------------------------------------------------------- DOM helpers
 
+  // Appends children (nested arrays flattened; null, undefined and false skipped; anything
+  // that is not a node as a text node).
+  function appendKid(el, k) {
+    if (k === null || k === undefined || k === false) return;
+    if (Array.isArray(k)) { for (const x of k) appendKid(el, x); return; }
+    el.appendChild(k instanceof Node ? k : document.createTextNode(String(k)));
+  }
+
   function append(el, kids) {
-    for (const k of kids.flat(Infinity)) {
-      if (k === null || k === undefined || k === false) continue;
-      el.append(k instanceof Node ? k : document.createTextNode(String(k)));
-    }
+    for (const k of kids) appendKid(el, k);
     return el;
   }
 
@@ -59,7 +64,8 @@
   function h(tag, props, ...kids) {
     const el = document.createElement(tag);
     if (props) {
-      for (const [k, v] of Object.entries(props)) {
+      for (const k in props) {
+        const v = props[k];
         if (v === undefined || v === null || v === false) continue;
         if (k === 'class') el.className = Array.isArray(v) ? v.filter(Boolean).join(' ') : v;
         else if (k === 'text') el.textContent = String(v);
@@ -76,7 +82,8 @@
   function s(tag, attrs, ...kids) {
     const el = document.createElementNS(SVGNS, tag);
     if (attrs) {
-      for (const [k, v] of Object.entries(attrs)) {
+      for (const k in attrs) {
+        const v = attrs[k];
         if (v === undefined || v === null || v === false) continue;
         el.setAttribute(k, String(v));
       }
@@ -175,6 +182,16 @@
       if (t) sessionStorage.setItem(TOKEN_KEY, t); else sessionStorage.removeItem(TOKEN_KEY);
     } catch (_) { /* storage unavailable */ }
   }
+  // Whether this tab learnt that the server needs no token (its last /v1/auth said so).
+  const OPEN_KEY = 'motorgear-open';
+  function knownOpen() {
+    try { return sessionStorage.getItem(OPEN_KEY) === '1'; } catch (_) { return false; }
+  }
+  function setKnownOpen(open) {
+    try {
+      if (open) sessionStorage.setItem(OPEN_KEY, '1'); else sessionStorage.removeItem(OPEN_KEY);
+    } catch (_) { /* storage unavailable */ }
+  }
   function authHeaders() {
     const t = getToken();
     return t ? { Authorization: `Bearer ${t}` } : {};
@@ -212,6 +229,12 @@
   // fetch with the token; throws ApiError for non-2xx (a 401 also drops the token and
   // brings back the prompt). opts: method, json, body, signal, raw (return the Response).
   async function api(path, opts = {}) {
+    // The page's first request, started beside the token check (route): its answer, once.
+    if (app.early && app.early.path === path && !opts.method && !opts.raw && opts.json === undefined && opts.body === undefined) {
+      const { promise } = app.early;
+      app.early = null;
+      return promise.catch((e) => { if (e && e.status === 401) return api(path, opts); throw e; });
+    }
     const headers = Object.assign({}, authHeaders(), opts.headers || {});
     let body = opts.body;
     if (opts.json !== undefined) {
@@ -412,6 +435,15 @@
     history.replaceState(null, '', `#${base}${qs ? `?${qs}` : ''}`);
   }
 
+  // The first GET a page makes (see route).
+  function firstRequest(r) {
+    if (r.page === 'assets' || r.page === 'asset') return '/v1/assets';
+    if (r.page === 'record') return `/v1/assets/${enc(r.asset)}/records/${enc(r.id)}`;
+    if (r.page === 'jobs') return jobsPath(jobsFilter(r.query));
+    if (r.page === 'job') return `/v1/jobs/${enc(r.id)}`;
+    return null;
+  }
+
   let routeSeq = 0;
   async function route() {
     const seq = ++routeSeq;
@@ -422,11 +454,22 @@
     const main = $('#main');
     const r = parseRoute();
     setNav(r.page);
+    app.early = null;
     if (!app.auth) {
+      // The page's first request goes beside the token check instead of after it, when it
+      // cannot be refused for want of a token: the tab holds one (only a token that has
+      // just become invalid then gets a 401), or this server needs none.
+      const first = firstRequest(r);
+      if (first && (getToken() || knownOpen())) {
+        const promise = api(first, { noAuthRedirect: true, signal: ctx.signal });
+        promise.catch(() => {});
+        app.early = { path: first, promise };
+      }
       try {
         // /v1/auth is open: without a valid token it answers scope null (no 401 to log).
         const who = await api('/v1/auth', { noAuthRedirect: true, signal: ctx.signal });
         if (seq !== routeSeq) return;
+        setKnownOpen(who.tokens_required === false);
         if (!who.scope) {
           if (getToken()) { setToken(''); app.authMessage = 'The stored token is no longer valid; sign in again.'; }
           renderAuthArea(); renderTokenPrompt(ctx, main); return;
@@ -611,7 +654,7 @@
     const out = [];
     let cursor = null;
     for (let i = 0; i < 200; i++) {
-      const q = new URLSearchParams({ limit: '500' });
+      const q = new URLSearchParams({ limit: '1000' });
       if (cursor) q.set('cursor', cursor);
       const page = await api(`/v1/assets/${enc(asset)}/records?${q}`, { signal: ctx.signal });
       out.push(...page.records);
@@ -639,13 +682,25 @@
       return;
     }
 
-    // The asset list first: a new (not yet existing) asset then needs no 404 from the records.
+    // The records and, unless the address names a channel, the trend of the asset's first
+    // analysed channel (the server's default) are asked for together; loadTrend takes that
+    // trend when the records agree on the channel (they do, but for ties in time), and asks
+    // again if not. They wait for the asset list, so that a new (not yet existing) asset
+    // gets no 404 from the records.
     const assets = await fetchAssets(ctx);
     if (!ctx.alive) return;
     st.assetInfo = (assets.assets || []).find((a) => a.name === asset) || null;
     let missing = !st.assetInfo;
-    st.records = missing ? [] : await fetchAllRecords(ctx, asset).catch((e) => { if (e.status === 404) { missing = true; return []; } throw e; });
-    if (!ctx.alive) return;
+    const wantChannel = st.channel;
+    let prefetched = null;
+    let recordsP = null;
+    if (!missing) {
+      recordsP = fetchAllRecords(ctx, asset).then((records) => ({ records }), (error) => ({ error }));
+      if (!st.channel) {
+        prefetched = api(`/v1/assets/${enc(asset)}/trend?${trendKeys()}`, { signal: ctx.signal })
+          .then((trend) => ({ trend }), (error) => ({ error }));
+      }
+    }
 
     clear(main);
     const head = h('div', { class: 'page-head' });
@@ -675,14 +730,24 @@
       return seen;
     }
 
+    // The indicators of a trend request: the one shown, and those of the records table.
+    function trendKeys() {
+      const keys = [st.indicator, 'fm4', 'm6a', 'kurtosis'].filter((k, i, arr) => arr.indexOf(k) === i);
+      const q = new URLSearchParams();
+      for (const k of keys) q.append('indicator', k);
+      return q;
+    }
+
     async function loadTrend() {
       st.channels = channelsOf(st.records);
       if (st.channel && !st.channels.includes(st.channel)) st.channel = null;
       if (!st.channel) st.channel = st.channels[0] || null;
+      const early = prefetched ? await prefetched : null;
+      prefetched = null;
+      if (!ctx.alive) return;
       if (!st.channel) { st.trend = null; return; }
-      const keys = [st.indicator, 'fm4', 'm6a', 'kurtosis'].filter((k, i, arr) => arr.indexOf(k) === i);
-      const q = new URLSearchParams();
-      for (const k of keys) q.append('indicator', k);
+      if (early && early.trend && early.trend.channel === st.channel) { st.trend = early.trend; return; }
+      const q = trendKeys();
       q.set('channel', st.channel);
       st.trend = await api(`/v1/assets/${enc(asset)}/trend?${q}`, { signal: ctx.signal });
     }
@@ -729,7 +794,9 @@
       h('img', { class: 'plot server-trend', src: serverPlotUrl, alt: `server-rendered ${IND_NAME[st.indicator]} trend` }));
     }
 
+    let trendDrawn = null;
     function renderTrend() {
+      trendDrawn = st.trend;
       clear(trendPanelBody);
       clear(trendStats);
       if (!st.trend || !st.trend.channel) {
@@ -760,7 +827,8 @@
       if (!ctx.alive) return;
       setQuery({ indicator: st.indicator !== 'fm4' ? st.indicator : null, channel: st.channel && st.channel !== st.channels[0] ? st.channel : null });
       renderControls();
-      renderTrend();
+      // A trend drawn already (while the records were coming) is not drawn again.
+      if (!st.trend || st.trend !== trendDrawn) renderTrend();
       clear(serverPlot);
     }
 
@@ -775,41 +843,101 @@
       const trendById = new Map();
       if (st.trend && st.trend.channel === st.channel) for (const p of st.trend.points) trendById.set(p.record_id, p);
       const write = canWrite();
-      const frag = document.createDocumentFragment();
+      // Rows are clones of a built row, then filled in (thousands of rows: building each
+      // cell with h() was most of the script's time). One built row per baseline flag,
+      // channel list and job state, which most rows share; the same elements, classes and
+      // text as built one by one.
+      const tpls = new Map();
+      const tplFor = (baseline, chans, state) => {
+        const names = chans.map((c) => c.channel).join(', ');
+        const key = `${baseline}\u0000${names}\u0000${state}`;
+        let tpl = tpls.get(key);
+        if (!tpl) {
+          tpl = h('tr', { class: baseline ? 'is-baseline' : '' },
+            h('td', { class: 'time col-measured' }, h('a', null, '')),
+            h('td', { class: 'col-label' }, h('a', { class: 'label-link' }, '')),
+            h('td', { class: 'col-channels', title: names }, channelList(chans)),
+            h('td', { class: 'num col-fm4' }, ''),
+            h('td', { class: 'num iratio col-fm4-iratio' }, ''),
+            h('td', { class: 'num col-m6a' }, ''),
+            h('td', { class: 'num iratio col-m6a-iratio' }, ''),
+            h('td', { class: 'num col-kurtosis' }, ''),
+            h('td', { class: 'col-baseline' }, baseline ? h('span', { class: 'badge badge-baseline' }, 'baseline') : h('span', { class: 'muted' }, '—')),
+            h('td', { class: 'col-job' }, state === null ? '—' : h('a', { class: 'plain' }, stateBadge(state))),
+            write ? h('td', { class: 'col-actions' },
+              h('button', { type: 'button', class: 'btn btn-small baseline-toggle', dataset: { baseline: String(baseline) } }, baseline ? 'Unset baseline' : 'Set baseline'),
+              h('button', { type: 'button', class: 'btn btn-small btn-danger delete', title: 'Delete this record' }, 'Delete')) : null);
+          tpls.set(key, tpl);
+        }
+        return tpl;
+      };
+      const noLabel = h('span', { class: 'muted' }, '(no label)');
+      const level = (cell, v) => { const l = iratioLevel(v); if (l) cell.classList.add(l); };
+      // Bodies of 20 rows: the style sheet lays out only those in view (content-visibility).
+      const bodies = [];
       for (let i = n - 1; i >= 0; i--) {
+        if ((n - 1 - i) % 20 === 0) bodies.push(h('tbody'));
         const rec = st.records[i];
-        const chan = (rec.channels || []).find((c) => c.channel === st.channel) || (rec.channels || [])[0];
+        const chans = rec.channels || [];
+        const chan = chans.find((c) => c.channel === st.channel) || chans[0];
         const ind = chan ? chan.indicators : rec.indicators;
         const tp = trendById.get(rec.id);
         const ir = (k) => (tp && tp.iratios_percent ? tp.iratios_percent[k] : (tp && k === st.trend.indicator ? tp.iratio_percent : null));
         const fm4i = ir('fm4');
         const m6ai = ir('m6a');
-        const jobState = rec.job ? rec.job.state : 'unknown';
-        frag.append(h('tr', { dataset: { record: rec.id }, class: rec.baseline ? 'is-baseline' : '' },
-          h('td', { class: 'time col-measured' }, h('a', { href: recordHref(asset, rec.id) }, fmtTime(rec.measured_at))),
-          h('td', { class: 'col-label' }, h('a', { href: recordHref(asset, rec.id), class: 'label-link' }, rec.label === null || rec.label === undefined ? h('span', { class: 'muted' }, '(no label)') : rec.label)),
-          h('td', { class: 'col-channels', title: (rec.channels || []).map((c) => c.channel).join(', ') }, channelList(rec.channels || [])),
-          h('td', { class: 'num col-fm4' }, fmtNum(ind ? ind.fm4 : null)),
-          h('td', { class: ['num iratio col-fm4-iratio', iratioLevel(fm4i)] }, fmtPct(fm4i)),
-          h('td', { class: 'num col-m6a' }, fmtNum(ind ? ind.m6a : null)),
-          h('td', { class: ['num iratio col-m6a-iratio', iratioLevel(m6ai)] }, fmtPct(m6ai)),
-          h('td', { class: 'num col-kurtosis' }, fmtNum(ind ? ind.kurtosis : null)),
-          h('td', { class: 'col-baseline' }, rec.baseline ? h('span', { class: 'badge badge-baseline' }, 'baseline') : h('span', { class: 'muted' }, '—')),
-          h('td', { class: 'col-job' }, rec.job ? h('a', { href: jobHref(rec.job.id), class: 'plain' }, stateBadge(jobState)) : '—'),
-          write ? h('td', { class: 'col-actions' },
-            h('button', { type: 'button', class: 'btn btn-small baseline-toggle', dataset: { baseline: String(rec.baseline) } }, rec.baseline ? 'Unset baseline' : 'Set baseline'),
-            h('button', { type: 'button', class: 'btn btn-small btn-danger delete', title: 'Delete this record' }, 'Delete')) : null));
+        const href = recordHref(asset, rec.id);
+        const tr = tplFor(!!rec.baseline, chans, rec.job ? rec.job.state : null).cloneNode(true);
+        const td = tr.children;
+        tr.setAttribute('data-record', rec.id);
+        const when = td[0].firstChild;
+        when.setAttribute('href', href);
+        when.firstChild.data = fmtTime(rec.measured_at);
+        const lbl = td[1].firstChild;
+        lbl.setAttribute('href', href);
+        if (rec.label === null || rec.label === undefined) lbl.replaceChild(noLabel.cloneNode(true), lbl.firstChild);
+        else lbl.firstChild.data = rec.label;
+        td[3].firstChild.data = fmtNum(ind ? ind.fm4 : null);
+        level(td[4], fm4i);
+        td[4].firstChild.data = fmtPct(fm4i);
+        td[5].firstChild.data = fmtNum(ind ? ind.m6a : null);
+        level(td[6], m6ai);
+        td[6].firstChild.data = fmtPct(m6ai);
+        td[7].firstChild.data = fmtNum(ind ? ind.kurtosis : null);
+        if (rec.job) td[9].firstChild.setAttribute('href', jobHref(rec.job.id));
+        bodies[bodies.length - 1].appendChild(tr);
       }
-      const table = h('table', { id: 'records', class: 'data' },
+      const table = h('table', { id: 'records', class: ['data', write ? 'with-actions' : ''] },
         h('thead', null, h('tr', null,
           h('th', null, 'Measured at (UTC)'), h('th', null, 'Label'), h('th', null, 'Channels'),
           h('th', { class: 'num' }, 'FM4'), h('th', { class: 'num' }, 'IRatio FM4'),
           h('th', { class: 'num' }, 'M6A'), h('th', { class: 'num' }, 'IRatio M6A'),
           h('th', { class: 'num' }, 'Kurtosis'), h('th', null, 'Baseline'), h('th', null, 'Analysis'),
           write ? h('th', null, 'Actions') : null)),
-        h('tbody', null, frag));
+        bodies);
       if (write) table.addEventListener('click', onRecordAction);
-      recordsBody.append(h('div', { class: 'table-wrap scroll-y' }, table));
+      const wrap = h('div', { class: 'table-wrap scroll-y' }, table);
+      recordsBody.append(wrap);
+      // Bodies past the first two (more than the scrolled view shows) are laid out once the
+      // page is idle (or at the first scroll), not with the rest of the page: Chrome prepares
+      // three more around the view, which would double the page's first layout.
+      const later = bodies.slice(2);
+      for (const b of later) b.className = 'later';
+      if (later.length) {
+        let woken = false;
+        const wake = () => {
+          if (woken || !ctx.alive) return;
+          woken = true;
+          wrap.removeEventListener('scroll', wake);
+          for (const b of later) b.classList.remove('later');
+        };
+        wrap.addEventListener('scroll', wake, { passive: true });
+        if (window.requestIdleCallback) {
+          const id = requestIdleCallback(wake, { timeout: 1000 });
+          ctx.cleanups.push(() => cancelIdleCallback(id));
+        } else {
+          ctx.later(wake, 100);
+        }
+      }
     }
 
     const onRecordAction = guard(ctx, async (ev) => {
@@ -850,15 +978,36 @@
       renderRecords();
     }
 
-    renderHead();
     const trendPanel = panel([h('h2', null, 'Fault trend'), trendControls], trendPanelBody, trendStats, serverPlot);
     main.append(trendPanel);
     main.append(panel([h('h2', null, 'Records'), recordsCount], recordsBody));
-    if (canWrite()) main.append(uploadPanel(ctx, asset, reload));
-    else if (missing) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
+
+    // The trend usually comes first (it is the smaller answer): it is then drawn while the
+    // records are still on their way (and kept when they agree on its channel).
+    if (prefetched) {
+      const first = await Promise.race([prefetched, recordsP.then(() => null)]);
+      if (!ctx.alive) return;
+      if (first && first.trend && first.trend.channel) {
+        st.trend = first.trend;
+        st.channel = first.trend.channel;
+        st.channels = [st.channel];
+        renderControls();
+        renderTrend();
+      }
+    }
+    const got = recordsP ? await recordsP : { records: [] };
+    if (!ctx.alive) return;
+    if (got.error && got.error.status !== 404) throw got.error;
+    if (got.error) missing = true;
+    st.records = got.records || [];
+    st.channel = wantChannel;
+    renderHead();
 
     await refreshTrend();
     renderRecords();
+    // After the trend, whose width is measured (a layout of what the page holds by then).
+    if (canWrite()) main.append(uploadPanel(ctx, asset, reload));
+    else if (missing) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
 
     let resizeTimer = null;
     const onResize = () => {
@@ -1070,13 +1219,15 @@
     const circles = [];
     const band = mean !== null && mean !== undefined && std !== null && std !== undefined ? [mean - 3 * std, mean + 3 * std] : null;
     const rPt = valued.length > 300 ? 2.5 : valued.length > 100 ? 3 : 4;
+    const dot = s('circle', { tabindex: 0 });
     for (const p of valued) {
       const out = band && (p.value < band[0] || p.value > band[1]);
-      const c = s('circle', {
-        class: ['point', p.baseline ? 'baseline' : '', out ? 'outside' : ''].filter(Boolean).join(' '),
-        cx: X(p.t).toFixed(1), cy: Y(p.value).toFixed(1), r: p.baseline ? rPt + 1.5 : rPt,
-        'data-record': p.record_id, tabindex: 0,
-      });
+      const c = dot.cloneNode(false);
+      c.setAttribute('class', p.baseline ? (out ? 'point baseline outside' : 'point baseline') : (out ? 'point outside' : 'point'));
+      c.setAttribute('cx', X(p.t).toFixed(1));
+      c.setAttribute('cy', Y(p.value).toFixed(1));
+      c.setAttribute('r', String(p.baseline ? rPt + 1.5 : rPt));
+      c.setAttribute('data-record', p.record_id);
       c.__p = p;
       circles.push(c);
       gPts.append(c);
@@ -1443,11 +1594,17 @@
     const base = `/v1/assets/${enc(asset)}/records/${enc(id)}`;
     const rec = await api(base, { signal: ctx.signal });
     if (!ctx.alive) return;
-    const job = await api(`/v1/jobs/${enc(rec.job.id)}`, { signal: ctx.signal }).catch((e) => { if (e.status === 404) return null; throw e; });
-    if (!ctx.alive) return;
-    if (!app.thresholds) await fetchAssets(ctx).catch(() => null);
     const channels = (rec.channels || []).map((c) => c.channel);
     const st = { channel: channels.includes(r.query.get('channel')) ? r.query.get('channel') : channels[0] || null, log: r.query.get('log') === 'true' };
+    const analysed = rec.job.state === 'succeeded' && channels.length > 0;
+    // Everything else the page needs is asked for at once: the job, the thresholds, and
+    // (once analysed) the channel's current IRatios and its plots.
+    const early = analysed ? prefetchChannel(rec.channels.find((c) => c.channel === st.channel) || rec.channels[0]) : null;
+    const [job] = await Promise.all([
+      api(`/v1/jobs/${enc(rec.job.id)}`, { signal: ctx.signal }).catch((e) => { if (e.status === 404) return null; throw e; }),
+      app.thresholds ? null : fetchAssets(ctx).catch(() => null),
+    ]);
+    if (!ctx.alive) return;
     const title = rec.label === null || rec.label === undefined || rec.label === '' ? `Record ${shortId(rec.id)}` : rec.label;
     document.title = `${title} · ${asset} · motorgear`;
 
@@ -1496,16 +1653,40 @@
 
     // Current IRatios (against today's baseline) from the trend of every indicator.
     const body = h('div');
+
+    // A plot's SVG as a blob (the token cannot go in an image's URL).
+    function plotBlob(channel, kind, log) {
+      const q = new URLSearchParams({ kind, channel });
+      if (log && kind !== 'waveforms') q.set('log', 'true');
+      return api(`${base}/plot.svg?${q}`, { raw: true, signal: ctx.signal }).then((resp) => resp.blob());
+    }
+
+    // A channel's current IRatios (the trend point of this record alone: `from` and `to` at
+    // its measurement time, the server evaluating the whole history) and its plots, asked
+    // for together. Failures are handled where the results are used.
+    function prefetchChannel(chan) {
+      const q = new URLSearchParams({ indicator: INDICATORS.map(([k]) => k).join(','), channel: chan.channel, from: rec.measured_at, to: rec.measured_at });
+      const trend = api(`/v1/assets/${enc(asset)}/trend?${q}`, { signal: ctx.signal });
+      trend.catch(() => {});
+      const rep = chan.report || {};
+      const plots = {};
+      for (const kind of ['waveforms', 'amplitude', 'order', 'psd']) {
+        if ((kind === 'amplitude' || kind === 'psd') && !rep.fs_hz) continue;
+        plots[kind] = plotBlob(chan.channel, kind, st.log);
+        plots[kind].catch(() => {});
+      }
+      return { channel: chan.channel, log: st.log, trend, plots };
+    }
     main.append(body);
 
-    async function render() {
+    async function render(pre) {
       clear(body);
       const chan = rec.channels.find((c) => c.channel === st.channel) || rec.channels[0];
       const rep = chan.report || {};
+      const fetched = pre && pre.channel === chan.channel && pre.log === st.log ? pre : prefetchChannel(chan);
       let now = null;
       try {
-        const q = new URLSearchParams({ indicator: INDICATORS.map(([k]) => k).join(','), channel: chan.channel });
-        const t = await api(`/v1/assets/${enc(asset)}/trend?${q}`, { signal: ctx.signal });
+        const t = await fetched.trend;
         now = t.points.find((p) => p.record_id === rec.id) || null;
       } catch (e) {
         if (e.name === 'AbortError' || !ctx.alive) return;
@@ -1555,7 +1736,7 @@
       body.append(plotPanel);
       const urls = [];
       const kinds = [['waveforms', 'Synchronous average and difference signal'], ['amplitude', 'Amplitude spectrum (raw signal)'], ['order', 'Order spectrum of the average'], ['psd', 'Power spectral density (Welch)']];
-      function loadPlots() {
+      function loadPlots(blobs) {
         for (const u of urls.splice(0)) ctx.revoke(u);
         clear(plotGrid);
         for (const [kind, cap] of kinds) {
@@ -1570,10 +1751,7 @@
           const links = h('span', { class: 'fig-links' });
           const fig = h('figure', { class: 'plot-fig', dataset: { kind } }, h('figcaption', null, h('span', null, cap), links), h('div', { class: 'img-box loading-box' }, img));
           plotGrid.append(fig);
-          const q = new URLSearchParams({ kind, channel: chan.channel });
-          if (st.log && kind !== 'waveforms') q.set('log', 'true');
-          api(`${base}/plot.svg?${q}`, { raw: true, signal: ctx.signal })
-            .then((resp) => resp.blob())
+          (blobs && blobs[kind] ? blobs[kind] : plotBlob(chan.channel, kind, st.log))
             .then((blob) => {
               if (!ctx.alive) return;
               const u = ctx.blobUrl(blob);
@@ -1592,7 +1770,7 @@
         }
       }
       logBox.addEventListener('change', () => { st.log = logBox.checked; setQuery({ channel: channels.length > 1 ? st.channel : null, log: st.log ? 'true' : null }); loadPlots(); });
-      loadPlots();
+      loadPlots(fetched.plots);
 
       // peaks
       const peaks = (rep.peaks || []).slice().sort((a, b) => (a.spectrum === b.spectrum ? b.amplitude - a.amplitude : a.spectrum === 'amplitude' ? -1 : 1));
@@ -1620,7 +1798,7 @@
         panel([h('h2', null, 'Spectral peaks'), h('span', { class: 'muted' }, 'labelled against the stage’s characteristic frequencies')], peaksTable),
         h('div', { class: 'col-side' }, panel('Downloads', dl))));
     }
-    await render();
+    await render(early);
   }
 
   function metaTable(rec, rep, job) {
@@ -1645,9 +1823,20 @@
 
   // ---------------------------------------------------------------- jobs page
 
+  function jobsFilter(query) {
+    return { state: query.get('state') || '', kind: query.get('kind') || '', limit: Number(query.get('limit')) || 25 };
+  }
+
+  function jobsPath(st) {
+    const q = new URLSearchParams({ limit: String(st.limit) });
+    if (st.state) q.set('state', st.state);
+    if (st.kind) q.set('kind', st.kind);
+    return `/v1/jobs?${q}`;
+  }
+
   async function pageJobs(ctx, main, r) {
     document.title = 'Jobs · motorgear';
-    const st = { state: r.query.get('state') || '', kind: r.query.get('kind') || '', limit: Number(r.query.get('limit')) || 25 };
+    const st = jobsFilter(r.query);
     clear(main);
     const updated = h('span', { class: 'muted small', id: 'jobs-updated' });
     const stateSel = h('select', { id: 'job-state-filter', 'aria-label': 'State' }, h('option', { value: '' }, 'all states'), JOB_STATES.map((x) => h('option', { value: x, selected: x === st.state }, x)));
@@ -1705,10 +1894,7 @@
     }
 
     async function refresh() {
-      const q = new URLSearchParams({ limit: String(st.limit) });
-      if (st.state) q.set('state', st.state);
-      if (st.kind) q.set('kind', st.kind);
-      const data = await api(`/v1/jobs?${q}`, { signal: ctx.signal });
+      const data = await api(jobsPath(st), { signal: ctx.signal });
       if (!ctx.alive) return;
       const frag = document.createDocumentFragment();
       for (const j of data.jobs) frag.append(row(j));

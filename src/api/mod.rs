@@ -229,8 +229,13 @@ pub fn router(state: AppState) -> Router {
             slow_body::enforce,
         ))
         .layer(middleware::from_fn_with_state(state.clone(), observe))
-        // JSON, CSV and SVG answers compressed for clients that accept gzip or brotli.
-        .layer(tower_http::compression::CompressionLayer::new());
+        // JSON, CSV and SVG answers compressed for clients that accept gzip or brotli, at
+        // the fastest level: on the fly, for pages of up to a megabyte of JSON, brotli's
+        // level 1 takes half the time of its default (4) for 0.5 to 4 % more bytes.
+        .layer(
+            tower_http::compression::CompressionLayer::new()
+                .quality(tower_http::CompressionLevel::Precise(1)),
+        );
     // Outermost, so that a browser's preflight is answered before the token check.
     let app = match cors(&state.cors_origins) {
         Some(layer) => app.layer(layer),

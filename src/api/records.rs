@@ -5,8 +5,8 @@ use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use crate::store::RecordRow;
 
@@ -15,35 +15,87 @@ use super::problem::Problem;
 use super::time_format::rfc3339;
 use super::{check_asset, AppState};
 
-fn record_json(r: &RecordRow, full: bool) -> Value {
-    let channels: Vec<Value> = r
-        .channels
-        .iter()
-        .map(|c| {
-            let mut v = json!({ "channel": c.channel, "indicators": c.indicators });
-            if full {
-                v["report"] = c.report.clone();
-            }
-            v
-        })
-        .collect();
-    json!({
-        "id": r.id,
-        "asset": r.asset,
-        "measured_at": rfc3339(r.measured_at),
-        "label": r.label,
-        "baseline": r.baseline,
-        "upload_bytes": r.upload_bytes,
-        "upload_purged_at": r.upload_purged_at.map(rfc3339),
-        "created_at": rfc3339(r.created_at),
-        "job": { "id": r.job_id, "state": r.job_state, "href": format!("/v1/jobs/{}", r.job_id) },
-        "indicators": r.channels.first().map(|c| c.indicators.clone()),
-        "channels": channels,
-        "links": {
-            "self": format!("/v1/assets/{}/records/{}", r.asset, r.id),
-            "spectra": format!("/v1/assets/{}/records/{}/spectra", r.asset, r.id),
-        }
-    })
+/// A record as the API answers it, serialized straight from the stored row (no
+/// intermediate `Value` tree: a page of 500 records is written without copying their
+/// indicators). Fields in alphabetical order, the order `serde_json`'s maps give.
+#[derive(Serialize)]
+struct RecordJson<'a> {
+    asset: &'a str,
+    baseline: bool,
+    channels: Vec<ChannelJson<'a>>,
+    created_at: String,
+    id: &'a str,
+    /// The first channel's.
+    indicators: Option<&'a Value>,
+    job: JobLink<'a>,
+    label: Option<&'a str>,
+    links: RecordLinks,
+    measured_at: String,
+    upload_bytes: i64,
+    upload_purged_at: Option<String>,
+}
+
+#[derive(Serialize)]
+struct ChannelJson<'a> {
+    channel: &'a str,
+    indicators: &'a Value,
+    /// The CLI-format record object (a single record's answer only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    report: Option<&'a Value>,
+}
+
+#[derive(Serialize)]
+struct JobLink<'a> {
+    href: String,
+    id: &'a str,
+    state: &'a str,
+}
+
+#[derive(Serialize)]
+struct RecordLinks {
+    #[serde(rename = "self")]
+    this: String,
+    spectra: String,
+}
+
+fn record_json(r: &RecordRow, full: bool) -> RecordJson<'_> {
+    RecordJson {
+        asset: &r.asset,
+        baseline: r.baseline,
+        channels: r
+            .channels
+            .iter()
+            .map(|c| ChannelJson {
+                channel: &c.channel,
+                indicators: &c.indicators,
+                report: full.then_some(&c.report),
+            })
+            .collect(),
+        created_at: rfc3339(r.created_at),
+        id: &r.id,
+        indicators: r.channels.first().map(|c| &c.indicators),
+        job: JobLink {
+            href: format!("/v1/jobs/{}", r.job_id),
+            id: &r.job_id,
+            state: &r.job_state,
+        },
+        label: r.label.as_deref(),
+        links: RecordLinks {
+            this: format!("/v1/assets/{}/records/{}", r.asset, r.id),
+            spectra: format!("/v1/assets/{}/records/{}/spectra", r.asset, r.id),
+        },
+        measured_at: rfc3339(r.measured_at),
+        upload_bytes: r.upload_bytes,
+        upload_purged_at: r.upload_purged_at.map(rfc3339),
+    }
+}
+
+/// A page of records (fields in alphabetical order, as above).
+#[derive(Serialize)]
+struct RecordPage<'a> {
+    asset: &'a str,
+    next_cursor: Option<String>,
+    records: Vec<RecordJson<'a>>,
 }
 
 /// Paging parameters.
@@ -52,7 +104,7 @@ fn record_json(r: &RecordRow, full: bool) -> Value {
 pub struct Page {
     /// Opaque cursor from `next_cursor`.
     pub cursor: Option<String>,
-    /// Page size (1..=500, default 100).
+    /// Page size (1..=1000, default 100).
     pub limit: Option<i64>,
 }
 
@@ -68,8 +120,8 @@ pub async fn list(
         return Err(Problem::not_found(format!("no asset {asset:?}")));
     }
     let limit = page.limit.unwrap_or(100);
-    if !(1..=500).contains(&limit) {
-        return Err(Problem::bad_request("limit must be 1 to 500").field("limit"));
+    if !(1..=1000).contains(&limit) {
+        return Err(Problem::bad_request("limit must be 1 to 1000").field("limit"));
     }
     let after = match &page.cursor {
         None => None,
@@ -87,12 +139,12 @@ pub async fn list(
     let next = more
         .then(|| rows.last().map(|r| format!("{}_{}", r.measured_at, r.id)))
         .flatten();
-    let body = json!({
-        "asset": asset,
-        "records": rows.iter().map(|r| record_json(r, false)).collect::<Vec<_>>(),
-        "next_cursor": next,
-    });
-    let mut resp = Json(body).into_response();
+    let mut resp = Json(RecordPage {
+        asset: &asset,
+        next_cursor: next.clone(),
+        records: rows.iter().map(|r| record_json(r, false)).collect(),
+    })
+    .into_response();
     if let Some(n) = &next {
         if let Ok(v) = header::HeaderValue::from_str(&format!(
             "</v1/assets/{asset}/records?cursor={n}&limit={limit}>; rel=\"next\""

@@ -7,7 +7,10 @@ use axum::extract::{Path, RawQuery, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde_json::{json, Value};
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+use serde_json::json;
 
 use crate::analysis::trend::{evaluate, EvaluatedHistory};
 use crate::diagnostics::indicators::{indicator_name, INDICATOR_KEYS};
@@ -171,75 +174,116 @@ impl ChannelTrend {
             })
     }
 
-    fn baseline_json(&self, key: &str) -> Value {
+    fn baseline_json(&self, key: &str) -> BaselineJson {
         let stats = self.evaluated.baseline.get(key).copied();
-        json!({
-            "records": self.evaluated.baseline_records,
-            "count": stats.map(|s| s.count),
-            "mean": stats.and_then(|s| s.mean),
-            "std": stats.and_then(|s| s.std),
-        })
+        BaselineJson {
+            count: stats.map(|s| s.count),
+            mean: stats.and_then(|s| s.mean),
+            records: self.evaluated.baseline_records,
+            std: stats.and_then(|s| s.std),
+        }
     }
 }
 
-fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Value {
+// The trend's JSON, serialized straight from the evaluated history (no intermediate `Value`
+// tree, a few thousand map inserts fewer per request). Fields in alphabetical order, the
+// order `serde_json`'s maps give, so the answer is the same text as with `json!`.
+
+#[derive(Serialize)]
+struct BaselineJson {
+    count: Option<usize>,
+    mean: Option<f64>,
+    records: usize,
+    std: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct PointJson<'a> {
+    baseline: bool,
+    iratio_percent: Option<f64>,
+    iratio_undefined: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    iratios_percent: Option<BTreeMap<&'static str, Option<f64>>>,
+    label: Option<&'a str>,
+    measured_at: String,
+    record_id: &'a str,
+    value: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    values: Option<BTreeMap<&'static str, Option<f64>>>,
+}
+
+#[derive(Serialize)]
+struct Na4Json<'a> {
+    measured_at: String,
+    record_id: &'a str,
+    value: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct TrendJson<'a> {
+    asset: &'a str,
+    baseline: BaselineJson,
+    baselines: BTreeMap<&'static str, BaselineJson>,
+    channel: &'a str,
+    indicator: &'static str,
+    indicators: &'a [&'static str],
+    na4: Vec<Na4Json<'a>>,
+    points: Vec<PointJson<'a>>,
+}
+
+fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Response {
     let first = r.indicators[0];
     let Some(t) = t else {
-        return json!({
+        return Json(json!({
             "asset": asset, "indicator": first, "indicators": r.indicators, "channel": null,
             "points": [], "na4": [],
             "baseline": { "count": 0, "mean": null, "std": null, "records": 0 },
             "baselines": {},
-        });
+        }))
+        .into_response();
     };
-    let points: Vec<Value> = t
+    let many = r.indicators.len() > 1;
+    let points: Vec<PointJson> = t
         .selected(r)
         .map(|(p, ind)| {
             let (values, undefined) = t.evaluated.iratios(ind);
             let per = |k: &str| values.get(k).copied().flatten();
-            let mut point = json!({
-                "record_id": p.record_id,
-                "measured_at": rfc3339(p.measured_at),
-                "label": p.label,
-                "baseline": p.baseline,
-                "value": ind.get(first),
-                "iratio_percent": per(first),
-                "iratio_undefined": undefined.get(first),
-            });
-            if r.indicators.len() > 1 {
-                point["values"] = r
-                    .indicators
-                    .iter()
-                    .map(|k| (k.to_string(), json!(ind.get(k))))
-                    .collect();
-                point["iratios_percent"] = r
-                    .indicators
-                    .iter()
-                    .map(|k| (k.to_string(), json!(per(k))))
-                    .collect();
+            PointJson {
+                baseline: p.baseline,
+                iratio_percent: per(first),
+                iratio_undefined: undefined.get(first).cloned(),
+                iratios_percent: many.then(|| r.indicators.iter().map(|k| (*k, per(k))).collect()),
+                label: p.label.as_deref(),
+                measured_at: rfc3339(p.measured_at),
+                record_id: &p.record_id,
+                value: ind.get(first),
+                values: many.then(|| r.indicators.iter().map(|k| (*k, ind.get(k))).collect()),
             }
-            point
         })
         .collect();
-    let na4: Vec<Value> = t
+    let na4: Vec<Na4Json> = t
         .selected(r)
-        .map(|(p, ind)| json!({ "record_id": p.record_id, "measured_at": rfc3339(p.measured_at), "value": ind.na4 }))
+        .map(|(p, ind)| Na4Json {
+            measured_at: rfc3339(p.measured_at),
+            record_id: &p.record_id,
+            value: ind.na4,
+        })
         .collect();
-    let baselines: serde_json::Map<String, Value> = r
-        .indicators
-        .iter()
-        .map(|k| (k.to_string(), t.baseline_json(k)))
-        .collect();
-    json!({
-        "asset": asset,
-        "channel": t.channel,
-        "indicator": first,
-        "indicators": r.indicators,
-        "baseline": t.baseline_json(first),
-        "baselines": baselines,
-        "points": points,
-        "na4": na4,
+    Json(TrendJson {
+        asset,
+        baseline: t.baseline_json(first),
+        baselines: r
+            .indicators
+            .iter()
+            .map(|k| (*k, t.baseline_json(k)))
+            .collect(),
+        channel: &t.channel,
+        indicator: first,
+        indicators: &r.indicators,
+        na4,
+        points,
     })
+    .into_response()
 }
 
 /// The trend as CSV: one row per record, each indicator's value and IRatio.
@@ -290,7 +334,7 @@ pub async fn trend(
         )
             .into_response());
     }
-    Ok(Json(trend_json(&asset, &r, t.as_ref())).into_response())
+    Ok(trend_json(&asset, &r, t.as_ref()))
 }
 
 /// `GET /v1/assets/{asset}/trend.svg`.

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use serde::Deserialize;
 use serde_json::json;
 
 use crate::analysis::record::ChannelResult;
@@ -35,7 +36,7 @@ impl From<StrictJsonError> for FinishError {
 /// Converts a stored history point into an entry of the trend computation.
 pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
     HistoryEntry {
-        indicators: serde_json::from_value::<Indicators>(p.indicators.clone()).unwrap_or_default(),
+        indicators: Indicators::deserialize(&p.indicators).unwrap_or_default(),
         residual: Moments {
             n: p.residual_n.max(0) as usize,
             mean: 0.0,

@@ -266,8 +266,10 @@ impl Store {
         })
     }
 
-    /// Records of an asset in measurement order, after the cursor (record id), at most
-    /// `limit`, with their channels.
+    /// Records of an asset in measurement order, after the cursor (measurement time and
+    /// record id), at most `limit`, with their channels but not the channels' reports (a
+    /// listing shows none: each is a few kilobytes of JSON to read and parse), which are
+    /// `null`. One query for the page and its channels, not one per record.
     pub async fn list_records(
         &self,
         asset: &str,
@@ -276,7 +278,17 @@ impl Store {
     ) -> Result<Vec<RecordRow>, StoreError> {
         let (t, id) = after.unwrap_or((i64::MIN, String::new()));
         let rows = sqlx::query(
-            "SELECT r.id, r.asset, r.job_id, j.state, r.measured_at, r.label, r.baseline, r.upload_bytes, r.created_at, r.upload_purged_at FROM records r JOIN jobs j ON j.id = r.job_id WHERE r.asset = ?1 AND (r.measured_at > ?2 OR (r.measured_at = ?2 AND r.id > ?3)) ORDER BY r.measured_at, r.id LIMIT ?4",
+            "WITH page AS (
+               SELECT r.id, r.asset, r.job_id, j.state, r.measured_at, r.label, r.baseline,
+                      r.upload_bytes, r.created_at, r.upload_purged_at
+               FROM records r JOIN jobs j ON j.id = r.job_id
+               WHERE r.asset = ?1 AND (r.measured_at > ?2 OR (r.measured_at = ?2 AND r.id > ?3))
+               ORDER BY r.measured_at, r.id LIMIT ?4)
+             SELECT page.*, c.channel, c.position, c.indicators, c.residual_m2, c.residual_m4,
+                    c.residual_n, c.spectra_path
+             FROM page LEFT JOIN record_channels c INDEXED BY record_channels_summary
+               ON c.record_id = page.id
+             ORDER BY page.measured_at, page.id, c.position",
         )
         .bind(asset)
         .bind(t)
@@ -284,11 +296,28 @@ impl Store {
         .bind(limit)
         .fetch_all(&mut *self.read().await?)
         .await?;
-        let mut out = Vec::with_capacity(rows.len());
+        let mut out: Vec<RecordRow> = Vec::with_capacity(rows.len());
         for r in &rows {
-            let mut rec = Self::record_from_row(r)?;
-            rec.channels = self.channels_of(&rec.id).await?;
-            out.push(rec);
+            let rid: &str = r.try_get("id")?;
+            if out.last().is_none_or(|last| last.id != rid) {
+                out.push(Self::record_from_row(r)?);
+            }
+            let Some(channel) = r.try_get::<Option<String>, _>("channel")? else {
+                continue;
+            };
+            let indicators: &str = r.try_get("indicators")?;
+            let rec = out.last_mut().expect("pushed above");
+            rec.channels.push(ChannelRow {
+                record_id: rec.id.clone(),
+                channel,
+                position: r.try_get("position")?,
+                indicators: serde_json::from_str(indicators)?,
+                residual_m2: r.try_get("residual_m2")?,
+                residual_m4: r.try_get("residual_m4")?,
+                residual_n: r.try_get("residual_n")?,
+                report: serde_json::Value::Null,
+                spectra_path: r.try_get("spectra_path")?,
+            });
         }
         Ok(out)
     }
@@ -377,14 +406,15 @@ impl Store {
         Ok(Some(files))
     }
 
-    /// The analysed history of one channel of an asset, in measurement order.
+    /// The analysed history of one channel of an asset, in measurement order: reads the
+    /// records' and channels' indexes only (migration 0004), not the channels' reports.
     pub async fn history(
         &self,
         asset: &str,
         channel: &str,
     ) -> Result<Vec<HistoryPoint>, StoreError> {
         let rows = sqlx::query(
-            "SELECT r.id, r.measured_at, r.label, r.baseline, c.indicators, c.residual_m2, c.residual_m4, c.residual_n FROM records r JOIN record_channels c ON c.record_id = r.id WHERE r.asset = ?1 AND c.channel = ?2 ORDER BY r.measured_at, r.id",
+            "SELECT r.id, r.measured_at, r.label, r.baseline, c.indicators, c.residual_m2, c.residual_m4, c.residual_n FROM records r INDEXED BY records_history JOIN record_channels c INDEXED BY record_channels_summary ON c.record_id = r.id WHERE r.asset = ?1 AND c.channel = ?2 ORDER BY r.measured_at, r.id",
         )
         .bind(asset)
         .bind(channel)

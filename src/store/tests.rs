@@ -335,3 +335,62 @@ async fn every_connection_plans_without_looking_at_bound_values() {
     let mut write = store.writer().acquire().await.unwrap();
     assert!(super::planner_stability::is_enabled(&mut write).await);
 }
+
+#[tokio::test]
+async fn a_page_of_records_carries_each_records_channels_without_reports() {
+    let (_dir, store) = open().await;
+    // r1 and r3 analysed (r3 with two channels), r2 still queued.
+    for (j, r, t) in [("j1", "r1", 1), ("j2", "r2", 2), ("j3", "r3", 3)] {
+        store
+            .submit(
+                &job(j, Some("rig")),
+                Some(&record(r, "rig", t, false)),
+                None,
+            )
+            .await
+            .unwrap();
+    }
+    for _ in 0..3 {
+        store.claim("w", 60_000, ClaimLanes::Any).await.unwrap();
+    }
+    let result = json!({ "ok": true });
+    let c1 = channel("r1", 3.0, 1.0, 3.0);
+    store.complete("j1", "w", 1, &result, &[c1]).await.unwrap();
+    let a = channel("r3", 4.0, 1.0, 3.0);
+    let b = ChannelRow {
+        channel: "acc".into(),
+        position: 1,
+        ..channel("r3", 5.0, 1.0, 3.0)
+    };
+    store
+        .complete("j3", "w", 1, &result, &[a, b])
+        .await
+        .unwrap();
+
+    let all = store.list_records("rig", None, 10).await.unwrap();
+    let ids: Vec<&str> = all.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["r1", "r2", "r3"]);
+    let chans: Vec<Vec<&str>> = all
+        .iter()
+        .map(|r| r.channels.iter().map(|c| c.channel.as_str()).collect())
+        .collect();
+    assert_eq!(chans, [vec!["vib"], vec![], vec!["vib", "acc"]]);
+    assert_eq!(all[2].channels[1].indicators["fm4"], json!(5.0));
+    assert_eq!(all[1].job_state, "running");
+    assert!(all
+        .iter()
+        .flat_map(|r| &r.channels)
+        .all(|c| c.report.is_null()));
+    // Pages: the limit counts records, not channel rows; the cursor resumes after a record.
+    let first = store.list_records("rig", None, 2).await.unwrap();
+    assert_eq!(first.len(), 2);
+    let rest = store
+        .list_records("rig", Some((first[1].measured_at, first[1].id.clone())), 2)
+        .await
+        .unwrap();
+    assert_eq!(rest.len(), 1);
+    assert_eq!((rest[0].id.as_str(), rest[0].channels.len()), ("r3", 2));
+    // The single record keeps its reports.
+    let one = store.get_record("rig", "r3").await.unwrap().unwrap();
+    assert_eq!(one.channels[0].report, json!({ "channel": "vib" }));
+}
