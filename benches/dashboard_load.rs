@@ -23,18 +23,20 @@
 //! column compares the median with the target). `MOTORGEAR_BENCH_DASHBOARD_DIR=dir` serves the
 //! dashboard's files from `dir` instead of the embedded ones (to compare versions).
 
+#[path = "../tests/common/browser.rs"]
+#[allow(dead_code)]
+mod browser;
 mod common;
 
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
-use std::os::unix::process::CommandExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use fantoccini::{Client, ClientBuilder};
+use fantoccini::Client;
 use serde_json::{json, Value};
 
+use browser::{browser, start_driver};
 use common::best_median;
 
 /// Records uploaded to the asset.
@@ -86,86 +88,6 @@ impl Drop for Server {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
-}
-
-/// A chromedriver process on a free loopback port, killed on drop.
-struct Driver {
-    child: Child,
-    url: String,
-}
-
-impl Drop for Driver {
-    fn drop(&mut self) {
-        // The whole process group: chromedriver and the browser it started, also when the
-        // bench failed before closing its session.
-        // SAFETY: a plain kill(2) of the group this bench created.
-        unsafe {
-            libc::kill(-(self.child.id() as i32), libc::SIGKILL);
-        }
-        let _ = self.child.wait();
-    }
-}
-
-fn find_program(names: &[&str]) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    for dir in std::env::split_paths(&path) {
-        for n in names {
-            let p = dir.join(n);
-            if p.is_file() {
-                return Some(p);
-            }
-        }
-    }
-    None
-}
-
-fn start_driver() -> Driver {
-    let exe = find_program(&["chromedriver"]).expect(
-        "chromedriver not found: install Debian's chromium and chromium-driver (bash .ci/run does)",
-    );
-    let port = TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let child = Command::new(exe)
-        .arg(format!("--port={port}"))
-        .process_group(0)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start chromedriver");
-    let url = format!("http://127.0.0.1:{port}");
-    let start = Instant::now();
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "chromedriver did not listen"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    Driver { child, url }
-}
-
-async fn browser(driver: &Driver) -> Client {
-    let chromium = find_program(&["chromium", "chromium-browser", "google-chrome"])
-        .expect("chromium not found: install Debian's chromium (bash .ci/run does)");
-    let caps = json!({
-        "browserName": "chrome",
-        // goto returns at DOMContentLoaded, so the in-page poll starts as early as it can.
-        "pageLoadStrategy": "eager",
-        "goog:chromeOptions": {
-            "binary": chromium,
-            "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
-                     "--disable-dev-shm-usage", "--window-size=1280,1400"],
-        }
-    });
-    let caps = caps.as_object().unwrap().clone().into_iter().collect();
-    ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
-        .capabilities(caps)
-        .connect(&driver.url)
-        .await
-        .expect("a chromium session")
 }
 
 /// The records' CSVs: `REVOLUTIONS` shaft periods of the healthy record's `a1`, each from
@@ -428,7 +350,8 @@ async fn run(dir: &Path) {
     let (job_id, record_id) = ids.last().unwrap().clone();
 
     let driver = start_driver();
-    let b = browser(&driver).await;
+    // goto returns at DOMContentLoaded, so the in-page poll starts as early as it can.
+    let b = browser(&driver, json!({"pageLoadStrategy": "eager"})).await;
     let base = &s.base;
     let n = RECORDS;
     let pages: Vec<(&str, String, String)> = vec![

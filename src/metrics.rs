@@ -269,8 +269,10 @@ mod tests {
         };
         let text = m.render(&snap);
         assert!(text.contains("motorgear_queue_depth 3"), "{text}");
-        assert!(text.contains("motorgear_http_request_seconds_bucket{le=\"0.005\",method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\"} 1")
-            || text.contains("motorgear_http_request_seconds_bucket{method=\"GET\",route=\"/v1/jobs/{id}\",status=\"200\",le=\"0.005\"} 1"), "{text}");
+        for (le, n) in [("0.005", 1), ("0.0025", 0)] {
+            let bucket = format!("motorgear_http_request_seconds_bucket{{le=\"{le}\",method=\"GET\",route=\"/v1/jobs/{{id}}\",status=\"200\"}} {n}\n");
+            assert!(text.contains(&bucket), "{bucket} in {text}");
+        }
         assert!(text
             .contains("motorgear_job_run_seconds_count{kind=\"analyze\",outcome=\"succeeded\"} 1"));
         assert!(text.contains("motorgear_connections_open 0"));

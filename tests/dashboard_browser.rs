@@ -9,99 +9,18 @@
 
 mod common;
 
-use std::net::TcpListener;
-use std::os::unix::process::CommandExt;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
-use fantoccini::{Client, ClientBuilder, Locator};
+use fantoccini::{Client, Locator};
 use serde_json::{json, Value};
 
+use common::browser::{browser, start_driver, Driver};
 use common::records::{upload_three, SCRIPT_LABEL};
 use common::server::Server;
 
 const WRITE: &str = "write-token-0123456789";
 const READ: &str = "read-token-0123456789";
-
-/// A chromedriver process on a free loopback port, killed on drop.
-struct Driver {
-    child: Child,
-    url: String,
-}
-
-impl Drop for Driver {
-    fn drop(&mut self) {
-        // The whole process group: chromedriver and the browsers it started, also when the
-        // test failed before closing its session.
-        // SAFETY: a plain kill(2) of the group this test created.
-        unsafe {
-            libc::kill(-(self.child.id() as i32), libc::SIGKILL);
-        }
-        let _ = self.child.wait();
-    }
-}
-
-fn find_program(names: &[&str]) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    for dir in std::env::split_paths(&path) {
-        for n in names {
-            let p = dir.join(n);
-            if p.is_file() {
-                return Some(p);
-            }
-        }
-    }
-    None
-}
-
-fn start_driver() -> Driver {
-    let exe = find_program(&["chromedriver"]).expect(
-        "chromedriver not found: install Debian's chromium and chromium-driver (bash .ci/run does)",
-    );
-    let port = TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let child = Command::new(exe)
-        .arg(format!("--port={port}"))
-        .process_group(0)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start chromedriver");
-    let url = format!("http://127.0.0.1:{port}");
-    let start = Instant::now();
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "chromedriver did not listen"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    Driver { child, url }
-}
-
-async fn browser(driver: &Driver) -> Client {
-    let chromium = find_program(&["chromium", "chromium-browser", "google-chrome"])
-        .expect("chromium not found: install Debian's chromium (bash .ci/run does)");
-    let caps = json!({
-        "browserName": "chrome",
-        "goog:loggingPrefs": {"browser": "ALL"},
-        "goog:chromeOptions": {
-            "binary": chromium,
-            "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
-                     "--disable-dev-shm-usage", "--window-size=1280,1400"],
-        }
-    });
-    let caps = caps.as_object().unwrap().clone().into_iter().collect();
-    ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
-        .capabilities(caps)
-        .connect(&driver.url)
-        .await
-        .expect("a chromium session")
-}
 
 /// Runs `js` (an expression's body ending in `return ...`) until it returns a truthy value.
 async fn until(b: &Client, what: &str, js: &str) -> Value {
@@ -213,7 +132,7 @@ async fn the_dashboard_in_headless_chromium() {
     let c = token_client(WRITE);
     let ids = upload_three(&c, &s, "gearbox-7").await;
     let driver = start_driver();
-    let b = browser(&driver).await;
+    let b = browser(&driver, json!({"goog:loggingPrefs": {"browser": "ALL"}})).await;
     let base = s.url("");
 
     // Assets: the token prompt, then the asset with its status.

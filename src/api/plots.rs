@@ -103,27 +103,9 @@ pub async fn record_plot(
     RawQuery(raw): RawQuery,
 ) -> Result<Response, Problem> {
     let q = parse_record_query(raw.as_deref().unwrap_or(""))?;
-    let r = state
-        .store
-        .get_record(&asset, &id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no record {id} in asset {asset:?}")))?;
-    if r.channels.is_empty() {
-        return Err(Problem::conflict(format!(
-            "the record's analysis has not succeeded (job {} is {})",
-            r.job_id, r.job_state
-        )));
-    }
-    let channel = match &q.channel {
-        Some(c) => r.channels.iter().find(|x| &x.channel == c).ok_or_else(|| {
-            Problem::not_found(format!("the record has no channel {c:?}")).field("channel")
-        })?,
-        None => &r.channels[0],
-    };
-    let path = channel
-        .spectra_path
-        .clone()
-        .ok_or_else(|| Problem::not_found("no spectra were stored for this record"))?;
+    let r = super::records::load_record(&state, &asset, &id).await?;
+    let (channel, path) = super::records::spectra_of(&r, q.channel.as_deref())?;
+    let path = path.to_string();
     let title = format!(
         "{asset} · {} · {}: {}",
         r.label.as_deref().unwrap_or(&r.id),

@@ -8,7 +8,7 @@ use axum::Json;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::store::RecordRow;
+use crate::store::{ChannelRow, RecordRow};
 
 use super::json_body::JsonBody;
 use super::problem::Problem;
@@ -160,12 +160,37 @@ fn no_record(asset: &str, id: &str) -> Problem {
 }
 
 /// The record with its channels, or 404.
-async fn load_record(state: &AppState, asset: &str, id: &str) -> Result<RecordRow, Problem> {
+pub async fn load_record(state: &AppState, asset: &str, id: &str) -> Result<RecordRow, Problem> {
     state
         .store
         .get_record(asset, id)
         .await?
         .ok_or_else(|| no_record(asset, id))
+}
+
+/// A record's analysed channel (`channel`, or its first) and the file of its stored
+/// spectra: 409 while the analysis has not succeeded, 404 for another channel.
+pub fn spectra_of<'a>(
+    r: &'a RecordRow,
+    channel: Option<&str>,
+) -> Result<(&'a ChannelRow, &'a str), Problem> {
+    if r.channels.is_empty() {
+        return Err(Problem::conflict(format!(
+            "the record's analysis has not succeeded (job {} is {})",
+            r.job_id, r.job_state
+        )));
+    }
+    let found = match channel {
+        Some(c) => r.channels.iter().find(|x| x.channel == c).ok_or_else(|| {
+            Problem::not_found(format!("the record has no channel {c:?}")).field("channel")
+        })?,
+        None => &r.channels[0],
+    };
+    let path = found
+        .spectra_path
+        .as_deref()
+        .ok_or_else(|| Problem::not_found("no spectra were stored for this record"))?;
+    Ok((found, path))
 }
 
 /// `GET /v1/assets/{asset}/records/{id}`: with each channel's full record object.
@@ -242,22 +267,7 @@ pub async fn spectra(
 ) -> Result<Response, Problem> {
     let Query(q) = q.map_err(|e| Problem::bad_request(e.body_text()))?;
     let r = load_record(&state, &asset, &id).await?;
-    if r.channels.is_empty() {
-        return Err(Problem::conflict(format!(
-            "the record's analysis has not succeeded (job {} is {})",
-            r.job_id, r.job_state
-        )));
-    }
-    let channel = match &q.channel {
-        Some(c) => r.channels.iter().find(|x| &x.channel == c).ok_or_else(|| {
-            Problem::not_found(format!("the record has no channel {c:?}")).field("channel")
-        })?,
-        None => &r.channels[0],
-    };
-    let path = channel
-        .spectra_path
-        .as_ref()
-        .ok_or_else(|| Problem::not_found("no spectra were stored for this record"))?;
+    let (_, path) = spectra_of(&r, q.channel.as_deref())?;
     let text = tokio::fs::read(path).await.map_err(Problem::internal)?;
     match q.format.as_deref().unwrap_or("json") {
         "json" => Ok(([(header::CONTENT_TYPE, "application/json")], text).into_response()),

@@ -85,13 +85,9 @@ pub fn write_analysis_plots(dir: &Path, report: &AnalysisReport) -> Result<Vec<P
     for (why, n) in skipped {
         eprintln!("{why} ({n} record{})", if n == 1 { "" } else { "s" });
     }
-    let channels: Vec<&str> = {
-        let mut c: Vec<&str> = report.records.iter().map(|r| r.channel.as_str()).collect();
-        c.dedup();
-        c.sort_unstable();
-        c.dedup();
-        c
-    };
+    let mut channels: Vec<&str> = report.records.iter().map(|r| r.channel.as_str()).collect();
+    channels.sort_unstable();
+    channels.dedup();
     for channel in &channels {
         let records: Vec<&RecordReport> = report
             .records
