@@ -447,7 +447,8 @@ paths:
       operationId: listRecords
       summary: List an asset's records
       description: |
-        Records in measurement order (`measured_at`, then id), without the per-channel
+        Records in measurement order (`measured_at`, then id; newest first with
+        `order=desc`, the pages then continuing towards older records), without the per-channel
         `report` (read one record for that). When there are more, `next_cursor` is set and a
         `Link: <...>; rel="next"` header gives the next page's URL. (A `limit` that is not
         an integer is rejected by the framework with a plain-text 400.)
@@ -455,6 +456,7 @@ paths:
         - $ref: '#/components/parameters/Asset'
         - $ref: '#/components/parameters/RecordCursor'
         - $ref: '#/components/parameters/RecordLimit'
+        - $ref: '#/components/parameters/RecordOrder'
       responses:
         '200':
           description: A page of records.
@@ -1485,12 +1487,22 @@ components:
     RecordLimit:
       name: limit
       in: query
-      description: Page size (the dashboard reads an asset's records 1000 at a time).
+      description: Page size (the dashboard's records table reads one page, 25 rows by default, at a time).
       schema:
         type: integer
         minimum: 1
         maximum: 1000
         default: 100
+    RecordOrder:
+      name: order
+      in: query
+      description: |
+        `asc`: oldest first (the default); `desc`: newest first. The cursor of a page
+        continues in the same direction, and the `Link` header keeps the order.
+      schema:
+        type: string
+        enum: [asc, desc]
+        default: asc
     TrendIndicators:
       name: indicator
       in: query
@@ -2568,13 +2580,21 @@ components:
 
     Trend:
       type: object
-      required: [asset, channel, indicator, indicators, baseline, baselines, points, na4]
+      required: [asset, channel, channels, indicator, indicators, baseline, baselines, points, na4]
       properties:
         asset:
           type: string
         channel:
           type: [string, 'null']
           description: Signal column; null when the asset has no analysed record.
+        channels:
+          type: array
+          description: |
+            Every analysed channel of the asset (any of them may be asked for with
+            `channel`), in the order of their first appearance; the default channel is the
+            first.
+          items:
+            type: string
         indicator:
           $ref: '#/components/schemas/IndicatorKey'
         indicators:

@@ -10,8 +10,8 @@
 //! page) to "rendered" is taken: the page's DOM is complete (a 5 ms poll inside the page)
 //! and the next frame (its style, layout and paint) has been produced. "Rendered" is:
 //! - assets `#/`: the asset's row in `table#assets`;
-//! - asset `#/assets/{asset}`: 1000 `svg#trend circle.point` and 1000
-//!   `table#records tr[data-record]`;
+//! - asset `#/assets/{asset}`: the trend with its 1000 points (`svg#trend[data-points]`,
+//!   drawn as paths beyond 300) and the records table's first page (25 rows);
 //! - record `#/assets/{asset}/records/{id}`: `table#indicators` and every `img.plot` decoded;
 //! - jobs `#/jobs`: rows in `table#jobs`.
 //!
@@ -52,6 +52,8 @@ const ASSET: &str = "gearbox-bench";
 const PERIOD: usize = 2151;
 const REVOLUTIONS: usize = 4;
 const BASELINES: usize = 20;
+/// Rows of the records table's first page (app.js `RECORDS_PAGE`).
+const PAGE_ROWS: usize = 25;
 
 struct Server {
     child: Child,
@@ -262,7 +264,7 @@ async fn switch_ms(b: &Client, key: &str, name: &str) -> f64 {
         (function tick() {
             const svg = document.querySelector('svg#trend');
             const ok = svg && (svg.getAttribute('aria-label') || '').startsWith(name + ' trend')
-                && svg.querySelectorAll('circle.point').length === n;
+                && svg.getAttribute('data-points') === String(n);
             if (ok) {
                 requestAnimationFrame(() => setTimeout(() => done({ ms: performance.now() - t0 }), 0));
                 return;
@@ -364,9 +366,8 @@ async fn run(dir: &Path) {
             "asset #/assets/{asset}",
             format!("{base}/#/assets/{ASSET}"),
             format!(
-                "return document.querySelector('table#records') !== null \
-                 && document.querySelectorAll('svg#trend circle.point').length === {n} \
-                 && document.querySelectorAll('table#records tr[data-record]').length === {n};"
+                "return document.querySelector('svg#trend[data-points=\"{n}\"] path.points-path') !== null \
+                 && document.querySelectorAll('table#records tr[data-record]').length === {PAGE_ROWS};"
             ),
         ),
         (
@@ -495,18 +496,17 @@ async fn run(dir: &Path) {
         ("all", "/ui/style.css".into()),
         ("all", "/v1/auth".into()),
         ("assets, asset, record", "/v1/assets".into()),
-        ("asset", format!("/v1/assets/{a}/records?limit=1000")),
         (
             "asset",
-            format!(
-                "/v1/assets/{a}/trend?indicator=fm4&indicator=m6a&indicator=kurtosis&channel=a1"
-            ),
+            format!("/v1/assets/{a}/records?limit={PAGE_ROWS}&order=desc"),
+        ),
+        (
+            "asset",
+            format!("/v1/assets/{a}/trend?indicator=fm4&indicator=m6a"),
         ),
         (
             "asset (switch)",
-            format!(
-                "/v1/assets/{a}/trend?indicator=m6a&indicator=fm4&indicator=kurtosis&channel=a1"
-            ),
+            format!("/v1/assets/{a}/trend?indicator=m6a&indicator=fm4&channel=a1"),
         ),
         ("record", rec.clone()),
         ("record", format!("/v1/jobs/{job_id}")),

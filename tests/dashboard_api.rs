@@ -38,6 +38,39 @@ async fn trends_plots_status_and_metrics_for_dashboards() {
     let c = client();
     let ids = upload_three(&c, &s, "gb-1").await;
 
+    // The records table's pages: newest first, the cursor and the Link header continuing
+    // towards older records in the same order.
+    let r = c
+        .get(s.url("/v1/assets/gb-1/records?order=desc&limit=2"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let link = r.headers()["link"].to_str().unwrap().to_string();
+    let page: serde_json::Value = r.json().await.unwrap();
+    let got: Vec<&str> = page["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(got, [ids[2].as_str(), ids[1].as_str()]);
+    let cursor = page["next_cursor"].as_str().unwrap();
+    assert_eq!(
+        link,
+        format!("</v1/assets/gb-1/records?cursor={cursor}&limit=2&order=desc>; rel=\"next\"")
+    );
+    let older = get_json(&c, &s.url(&link[1..link.find('>').unwrap()])).await;
+    assert_eq!(older["records"].as_array().unwrap().len(), 1);
+    assert_eq!(older["records"][0]["id"], ids[0].as_str());
+    assert!(older["next_cursor"].is_null());
+    let r = c
+        .get(s.url("/v1/assets/gb-1/records?order=newest"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 400);
+
     // The trend: two indicators, the records in time order, IRatio against the baseline.
     let t = get_json(
         &c,
@@ -46,6 +79,7 @@ async fn trends_plots_status_and_metrics_for_dashboards() {
     .await;
     let pts = t["points"].as_array().unwrap();
     assert_eq!(pts.len(), 3, "{t}");
+    assert_eq!(t["channels"], serde_json::json!(["a1"]));
     let broken = &pts[2];
     assert_eq!(broken["record_id"], ids[2].as_str());
     let fm4 = broken["values"]["fm4"].as_f64().unwrap();

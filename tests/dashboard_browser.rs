@@ -16,7 +16,7 @@ use fantoccini::{Client, Locator};
 use serde_json::{json, Value};
 
 use common::browser::{browser, start_driver, Driver};
-use common::records::{upload_three, SCRIPT_LABEL};
+use common::records::{upload_many, upload_three, SCRIPT_LABEL};
 use common::server::Server;
 
 const WRITE: &str = "write-token-0123456789";
@@ -131,6 +131,8 @@ async fn the_dashboard_in_headless_chromium() {
     let s = Server::start(dir.path(), &[], &[("MOTORGEAR_TOKENS", &tokens)]);
     let c = token_client(WRITE);
     let ids = upload_three(&c, &s, "gearbox-7").await;
+    // An asset with more points than the trend draws as circles (app.js DENSE_POINTS).
+    let dense = upload_many(&c, &s, "gearbox-dense", 301).await;
     let driver = start_driver();
     let b = browser(&driver, json!({"goog:loggingPrefs": {"browser": "ALL"}})).await;
     let base = s.url("");
@@ -185,6 +187,76 @@ async fn the_dashboard_in_headless_chromium() {
     assert_eq!(count(&b, "button.baseline-toggle").await, 3);
     assert_eq!(count(&b, "button.delete").await, 3);
     shot(&b, &shots, "asset").await;
+
+    // The records table's pages (two rows a page from the address): newest first, then the
+    // older page; the trend still has every point.
+    b.goto(&format!("{base}/#/assets/gearbox-7?rows=2"))
+        .await
+        .unwrap();
+    until(
+        &b,
+        "the first page of two rows",
+        "const p = document.querySelector('#records-position'); return p !== null && p.textContent === '1–2 of 3' && document.querySelectorAll('table#records tr[data-record]').length === 2",
+    )
+    .await;
+    assert_eq!(count(&b, "svg#trend[data-points=\"3\"]").await, 1);
+    let first_row = format!("table#records tr[data-record=\"{}\"]", ids[2]);
+    assert_eq!(count(&b, &first_row).await, 1, "the newest record first");
+    b.find(Locator::Css("button#records-older"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    until(
+        &b,
+        "the older page",
+        "const p = document.querySelector('#records-position'); return p !== null && p.textContent === '3–3 of 3'",
+    )
+    .await;
+    let oldest = format!("table#records tr[data-record=\"{}\"]", ids[0]);
+    assert_eq!(
+        count(&b, &oldest).await,
+        1,
+        "the oldest record on the last page"
+    );
+    assert_eq!(count(&b, "table#records tr[data-record]").await, 1);
+    assert_eq!(count(&b, "button#records-older[disabled]").await, 1);
+    shot(&b, &shots, "asset-page-2").await;
+
+    // A long history: the points as paths, not one element each; the first page of the
+    // table; the keyboard walks the points (the plot takes the focus, the arrows move, Enter
+    // opens the record).
+    b.goto(&format!("{base}/#/assets/gearbox-dense"))
+        .await
+        .unwrap();
+    until(
+        &b,
+        "the dense trend and the first page",
+        "const p = document.querySelector('#records-position'); return document.querySelector('svg#trend[data-points=\"301\"] path.points-path.baseline') !== null && p !== null && p.textContent === '1–25 of 301'",
+    )
+    .await;
+    assert_eq!(count(&b, "svg#trend circle.point").await, 0);
+    assert_eq!(count(&b, "table#records tr[data-record]").await, 25);
+    let tip = "return document.querySelector('#trend-tooltip').hidden ? '' : document.querySelector('#trend-tooltip .tt-title').textContent";
+    b.execute("document.querySelector('svg#trend').focus()", vec![])
+        .await
+        .unwrap();
+    assert_eq!(b.execute(tip, vec![]).await.unwrap(), json!("short 300"));
+    let plot = b.active_element().await.unwrap();
+    plot.send_keys("\u{E012}").await.unwrap(); // ArrowLeft
+    assert_eq!(b.execute(tip, vec![]).await.unwrap(), json!("short 299"));
+    shot(&b, &shots, "asset-dense").await;
+    plot.send_keys("\u{E007}").await.unwrap(); // Enter
+    until(
+        &b,
+        "the record of the point",
+        &format!(
+            "return location.hash === '#/assets/gearbox-dense/records/{}'",
+            dense[299]
+        ),
+    )
+    .await;
 
     // Record: the order spectrum drawn, its labelled peaks listed.
     b.goto(&format!("{base}/#/assets/gearbox-7/records/{}", ids[2]))

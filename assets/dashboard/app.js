@@ -41,6 +41,11 @@
   const JOB_KINDS = ['analyze', 'simulate', 'campaign', 'test-sleep', 'test-panic'];
   const FINAL = new Set(['succeeded', 'failed', 'cancelled']);
   const ASSET_RE = /^[A-Za-z0-9_-][A-Za-z0-9._-]{0,127}$/;
+  // Rows of a page of the records table (the address's `rows` chooses another).
+  const RECORDS_PAGE = 25;
+  const PAGE_SIZES = [25, 50, 100, 200];
+  // Trend points drawn as circles (each focusable) up to this many; as paths beyond.
+  const DENSE_POINTS = 300;
 
   const app = { auth: null, thresholds: null, ctx: null, early: null };
 
@@ -650,18 +655,11 @@
 
   // ---------------------------------------------------------------- asset page
 
-  async function fetchAllRecords(ctx, asset) {
-    const out = [];
-    let cursor = null;
-    for (let i = 0; i < 200; i++) {
-      const q = new URLSearchParams({ limit: '1000' });
-      if (cursor) q.set('cursor', cursor);
-      const page = await api(`/v1/assets/${enc(asset)}/records?${q}`, { signal: ctx.signal });
-      out.push(...page.records);
-      cursor = page.next_cursor;
-      if (!cursor) break;
-    }
-    return out;
+  // One page of the records table: newest first, continuing towards older records.
+  async function fetchRecordsPage(ctx, asset, cursor, rows) {
+    const q = new URLSearchParams({ limit: String(rows), order: 'desc' });
+    if (cursor) q.set('cursor', cursor);
+    return api(`/v1/assets/${enc(asset)}/records?${q}`, { signal: ctx.signal });
   }
 
   async function pageAsset(ctx, main, r) {
@@ -670,7 +668,14 @@
     const st = {
       indicator: INDICATORS.some(([k]) => k === r.query.get('indicator')) ? r.query.get('indicator') : 'fm4',
       channel: r.query.get('channel') || null,
-      records: [],
+      // Rows per page: 1 to 1000 from the address (`rows`), else RECORDS_PAGE.
+      pageRows: /^[0-9]{1,4}$/.test(r.query.get('rows') || '') && +r.query.get('rows') >= 1 && +r.query.get('rows') <= 1000 ? +r.query.get('rows') : RECORDS_PAGE,
+      // The table's pages: the cursor of each page seen so far (the first is null), the
+      // page shown, its records and the cursor of the next (older) one.
+      cursors: [null],
+      pageIndex: 0,
+      rows: [],
+      next: null,
       channels: [],
       trend: null,
       assetInfo: null,
@@ -682,81 +687,54 @@
       return;
     }
 
-    // The records and, unless the address names a channel, the trend of the asset's first
-    // analysed channel (the server's default) are asked for together; loadTrend takes that
-    // trend when the records agree on the channel (they do, but for ties in time), and asks
-    // again if not. They wait for the asset list, so that a new (not yet existing) asset
-    // gets no 404 from the records.
-    const assets = await fetchAssets(ctx);
-    if (!ctx.alive) return;
-    st.assetInfo = (assets.assets || []).find((a) => a.name === asset) || null;
-    let missing = !st.assetInfo;
-    const wantChannel = st.channel;
-    let prefetched = null;
-    let recordsP = null;
-    if (!missing) {
-      recordsP = fetchAllRecords(ctx, asset).then((records) => ({ records }), (error) => ({ error }));
-      if (!st.channel) {
-        prefetched = api(`/v1/assets/${enc(asset)}/trend?${trendKeys()}`, { signal: ctx.signal })
-          .then((trend) => ({ trend }), (error) => ({ error }));
-      }
-    }
-
-    clear(main);
     const head = h('div', { class: 'page-head' });
-    main.append(breadcrumb({ text: 'Assets', href: '#/' }, { text: asset }), head);
-
     const trendPanelBody = h('div', { class: 'trend-area' });
     const trendControls = h('div', { class: 'controls' });
     const trendStats = h('div', { class: 'trend-stats' });
     const serverPlot = h('div', { class: 'server-plot' });
     const recordsBody = h('div');
     const recordsCount = h('span', { class: 'muted' });
+    const missing = () => !st.assetInfo;
 
     function renderHead() {
       clear(head);
       const a = st.assetInfo;
       const status = a && a.latest ? a.latest.status : 'unknown';
+      const n = a ? a.records : 0;
       head.append(h('div', null,
         h('h1', null, asset, ' ', statusBadge(status)),
-        h('p', { class: 'subtitle' }, missing && !st.records.length
+        h('p', { class: 'subtitle' }, !n
           ? 'New asset: it has no records yet.'
-          : `${st.records.length} record${st.records.length === 1 ? '' : 's'} · ${st.records.filter((x) => x.baseline).length} baseline · last measurement ${a ? fmtTime(a.last_measured_at) : '—'} UTC · ${thresholdsText(app.thresholds)}`)));
+          : `${n} record${n === 1 ? '' : 's'} · ${a.baseline_records} baseline · last measurement ${fmtTime(a.last_measured_at)} UTC · ${thresholdsText(app.thresholds)}`)));
     }
 
-    function channelsOf(records) {
-      const seen = [];
-      for (const rec of records) for (const c of rec.channels || []) if (!seen.includes(c.channel)) seen.push(c.channel);
-      return seen;
-    }
-
-    // The indicators of a trend request: the one shown, and those of the records table.
-    function trendKeys() {
-      const keys = [st.indicator, 'fm4', 'm6a', 'kurtosis'].filter((k, i, arr) => arr.indexOf(k) === i);
+    // The indicators of a trend request: the one shown, and the two whose IRatio the
+    // records table shows.
+    function trendQuery(keys, extra) {
       const q = new URLSearchParams();
-      for (const k of keys) q.append('indicator', k);
-      return q;
-    }
-
-    async function loadTrend() {
-      st.channels = channelsOf(st.records);
-      if (st.channel && !st.channels.includes(st.channel)) st.channel = null;
-      if (!st.channel) st.channel = st.channels[0] || null;
-      const early = prefetched ? await prefetched : null;
-      prefetched = null;
-      if (!ctx.alive) return;
-      if (!st.channel) { st.trend = null; return; }
-      if (early && early.trend && early.trend.channel === st.channel) { st.trend = early.trend; return; }
-      const q = trendKeys();
-      q.set('channel', st.channel);
-      st.trend = await api(`/v1/assets/${enc(asset)}/trend?${q}`, { signal: ctx.signal });
-    }
-
-    function trendQuery(extra) {
-      const q = new URLSearchParams({ indicator: st.indicator });
+      for (const k of keys.filter((x, i, arr) => arr.indexOf(x) === i)) q.append('indicator', k);
       if (st.channel) q.set('channel', st.channel);
       for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
       return q;
+    }
+    const tableKeys = () => [st.indicator, 'fm4', 'm6a'];
+
+    // The trend of st.channel (the asset's first analysed channel when null, or when the
+    // address names a channel the asset does not have).
+    async function fetchTrend() {
+      try {
+        return await api(`/v1/assets/${enc(asset)}/trend?${trendQuery(tableKeys())}`, { signal: ctx.signal });
+      } catch (e) {
+        if (e.status !== 404 || e.field !== 'channel' || !st.channel) throw e;
+        st.channel = null;
+        return api(`/v1/assets/${enc(asset)}/trend?${trendQuery(tableKeys())}`, { signal: ctx.signal });
+      }
+    }
+
+    function takeTrend(trend) {
+      st.trend = trend && trend.channel ? trend : null;
+      st.channels = st.trend ? st.trend.channels || [st.trend.channel] : [];
+      st.channel = st.trend ? st.trend.channel : null;
     }
 
     function renderControls() {
@@ -767,7 +745,8 @@
         st.channels.length ? st.channels.map((c) => h('option', { value: c, selected: c === st.channel }, c)) : h('option', { value: '' }, 'no analysed channel'));
       ind.addEventListener('change', guard(ctx, async () => { st.indicator = ind.value; await refreshTrend(); }, 'Trend'));
       ch.addEventListener('change', guard(ctx, async () => { st.channel = ch.value; await refreshTrend(); renderRecords(); }, 'Trend'));
-      const csv = downloadLink(ctx, 'Trend CSV', `/v1/assets/${enc(asset)}/trend?${trendQuery({ format: 'csv' })}`, `${asset}-${st.channel || 'trend'}-${st.indicator}.csv`, 'trend-csv');
+      const one = [st.indicator];
+      const csv = downloadLink(ctx, 'Trend CSV', `/v1/assets/${enc(asset)}/trend?${trendQuery(one, { format: 'csv' })}`, `${asset}-${st.channel || 'trend'}-${st.indicator}.csv`, 'trend-csv');
       const svgBtn = h('a', { href: '#', id: 'trend-svg', class: 'btn btn-small', role: 'button' }, 'Server plot (trend.svg)');
       svgBtn.addEventListener('click', (ev) => { ev.preventDefault(); guard(ctx, showServerPlot, 'trend.svg')(); });
       append(trendControls, [
@@ -779,7 +758,7 @@
 
     let serverPlotUrl = null;
     async function showServerPlot() {
-      const resp = await api(`/v1/assets/${enc(asset)}/trend.svg?${trendQuery()}`, { raw: true, signal: ctx.signal });
+      const resp = await api(`/v1/assets/${enc(asset)}/trend.svg?${trendQuery([st.indicator])}`, { raw: true, signal: ctx.signal });
       const blob = await resp.blob();
       ctx.revoke(serverPlotUrl);
       serverPlotUrl = ctx.blobUrl(blob);
@@ -794,13 +773,11 @@
       h('img', { class: 'plot server-trend', src: serverPlotUrl, alt: `server-rendered ${IND_NAME[st.indicator]} trend` }));
     }
 
-    let trendDrawn = null;
     function renderTrend() {
-      trendDrawn = st.trend;
       clear(trendPanelBody);
       clear(trendStats);
-      if (!st.trend || !st.trend.channel) {
-        trendPanelBody.append(h('div', { class: 'empty' }, st.records.length
+      if (!st.trend) {
+        trendPanelBody.append(h('div', { class: 'empty' }, st.assetInfo && st.assetInfo.records
           ? 'No record of this asset has been analysed yet; the trend appears once an analysis succeeds.'
           : 'No records yet.'));
         return;
@@ -823,89 +800,105 @@
     }
 
     async function refreshTrend() {
-      await loadTrend();
+      const trend = missing() ? null : await fetchTrend();
       if (!ctx.alive) return;
-      setQuery({ indicator: st.indicator !== 'fm4' ? st.indicator : null, channel: st.channel && st.channel !== st.channels[0] ? st.channel : null });
+      takeTrend(trend);
+      saveQuery();
       renderControls();
-      // A trend drawn already (while the records were coming) is not drawn again.
-      if (!st.trend || st.trend !== trendDrawn) renderTrend();
+      renderTrend();
       clear(serverPlot);
+    }
+
+    function saveQuery() {
+      setQuery({
+        indicator: st.indicator !== 'fm4' ? st.indicator : null,
+        channel: st.channel && st.channel !== st.channels[0] ? st.channel : null,
+        rows: st.pageRows !== RECORDS_PAGE ? st.pageRows : null,
+      });
+    }
+
+    // The shown page's records and their cursors (a page past the end, after deletes,
+    // falls back to the one before it).
+    async function loadPage(i) {
+      for (let k = i; k >= 0; k--) {
+        const page = await fetchRecordsPage(ctx, asset, st.cursors[k], st.pageRows);
+        if (!ctx.alive) return;
+        if (page.records.length || k === 0) {
+          st.pageIndex = k;
+          st.rows = page.records;
+          st.next = page.next_cursor;
+          st.cursors.length = k + 1;
+          if (st.next) st.cursors.push(st.next);
+          return;
+        }
+      }
+    }
+
+    function recordRow(rec, trendById, write) {
+      const chans = rec.channels || [];
+      const chan = chans.find((c) => c.channel === st.channel) || chans[0];
+      const ind = chan ? chan.indicators : rec.indicators;
+      const tp = trendById.get(rec.id);
+      const ir = (k) => (tp && tp.iratios_percent ? tp.iratios_percent[k] : null);
+      const href = recordHref(asset, rec.id);
+      const iratioCell = (cls, v) => h('td', { class: ['num iratio', cls, iratioLevel(v)] }, fmtPct(v));
+      const names = chans.map((c) => c.channel).join(', ');
+      return h('tr', { class: rec.baseline ? 'is-baseline' : '', 'data-record': rec.id },
+        h('td', { class: 'time col-measured' }, h('a', { href }, fmtTime(rec.measured_at))),
+        h('td', { class: 'col-label' }, h('a', { class: 'label-link', href }, rec.label === null || rec.label === undefined ? h('span', { class: 'muted' }, '(no label)') : rec.label)),
+        h('td', { class: 'col-channels', title: names }, channelList(chans)),
+        h('td', { class: 'num col-fm4' }, fmtNum(ind ? ind.fm4 : null)),
+        iratioCell('col-fm4-iratio', ir('fm4')),
+        h('td', { class: 'num col-m6a' }, fmtNum(ind ? ind.m6a : null)),
+        iratioCell('col-m6a-iratio', ir('m6a')),
+        h('td', { class: 'num col-kurtosis' }, fmtNum(ind ? ind.kurtosis : null)),
+        h('td', { class: 'col-baseline' }, rec.baseline ? h('span', { class: 'badge badge-baseline' }, 'baseline') : h('span', { class: 'muted' }, '—')),
+        h('td', { class: 'col-job' }, rec.job ? h('a', { class: 'plain', href: jobHref(rec.job.id) }, stateBadge(rec.job.state)) : '—'),
+        write ? h('td', { class: 'col-actions' },
+          h('button', { type: 'button', class: 'btn btn-small baseline-toggle', dataset: { baseline: String(!!rec.baseline) } }, rec.baseline ? 'Unset baseline' : 'Set baseline'),
+          h('button', { type: 'button', class: 'btn btn-small btn-danger delete', title: 'Delete this record' }, 'Delete')) : null);
+    }
+
+    function pager() {
+      const total = st.assetInfo ? st.assetInfo.records : st.rows.length;
+      const from = st.pageIndex * st.pageRows + 1;
+      const to = st.pageIndex * st.pageRows + st.rows.length;
+      const go = (i) => guard(ctx, async () => { await loadPage(i); renderRecords(); }, 'Records');
+      const btn = (text, id, enabled, onClick) => {
+        const b = h('button', { type: 'button', class: 'btn btn-small', id, disabled: !enabled }, text);
+        b.addEventListener('click', onClick);
+        return b;
+      };
+      const sizes = PAGE_SIZES.includes(st.pageRows) ? PAGE_SIZES : [...PAGE_SIZES, st.pageRows].sort((x, y) => x - y);
+      const size = h('select', { id: 'records-rows', 'aria-label': 'Rows per page' },
+        sizes.map((n) => h('option', { value: n, selected: n === st.pageRows }, `${n} per page`)));
+      size.addEventListener('change', guard(ctx, async () => {
+        st.pageRows = +size.value;
+        st.cursors = [null];
+        saveQuery();
+        await loadPage(0);
+        renderRecords();
+      }, 'Records'));
+      return h('div', { class: 'pager' },
+        size,
+        btn('« Newest', 'records-newest', st.pageIndex > 0, go(0)),
+        btn('‹ Newer', 'records-newer', st.pageIndex > 0, go(st.pageIndex - 1)),
+        h('span', { class: 'pager-pos', id: 'records-position' }, `${from}–${to} of ${total}`),
+        btn('Older ›', 'records-older', !!st.next, go(st.pageIndex + 1)));
     }
 
     function renderRecords() {
       clear(recordsBody);
-      const n = st.records.length;
-      recordsCount.textContent = `${n} record${n === 1 ? '' : 's'}, newest first${st.channel ? ` · values of channel ${st.channel}` : ''}`;
+      const n = st.rows.length;
+      const total = st.assetInfo ? st.assetInfo.records : n;
+      recordsCount.textContent = `${total} record${total === 1 ? '' : 's'}, newest first${st.channel ? ` · values of channel ${st.channel}` : ''}`;
       if (!n) {
         recordsBody.append(h('div', { class: 'empty' }, canWrite() ? 'No records yet: upload the first one with the form below.' : 'No records yet.'));
         return;
       }
       const trendById = new Map();
-      if (st.trend && st.trend.channel === st.channel) for (const p of st.trend.points) trendById.set(p.record_id, p);
+      if (st.trend) for (const p of st.trend.points) trendById.set(p.record_id, p);
       const write = canWrite();
-      // Rows are clones of a built row, then filled in (thousands of rows: building each
-      // cell with h() was most of the script's time). One built row per baseline flag,
-      // channel list and job state, which most rows share; the same elements, classes and
-      // text as built one by one.
-      const tpls = new Map();
-      const tplFor = (baseline, chans, state) => {
-        const names = chans.map((c) => c.channel).join(', ');
-        const key = `${baseline}\u0000${names}\u0000${state}`;
-        let tpl = tpls.get(key);
-        if (!tpl) {
-          tpl = h('tr', { class: baseline ? 'is-baseline' : '' },
-            h('td', { class: 'time col-measured' }, h('a', null, '')),
-            h('td', { class: 'col-label' }, h('a', { class: 'label-link' }, '')),
-            h('td', { class: 'col-channels', title: names }, channelList(chans)),
-            h('td', { class: 'num col-fm4' }, ''),
-            h('td', { class: 'num iratio col-fm4-iratio' }, ''),
-            h('td', { class: 'num col-m6a' }, ''),
-            h('td', { class: 'num iratio col-m6a-iratio' }, ''),
-            h('td', { class: 'num col-kurtosis' }, ''),
-            h('td', { class: 'col-baseline' }, baseline ? h('span', { class: 'badge badge-baseline' }, 'baseline') : h('span', { class: 'muted' }, '—')),
-            h('td', { class: 'col-job' }, state === null ? '—' : h('a', { class: 'plain' }, stateBadge(state))),
-            write ? h('td', { class: 'col-actions' },
-              h('button', { type: 'button', class: 'btn btn-small baseline-toggle', dataset: { baseline: String(baseline) } }, baseline ? 'Unset baseline' : 'Set baseline'),
-              h('button', { type: 'button', class: 'btn btn-small btn-danger delete', title: 'Delete this record' }, 'Delete')) : null);
-          tpls.set(key, tpl);
-        }
-        return tpl;
-      };
-      const noLabel = h('span', { class: 'muted' }, '(no label)');
-      const level = (cell, v) => { const l = iratioLevel(v); if (l) cell.classList.add(l); };
-      // Bodies of 20 rows: the style sheet lays out only those in view (content-visibility).
-      const bodies = [];
-      for (let i = n - 1; i >= 0; i--) {
-        if ((n - 1 - i) % 20 === 0) bodies.push(h('tbody'));
-        const rec = st.records[i];
-        const chans = rec.channels || [];
-        const chan = chans.find((c) => c.channel === st.channel) || chans[0];
-        const ind = chan ? chan.indicators : rec.indicators;
-        const tp = trendById.get(rec.id);
-        const ir = (k) => (tp && tp.iratios_percent ? tp.iratios_percent[k] : (tp && k === st.trend.indicator ? tp.iratio_percent : null));
-        const fm4i = ir('fm4');
-        const m6ai = ir('m6a');
-        const href = recordHref(asset, rec.id);
-        const tr = tplFor(!!rec.baseline, chans, rec.job ? rec.job.state : null).cloneNode(true);
-        const td = tr.children;
-        tr.setAttribute('data-record', rec.id);
-        const when = td[0].firstChild;
-        when.setAttribute('href', href);
-        when.firstChild.data = fmtTime(rec.measured_at);
-        const lbl = td[1].firstChild;
-        lbl.setAttribute('href', href);
-        if (rec.label === null || rec.label === undefined) lbl.replaceChild(noLabel.cloneNode(true), lbl.firstChild);
-        else lbl.firstChild.data = rec.label;
-        td[3].firstChild.data = fmtNum(ind ? ind.fm4 : null);
-        level(td[4], fm4i);
-        td[4].firstChild.data = fmtPct(fm4i);
-        td[5].firstChild.data = fmtNum(ind ? ind.m6a : null);
-        level(td[6], m6ai);
-        td[6].firstChild.data = fmtPct(m6ai);
-        td[7].firstChild.data = fmtNum(ind ? ind.kurtosis : null);
-        if (rec.job) td[9].firstChild.setAttribute('href', jobHref(rec.job.id));
-        bodies[bodies.length - 1].appendChild(tr);
-      }
       const table = h('table', { id: 'records', class: ['data', write ? 'with-actions' : ''] },
         h('thead', null, h('tr', null,
           h('th', null, 'Measured at (UTC)'), h('th', null, 'Label'), h('th', null, 'Channels'),
@@ -913,31 +906,10 @@
           h('th', { class: 'num' }, 'M6A'), h('th', { class: 'num' }, 'IRatio M6A'),
           h('th', { class: 'num' }, 'Kurtosis'), h('th', null, 'Baseline'), h('th', null, 'Analysis'),
           write ? h('th', null, 'Actions') : null)),
-        bodies);
+        h('tbody', null, st.rows.map((rec) => recordRow(rec, trendById, write))));
       if (write) table.addEventListener('click', onRecordAction);
-      const wrap = h('div', { class: 'table-wrap scroll-y' }, table);
-      recordsBody.append(wrap);
-      // Bodies past the first two (more than the scrolled view shows) are laid out once the
-      // page is idle (or at the first scroll), not with the rest of the page: Chrome prepares
-      // three more around the view, which would double the page's first layout.
-      const later = bodies.slice(2);
-      for (const b of later) b.className = 'later';
-      if (later.length) {
-        let woken = false;
-        const wake = () => {
-          if (woken || !ctx.alive) return;
-          woken = true;
-          wrap.removeEventListener('scroll', wake);
-          for (const b of later) b.classList.remove('later');
-        };
-        wrap.addEventListener('scroll', wake, { passive: true });
-        if (window.requestIdleCallback) {
-          const id = requestIdleCallback(wake, { timeout: 1000 });
-          ctx.cleanups.push(() => cancelIdleCallback(id));
-        } else {
-          ctx.later(wake, 100);
-        }
-      }
+      recordsBody.append(h('div', { class: 'table-wrap' }, table));
+      if (total > Math.min(st.pageRows, PAGE_SIZES[0]) || st.pageIndex > 0) recordsBody.append(pager());
     }
 
     const onRecordAction = guard(ctx, async (ev) => {
@@ -946,14 +918,14 @@
       const tr = btn.closest('tr[data-record]');
       if (!tr) return;
       const id = tr.dataset.record;
-      const rec = st.records.find((x) => x.id === id);
+      const rec = st.rows.find((x) => x.id === id);
       if (!rec) return;
       if (btn.classList.contains('baseline-toggle')) {
         btn.disabled = true;
         try {
           await api(`/v1/assets/${enc(asset)}/records/${enc(id)}`, { method: 'PATCH', json: { baseline: !rec.baseline }, signal: ctx.signal });
         } finally { btn.disabled = false; }
-        await reload();
+        await reload(st.pageIndex);
       } else if (btn.classList.contains('delete')) {
         const what = rec.label ? `“${rec.label}”` : 'this record';
         // eslint-disable-next-line no-alert
@@ -962,52 +934,44 @@
         try {
           await api(`/v1/assets/${enc(asset)}/records/${enc(id)}`, { method: 'DELETE', signal: ctx.signal });
         } finally { btn.disabled = false; }
-        await reload();
+        await reload(st.pageIndex);
       }
     }, 'Record');
 
-    async function reload() {
+    // After a change: the asset's counts, the trend and the table's page `i` again.
+    async function reload(i = 0) {
       const assets2 = await fetchAssets(ctx);
       if (!ctx.alive) return;
       st.assetInfo = (assets2.assets || []).find((a) => a.name === asset) || null;
-      missing = !st.assetInfo;
-      st.records = missing ? [] : await fetchAllRecords(ctx, asset).catch((e) => { if (e.status === 404) return []; throw e; });
+      if (missing()) { st.rows = []; st.next = null; st.cursors = [null]; st.pageIndex = 0; } else await loadPage(Math.min(i, st.cursors.length - 1));
       if (!ctx.alive) return;
       renderHead();
       await refreshTrend();
       renderRecords();
     }
 
-    const trendPanel = panel([h('h2', null, 'Fault trend'), trendControls], trendPanelBody, trendStats, serverPlot);
-    main.append(trendPanel);
-    main.append(panel([h('h2', null, 'Records'), recordsCount], recordsBody));
-
-    // The trend usually comes first (it is the smaller answer): it is then drawn while the
-    // records are still on their way (and kept when they agree on its channel).
-    if (prefetched) {
-      const first = await Promise.race([prefetched, recordsP.then(() => null)]);
-      if (!ctx.alive) return;
-      if (first && first.trend && first.trend.channel) {
-        st.trend = first.trend;
-        st.channel = first.trend.channel;
-        st.channels = [st.channel];
-        renderControls();
-        renderTrend();
-      }
-    }
-    const got = recordsP ? await recordsP : { records: [] };
+    // The asset list first (a new, not yet existing, asset then gets no 404), then the
+    // trend and the newest page of records together.
+    const assets = await fetchAssets(ctx);
     if (!ctx.alive) return;
-    if (got.error && got.error.status !== 404) throw got.error;
-    if (got.error) missing = true;
-    st.records = got.records || [];
-    st.channel = wantChannel;
-    renderHead();
+    st.assetInfo = (assets.assets || []).find((a) => a.name === asset) || null;
+    let trend = null;
+    if (!missing()) {
+      [trend] = await Promise.all([fetchTrend(), loadPage(0)]);
+      if (!ctx.alive) return;
+    }
+    takeTrend(trend);
 
-    await refreshTrend();
+    clear(main);
+    main.append(breadcrumb({ text: 'Assets', href: '#/' }, { text: asset }), head);
+    main.append(panel([h('h2', null, 'Fault trend'), trendControls], trendPanelBody, trendStats, serverPlot));
+    main.append(panel([h('h2', null, 'Records'), recordsCount], recordsBody));
+    renderHead();
+    renderControls();
+    renderTrend();
     renderRecords();
-    // After the trend, whose width is measured (a layout of what the page holds by then).
-    if (canWrite()) main.append(uploadPanel(ctx, asset, reload));
-    else if (missing) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
+    if (canWrite()) main.append(uploadPanel(ctx, asset, () => reload(0)));
+    else if (missing()) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
 
     let resizeTimer = null;
     const onResize = () => {
@@ -1159,7 +1123,7 @@
     const Y = (v) => M.t + ph - ((v - y0) / (y1 - y0)) * ph;
     const clampY = (v) => Math.max(M.t, Math.min(M.t + ph, Y(v)));
 
-    const svg = s('svg', { id: 'trend', class: valued.length > 150 ? 'dense' : null, width: W, height: H, viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': `${name} trend of ${opts.asset}, channel ${trend.channel}` });
+    const svg = s('svg', { id: 'trend', class: valued.length > 150 ? 'dense' : null, 'data-points': valued.length, tabindex: valued.length > DENSE_POINTS ? 0 : null, width: W, height: H, viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': `${name} trend of ${opts.asset}, channel ${trend.channel}` });
     svg.append(s('title', null, `${name} trend · ${opts.asset} · channel ${trend.channel}`));
     const clipId = 'trend-clip';
     svg.append(s('defs', null, s('clipPath', { id: clipId }, s('rect', { x: M.l, y: M.t, width: pw, height: ph }))));
@@ -1214,23 +1178,39 @@
     }
     // connecting line
     gData.append(s('polyline', { class: 'trend-line', points: valued.map((p) => `${X(p.t).toFixed(1)},${Y(p.value).toFixed(1)}`).join(' ') }));
-    // points
-    const gPts = s('g', { class: 'points' });
-    const circles = [];
+    // Points: one focusable circle each up to DENSE_POINTS; beyond, one path per kind of
+    // point (a thousand elements to style, lay out and hit-test made most of the asset
+    // page's time), with the hover and the keyboard working on the coordinates instead.
     const band = mean !== null && mean !== undefined && std !== null && std !== undefined ? [mean - 3 * std, mean + 3 * std] : null;
     const rPt = valued.length > 300 ? 2.5 : valued.length > 100 ? 3 : 4;
-    const dot = s('circle', { tabindex: 0 });
-    for (const p of valued) {
+    const marks = valued.map((p) => {
       const out = band && (p.value < band[0] || p.value > band[1]);
-      const c = dot.cloneNode(false);
-      c.setAttribute('class', p.baseline ? (out ? 'point baseline outside' : 'point baseline') : (out ? 'point outside' : 'point'));
-      c.setAttribute('cx', X(p.t).toFixed(1));
-      c.setAttribute('cy', Y(p.value).toFixed(1));
-      c.setAttribute('r', String(p.baseline ? rPt + 1.5 : rPt));
-      c.setAttribute('data-record', p.record_id);
-      c.__p = p;
-      circles.push(c);
-      gPts.append(c);
+      return {
+        p,
+        x: Number(X(p.t).toFixed(1)),
+        y: Number(Y(p.value).toFixed(1)),
+        r: p.baseline ? rPt + 1.5 : rPt,
+        cls: p.baseline ? (out ? 'point baseline outside' : 'point baseline') : (out ? 'point outside' : 'point'),
+      };
+    });
+    const dense = marks.length > DENSE_POINTS;
+    const gPts = s('g', { class: 'points' });
+    if (dense) {
+      const byClass = new Map();
+      for (const m of marks) {
+        const d = `M${m.x - m.r},${m.y}a${m.r},${m.r} 0 1,0 ${2 * m.r},0a${m.r},${m.r} 0 1,0 ${-2 * m.r},0`;
+        if (!byClass.has(m.cls)) byClass.set(m.cls, []);
+        byClass.get(m.cls).push(d);
+      }
+      // Ordinary points first, the baseline ones on top (as the circles' order would).
+      const order = ['point', 'point outside', 'point baseline', 'point baseline outside'];
+      for (const cls of order) if (byClass.has(cls)) gPts.append(s('path', { class: `${cls} points-path`, d: byClass.get(cls).join('') }));
+    } else {
+      for (const m of marks) {
+        const c = s('circle', { tabindex: 0, class: m.cls, cx: m.x, cy: m.y, r: m.r, 'data-record': m.p.record_id });
+        c.__m = m;
+        gPts.append(c);
+      }
     }
     gData.append(gPts);
     svg.append(gData);
@@ -1261,16 +1241,17 @@
       `${name}${opts.indicator === 'rms' || opts.indicator === 'rms_raw' ? ' (signal units)' : ' (dimensionless)'}`));
     svg.append(s('text', { class: 'axis-title', x: M.l + pw / 2, y: H - 6, 'text-anchor': 'middle' }, 'measured at (UTC)'));
 
-    // hover: nearest point within 18 px
+    // hover: nearest point within 18 px; keyboard: Tab to a circle, or (dense) to the plot
+    // and the arrow keys from point to point; Enter opens the record.
     const hl = s('circle', { class: 'hover-ring', r: 9, cx: -100, cy: -100 });
     svg.append(hl);
     let current = null;
     const tip = tooltip();
-    function show(c) {
-      current = c;
-      const p = c.__p;
-      hl.setAttribute('cx', c.getAttribute('cx'));
-      hl.setAttribute('cy', c.getAttribute('cy'));
+    function show(m) {
+      current = m;
+      const p = m.p;
+      hl.setAttribute('cx', m.x);
+      hl.setAttribute('cy', m.y);
       clear(tip);
       append(tip, [
         h('div', { class: 'tt-title' }, p.label === null || p.label === undefined ? `record ${shortId(p.record_id)}` : p.label),
@@ -1282,8 +1263,8 @@
         h('div', { class: 'tt-hint' }, 'click to open the record')]);
       tip.hidden = false;
       const box = svg.getBoundingClientRect();
-      const cx = box.left + window.scrollX + Number(c.getAttribute('cx'));
-      const cy = box.top + window.scrollY + Number(c.getAttribute('cy'));
+      const cx = box.left + window.scrollX + m.x;
+      const cy = box.top + window.scrollY + m.y;
       const tw = tip.offsetWidth;
       const th = tip.offsetHeight;
       let left = cx + 14;
@@ -1295,32 +1276,44 @@
     }
     function hide() { current = null; hl.setAttribute('cx', -100); hl.setAttribute('cy', -100); tip.hidden = true; }
     function nearest(ev) {
+      if (ev.target.__m) return ev.target.__m;
       const box = svg.getBoundingClientRect();
       const mx = ev.clientX - box.left;
       const my = ev.clientY - box.top;
       let best = null;
       let bd = 18 * 18;
-      for (const c of circles) {
-        const dx = Number(c.getAttribute('cx')) - mx;
-        const dy = Number(c.getAttribute('cy')) - my;
+      for (const m of marks) {
+        const dx = m.x - mx;
+        const dy = m.y - my;
         const d = dx * dx + dy * dy;
-        if (d <= bd) { bd = d; best = c; }
+        if (d <= bd) { bd = d; best = m; }
       }
       return best;
     }
     svg.addEventListener('mousemove', (ev) => {
-      const c = ev.target.classList && ev.target.classList.contains('point') ? ev.target : nearest(ev);
-      if (c) { if (c !== current) show(c); svg.classList.add('pointing'); } else { if (current) hide(); svg.classList.remove('pointing'); }
+      const m = nearest(ev);
+      if (m) { if (m !== current) show(m); svg.classList.add('pointing'); } else { if (current) hide(); svg.classList.remove('pointing'); }
     });
     svg.addEventListener('mouseleave', hide);
     svg.addEventListener('click', (ev) => {
-      const c = ev.target.classList && ev.target.classList.contains('point') ? ev.target : nearest(ev);
-      if (c) { hide(); opts.onOpen(c.__p.record_id); }
+      const m = nearest(ev);
+      if (m) { hide(); opts.onOpen(m.p.record_id); }
     });
-    svg.addEventListener('focusin', (ev) => { if (ev.target.classList.contains('point')) show(ev.target); });
+    svg.addEventListener('focusin', (ev) => {
+      if (ev.target.__m) show(ev.target.__m);
+      else if (ev.target === svg && dense && marks.length) show(marks[marks.length - 1]);
+    });
     svg.addEventListener('focusout', hide);
     svg.addEventListener('keydown', (ev) => {
-      if ((ev.key === 'Enter' || ev.key === ' ') && ev.target.classList.contains('point')) { ev.preventDefault(); hide(); opts.onOpen(ev.target.__p.record_id); }
+      const m = ev.target.__m || (ev.target === svg ? current : null);
+      if (!m) return;
+      if (ev.key === 'Enter' || ev.key === ' ') { ev.preventDefault(); hide(); opts.onOpen(m.p.record_id); return; }
+      if (dense && (ev.key === 'ArrowLeft' || ev.key === 'ArrowRight' || ev.key === 'Home' || ev.key === 'End')) {
+        ev.preventDefault();
+        const i = marks.indexOf(m);
+        const j = ev.key === 'Home' ? 0 : ev.key === 'End' ? marks.length - 1 : Math.max(0, Math.min(marks.length - 1, i + (ev.key === 'ArrowLeft' ? -1 : 1)));
+        show(marks[j]);
+      }
     });
     ctx.cleanups.push(hide);
 

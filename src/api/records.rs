@@ -8,7 +8,7 @@ use axum::Json;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::store::{ChannelRow, RecordRow};
+use crate::store::{ChannelRow, RecordOrder, RecordRow};
 
 use super::json_body::JsonBody;
 use super::problem::Problem;
@@ -106,9 +106,22 @@ pub struct Page {
     pub cursor: Option<String>,
     /// Page size (1..=1000, default 100).
     pub limit: Option<i64>,
+    /// `asc` (oldest first, the default) or `desc` (newest first).
+    pub order: Option<ListOrder>,
 }
 
-/// `GET /v1/assets/{asset}/records`: in measurement order.
+/// The `order` of a records listing.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ListOrder {
+    /// Oldest first.
+    Asc,
+    /// Newest first.
+    Desc,
+}
+
+/// `GET /v1/assets/{asset}/records`: in measurement order, or newest first with
+/// `order=desc` (the cursor then continues towards older records).
 pub async fn list(
     State(state): State<AppState>,
     Path(asset): Path<String>,
@@ -133,7 +146,14 @@ pub async fn list(
             Some((t, id))
         }
     };
-    let rows = state.store.list_records(&asset, after, limit + 1).await?;
+    let (order, order_q) = match page.order {
+        None | Some(ListOrder::Asc) => (RecordOrder::Oldest, ""),
+        Some(ListOrder::Desc) => (RecordOrder::Newest, "&order=desc"),
+    };
+    let rows = state
+        .store
+        .list_records(&asset, after, limit + 1, order)
+        .await?;
     let more = rows.len() as i64 > limit;
     let rows = &rows[..rows.len().min(limit as usize)];
     let next = more
@@ -147,7 +167,7 @@ pub async fn list(
     .into_response();
     if let Some(n) = &next {
         if let Ok(v) = header::HeaderValue::from_str(&format!(
-            "</v1/assets/{asset}/records?cursor={n}&limit={limit}>; rel=\"next\""
+            "</v1/assets/{asset}/records?cursor={n}&limit={limit}{order_q}>; rel=\"next\""
         )) {
             resp.headers_mut().insert(header::LINK, v);
         }

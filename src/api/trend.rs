@@ -116,6 +116,8 @@ fn bad(detail: impl Into<String>, field: &str) -> Problem {
 pub struct ChannelTrend {
     /// The channel.
     pub channel: String,
+    /// Every analysed channel of the asset, in the order of their first appearance.
+    pub channels: Vec<String>,
     /// Its analysed records in measurement order.
     pub history: Vec<HistoryPoint>,
     /// NA4, baseline statistics.
@@ -150,6 +152,7 @@ pub async fn load_trend(
     let evaluated = evaluate(&entries);
     Ok(Some(ChannelTrend {
         channel,
+        channels,
         history,
         evaluated,
     }))
@@ -225,6 +228,7 @@ struct TrendJson<'a> {
     baseline: BaselineJson,
     baselines: BTreeMap<&'static str, BaselineJson>,
     channel: &'a str,
+    channels: &'a [String],
     indicator: &'static str,
     indicators: &'a [&'static str],
     na4: Vec<Na4Json<'a>>,
@@ -235,7 +239,7 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
     let first = r.indicators[0];
     let Some(t) = t else {
         return Json(json!({
-            "asset": asset, "indicator": first, "indicators": r.indicators, "channel": null,
+            "asset": asset, "indicator": first, "indicators": r.indicators, "channel": null, "channels": [],
             "points": [], "na4": [],
             "baseline": { "count": 0, "mean": null, "std": null, "records": 0 },
             "baselines": {},
@@ -278,6 +282,7 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
             .map(|k| (*k, t.baseline_json(k)))
             .collect(),
         channel: &t.channel,
+        channels: &t.channels,
         indicator: first,
         indicators: &r.indicators,
         na4,

@@ -35,7 +35,7 @@ pub use jobs::{
 };
 pub use records::{
     BaselineRow, ChannelPlacement, ChannelRow, HistoryPoint, IdempotencyKey, NewRecord, Placement,
-    RecordRow, SubmitOutcome,
+    RecordOrder, RecordRow, SubmitOutcome,
 };
 
 /// Durability of commits.

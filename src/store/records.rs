@@ -266,8 +266,9 @@ impl Store {
         })
     }
 
-    /// Records of an asset in measurement order, after the cursor (measurement time and
-    /// record id), at most `limit`, with their channels but not the channels' reports (a
+    /// Records of an asset in measurement order (oldest first, or newest first with
+    /// [`RecordOrder::Newest`]), past the cursor (measurement time and record id) in that
+    /// order, at most `limit`, with their channels but not the channels' reports (a
     /// listing shows none: each is a few kilobytes of JSON to read and parse), which are
     /// `null`. One query for the page and its channels, not one per record.
     pub async fn list_records(
@@ -275,27 +276,22 @@ impl Store {
         asset: &str,
         after: Option<(i64, String)>,
         limit: i64,
+        order: RecordOrder,
     ) -> Result<Vec<RecordRow>, StoreError> {
-        let (t, id) = after.unwrap_or((i64::MIN, String::new()));
-        let rows = sqlx::query(
-            "WITH page AS (
-               SELECT r.id, r.asset, r.job_id, j.state, r.measured_at, r.label, r.baseline,
-                      r.upload_bytes, r.created_at, r.upload_purged_at
-               FROM records r JOIN jobs j ON j.id = r.job_id
-               WHERE r.asset = ?1 AND (r.measured_at > ?2 OR (r.measured_at = ?2 AND r.id > ?3))
-               ORDER BY r.measured_at, r.id LIMIT ?4)
-             SELECT page.*, c.channel, c.position, c.indicators, c.residual_m2, c.residual_m4,
-                    c.residual_n, c.spectra_path
-             FROM page LEFT JOIN record_channels c INDEXED BY record_channels_summary
-               ON c.record_id = page.id
-             ORDER BY page.measured_at, page.id, c.position",
-        )
-        .bind(asset)
-        .bind(t)
-        .bind(id)
-        .bind(limit)
-        .fetch_all(&mut *self.read().await?)
-        .await?;
+        // Both directions walk the (asset, measured_at, id) index; without a cursor the
+        // bound is past every stored time (ids compare after it only on equal times).
+        let (sql, start) = match order {
+            RecordOrder::Oldest => (LIST_RECORDS_OLDEST, (i64::MIN, String::new())),
+            RecordOrder::Newest => (LIST_RECORDS_NEWEST, (i64::MAX, "\u{10FFFF}".to_string())),
+        };
+        let (t, id) = after.unwrap_or(start);
+        let rows = sqlx::query(sql)
+            .bind(asset)
+            .bind(t)
+            .bind(id)
+            .bind(limit)
+            .fetch_all(&mut *self.read().await?)
+            .await?;
         let mut out: Vec<RecordRow> = Vec::with_capacity(rows.len());
         for r in &rows {
             let rid: &str = r.try_get("id")?;
@@ -613,3 +609,39 @@ pub(crate) async fn submit_in(
     .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
     Ok(SubmitOutcome::Created(job_from_row(&row)?))
 }
+
+/// The direction of a records listing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RecordOrder {
+    /// Oldest first (the API's default).
+    #[default]
+    Oldest,
+    /// Newest first (the dashboard's table).
+    Newest,
+}
+
+/// [`Store::list_records`], oldest first: the page of records, then their channels.
+const LIST_RECORDS_OLDEST: &str = "WITH page AS (
+   SELECT r.id, r.asset, r.job_id, j.state, r.measured_at, r.label, r.baseline,
+          r.upload_bytes, r.created_at, r.upload_purged_at
+   FROM records r JOIN jobs j ON j.id = r.job_id
+   WHERE r.asset = ?1 AND (r.measured_at > ?2 OR (r.measured_at = ?2 AND r.id > ?3))
+   ORDER BY r.measured_at, r.id LIMIT ?4)
+ SELECT page.*, c.channel, c.position, c.indicators, c.residual_m2, c.residual_m4,
+        c.residual_n, c.spectra_path
+ FROM page LEFT JOIN record_channels c INDEXED BY record_channels_summary
+   ON c.record_id = page.id
+ ORDER BY page.measured_at, page.id, c.position";
+
+/// [`Store::list_records`], newest first.
+const LIST_RECORDS_NEWEST: &str = "WITH page AS (
+   SELECT r.id, r.asset, r.job_id, j.state, r.measured_at, r.label, r.baseline,
+          r.upload_bytes, r.created_at, r.upload_purged_at
+   FROM records r JOIN jobs j ON j.id = r.job_id
+   WHERE r.asset = ?1 AND (r.measured_at < ?2 OR (r.measured_at = ?2 AND r.id < ?3))
+   ORDER BY r.measured_at DESC, r.id DESC LIMIT ?4)
+ SELECT page.*, c.channel, c.position, c.indicators, c.residual_m2, c.residual_m4,
+        c.residual_n, c.spectra_path
+ FROM page LEFT JOIN record_channels c INDEXED BY record_channels_summary
+   ON c.record_id = page.id
+ ORDER BY page.measured_at DESC, page.id DESC, c.position";

@@ -367,7 +367,10 @@ async fn a_page_of_records_carries_each_records_channels_without_reports() {
         .await
         .unwrap();
 
-    let all = store.list_records("rig", None, 10).await.unwrap();
+    let all = store
+        .list_records("rig", None, 10, RecordOrder::Oldest)
+        .await
+        .unwrap();
     let ids: Vec<&str> = all.iter().map(|r| r.id.as_str()).collect();
     assert_eq!(ids, ["r1", "r2", "r3"]);
     let chans: Vec<Vec<&str>> = all
@@ -382,14 +385,47 @@ async fn a_page_of_records_carries_each_records_channels_without_reports() {
         .flat_map(|r| &r.channels)
         .all(|c| c.report.is_null()));
     // Pages: the limit counts records, not channel rows; the cursor resumes after a record.
-    let first = store.list_records("rig", None, 2).await.unwrap();
+    let first = store
+        .list_records("rig", None, 2, RecordOrder::Oldest)
+        .await
+        .unwrap();
     assert_eq!(first.len(), 2);
     let rest = store
-        .list_records("rig", Some((first[1].measured_at, first[1].id.clone())), 2)
+        .list_records(
+            "rig",
+            Some((first[1].measured_at, first[1].id.clone())),
+            2,
+            RecordOrder::Oldest,
+        )
         .await
         .unwrap();
     assert_eq!(rest.len(), 1);
     assert_eq!((rest[0].id.as_str(), rest[0].channels.len()), ("r3", 2));
+    // Newest first: the same records reversed, each with its channels in position order,
+    // and the cursor continues towards older ones.
+    let newest = store
+        .list_records("rig", None, 2, RecordOrder::Newest)
+        .await
+        .unwrap();
+    let ids: Vec<&str> = newest.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["r3", "r2"]);
+    let chans: Vec<&str> = newest[0]
+        .channels
+        .iter()
+        .map(|c| c.channel.as_str())
+        .collect();
+    assert_eq!(chans, ["vib", "acc"]);
+    let older = store
+        .list_records(
+            "rig",
+            Some((newest[1].measured_at, newest[1].id.clone())),
+            2,
+            RecordOrder::Newest,
+        )
+        .await
+        .unwrap();
+    let ids: Vec<&str> = older.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["r1"]);
     // The single record keeps its reports.
     let one = store.get_record("rig", "r3").await.unwrap().unwrap();
     assert_eq!(one.channels[0].report, json!({ "channel": "vib" }));

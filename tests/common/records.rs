@@ -60,3 +60,62 @@ pub async fn upload_three(c: &reqwest::Client, s: &Server, asset: &str) -> Vec<S
     }
     ids
 }
+
+/// Uploads `n` short records to `asset` (4 shaft periods each of the healthy record's `a1`,
+/// from other offsets, one hour apart from 2026-03-01, the first 5 as baseline), 4 at a
+/// time, and waits until the last has been analysed; returns the record ids in
+/// measurement order.
+pub async fn upload_many(c: &reqwest::Client, s: &Server, asset: &str, n: usize) -> Vec<String> {
+    const PERIOD: usize = 2151;
+    let healthy = String::from_utf8(data("gfd_healthy_30hz_load0.csv")).unwrap();
+    let a1: Vec<&str> = healthy
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    let len = 4 * PERIOD;
+    let bodies: Vec<Vec<u8>> = (0..n)
+        .map(|i| {
+            let from = (i * 7919) % (a1.len() - len);
+            let mut csv = String::from("a1\n");
+            for v in &a1[from..from + len] {
+                csv.push_str(v);
+                csv.push('\n');
+            }
+            csv.into_bytes()
+        })
+        .collect();
+    let mut ids = vec![String::new(); n];
+    let mut jobs = Vec::new();
+    for chunk in (0..n).collect::<Vec<_>>().chunks(4) {
+        let sent = chunk.iter().map(|&i| {
+            let (day, hour) = (1 + i / 24, i % 24);
+            let q = format!(
+                "{OPTIONS}&measured_at=2026-03-{day:02}T{hour:02}:00:00Z&baseline={}&label=short%20{i}",
+                i < 5
+            );
+            let body = bodies[i].clone();
+            async move {
+                // The queue's admission limits answer 429/503 while it is full: retry.
+                loop {
+                    let r = upload(c, s, asset, &q, body.clone()).await;
+                    if r.status() != 429 && r.status() != 503 {
+                        return (i, r);
+                    }
+                    tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+                }
+            }
+        });
+        for (i, r) in futures_util::future::join_all(sent).await {
+            assert_eq!(r.status(), 202, "upload {i}");
+            let job: Value = r.json().await.unwrap();
+            ids[i] = job["record_id"].as_str().unwrap().to_string();
+            jobs.push(job["id"].as_str().unwrap().to_string());
+        }
+    }
+    for id in &jobs {
+        let done = wait_job(c, s, id, &["succeeded", "failed"]).await;
+        assert_eq!(done["state"], "succeeded", "{done}");
+    }
+    ids
+}
