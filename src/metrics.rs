@@ -1,8 +1,8 @@
 //! Service metrics in the OpenMetrics text format (through `prometheus-client`): HTTP
-//! request latencies per route, job run durations per kind and outcome, connections, the
-//! build, and (read from the store at scrape time, see [`Snapshot`]) jobs by state and each
-//! asset's latest indicator values with their IRatio, so Prometheus or Grafana can alert on
-//! a threshold.
+//! request latencies per route, job run durations per kind and outcome, the writes of job
+//! outcomes that the store refused, connections, the build, and (read from the store at
+//! scrape time, see [`Snapshot`]) jobs by state and each asset's latest indicator values
+//! with their IRatio, so Prometheus or Grafana can alert on a threshold.
 //!
 //! Cardinality: the HTTP labels are bounded by the router (methods outside the standard set
 //! count as `OTHER`, unmatched paths as `unmatched`); the indicator gauges hold one series per
@@ -44,6 +44,49 @@ struct HttpLabels {
 struct JobLabels {
     kind: String,
     outcome: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct StoreWriteLabels {
+    op: &'static str,
+}
+
+/// A write of a job attempt's outcome, named in `motorgear_store_write_failures_total`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutcomeWrite {
+    /// The completion with its result.
+    Complete,
+    /// A failure for good.
+    Fail,
+    /// A failure with a retry after the backoff.
+    Retry,
+    /// The cancellation a user asked for.
+    Cancel,
+    /// The release of a job stopped at shutdown.
+    Release,
+}
+
+impl OutcomeWrite {
+    /// Every write, so each series exists (at 0) from the start: an alert on its rate then
+    /// needs no special case for a series that appears only with the first failure.
+    pub const ALL: [OutcomeWrite; 5] = [
+        OutcomeWrite::Complete,
+        OutcomeWrite::Fail,
+        OutcomeWrite::Retry,
+        OutcomeWrite::Cancel,
+        OutcomeWrite::Release,
+    ];
+
+    /// The `op` label.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutcomeWrite::Complete => "complete",
+            OutcomeWrite::Fail => "fail",
+            OutcomeWrite::Retry => "retry",
+            OutcomeWrite::Cancel => "cancel",
+            OutcomeWrite::Release => "release",
+        }
+    }
 }
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
@@ -99,6 +142,7 @@ pub struct Metrics {
     pub connections_open: Gauge<i64, AtomicI64>,
     /// Connections answered 503 for being over `--max-connections`.
     pub connections_refused: Counter<u64, AtomicU64>,
+    store_write_failures: Family<StoreWriteLabels, Counter<u64, AtomicU64>>,
 }
 
 impl Default for Metrics {
@@ -110,6 +154,11 @@ impl Default for Metrics {
             Family::new_with_constructor(latency_histogram);
         let connections_open = Gauge::<i64, AtomicI64>::default();
         let connections_refused = Counter::<u64, AtomicU64>::default();
+        let store_write_failures = Family::<StoreWriteLabels, Counter<u64, AtomicU64>>::default();
+        for op in OutcomeWrite::ALL {
+            // Creating the series is all this needs (the guard only holds the family's lock).
+            drop(store_write_failures.get_or_create(&StoreWriteLabels { op: op.name() }));
+        }
         registry.register(
             "build",
             "The running build",
@@ -137,12 +186,18 @@ impl Default for Metrics {
             "Connections answered 503 over --max-connections",
             connections_refused.clone(),
         );
+        registry.register(
+            "store_write_failures",
+            "Writes of a job attempt's outcome that the store refused, by operation",
+            store_write_failures.clone(),
+        );
         Metrics {
             registry,
             http,
             jobs,
             connections_open,
             connections_refused,
+            store_write_failures,
         }
     }
 }
@@ -180,6 +235,21 @@ impl Metrics {
             outcome: outcome.to_string(),
         };
         self.jobs.get_or_create(&labels).observe(seconds);
+    }
+
+    /// Counts a write of an attempt's outcome that the store refused.
+    pub fn store_write_failed(&self, op: OutcomeWrite) {
+        self.store_write_failures
+            .get_or_create(&StoreWriteLabels { op: op.name() })
+            .inc();
+    }
+
+    /// How many writes of `op` the store refused so far.
+    #[cfg(test)]
+    pub(crate) fn store_write_failures(&self, op: OutcomeWrite) -> u64 {
+        self.store_write_failures
+            .get_or_create(&StoreWriteLabels { op: op.name() })
+            .get()
     }
 
     /// Renders everything: the process metrics, then the store's [`Snapshot`] (a registry
@@ -256,6 +326,7 @@ mod tests {
         m.observe_http("GET", "/v1/jobs/{id}", 200, 0.003);
         m.observe_job("analyze", "succeeded", 0.2);
         m.connections_refused.inc();
+        m.store_write_failed(OutcomeWrite::Complete);
         let snap = Snapshot {
             jobs_by_state: vec![("queued".into(), 3), ("running".into(), 1)],
             indicators: vec![IndicatorSample {
@@ -277,6 +348,8 @@ mod tests {
             .contains("motorgear_job_run_seconds_count{kind=\"analyze\",outcome=\"succeeded\"} 1"));
         assert!(text.contains("motorgear_connections_open 0"));
         assert!(text.contains("motorgear_connections_refused_total 1"));
+        assert!(text.contains("motorgear_store_write_failures_total{op=\"complete\"} 1"));
+        assert!(text.contains("motorgear_store_write_failures_total{op=\"release\"} 0"));
         assert!(text.contains("motorgear_build_info{version=\""));
         assert!(text
             .contains("motorgear_indicator{asset=\"gb-1\",channel=\"a1\",indicator=\"fm4\"} 4.5"));

@@ -14,8 +14,8 @@ use serde_json::json;
 
 use crate::analysis::trend::{evaluate, EvaluatedHistory};
 use crate::diagnostics::indicators::{indicator_name, INDICATOR_KEYS};
+use crate::jobs::asset_history::history_entry;
 use crate::plot::{render_trend, Size, TrendAxis, TrendPlot, TrendPoint};
-use crate::queue::finish::history_entry;
 use crate::store::HistoryPoint;
 
 use super::problem::Problem;

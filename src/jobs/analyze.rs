@@ -8,7 +8,7 @@ use crate::analysis::record::{analyze_file, ChannelResult, Outputs};
 use crate::analysis::{AnalysisError, AnalysisOptions};
 use crate::progress::Progress;
 
-use super::JobError;
+use super::output::JobError;
 
 /// Input of an analysis job (validated by the API before it is queued).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

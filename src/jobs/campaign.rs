@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Document, JobError, JobOutput};
+use super::output::{Document, JobError, JobOutput};
 use crate::campaign::{run_campaign, CampaignSpec};
 use crate::progress::Progress;
 use crate::simulate::SimulateError;

@@ -1,13 +1,23 @@
 //! Job kinds: each is a pure function from a validated input to an output, run on a blocking
-//! thread by a worker with a progress sink that can also cancel it. Adding a kind (the
-//! simulation and campaign jobs of issues 4 and 5) means adding a variant here and its
-//! module; the queue, the worker and the API's job routes do not change.
+//! thread by a worker with a progress sink that can also cancel it, and finished into its
+//! stored result ([`attempt`]: the run and finish steps the queue calls for every kind).
+//! Adding a kind means adding a variant here and its module; the queue, the worker and the
+//! API's job routes do not change.
 
 pub mod analyze;
+pub mod asset_history;
+pub mod attempt;
+mod attempt_files;
 pub mod campaign;
 pub mod finite;
+mod output;
+mod record_result;
 pub mod simulate;
 pub mod test_kinds;
+
+pub use attempt::Computed;
+pub use attempt_files::AttemptFiles;
+pub use output::{Document, FinishError, Finished, JobError, JobOutput};
 
 use serde::{Deserialize, Serialize};
 
@@ -83,81 +93,9 @@ impl JobKind {
     }
 }
 
-/// Why a job did not produce an output.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum JobError {
-    /// The input cannot be processed (bad CSV, bad options): retrying will not help.
-    #[error("{0}")]
-    Invalid(String),
-    /// A problem of the environment (I/O): worth retrying.
-    #[error("{0}")]
-    Transient(String),
-    /// The computation produced a non-finite number (see [`finite`]): the input is out of
-    /// the model's range, and retrying will not help.
-    #[error("the computation produced a non-finite number: {0}")]
-    NonFinite(String),
-    /// Stopped on request.
-    #[error("cancelled")]
-    Cancelled,
-}
-
-/// A JSON document whose numbers are all finite: made only by [`Document::of`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Document(serde_json::Value);
-
-impl Document {
-    /// Converts `value`, refusing a non-finite number with its path.
-    pub fn of<T: Serialize + ?Sized>(value: &T) -> Result<Document, JobError> {
-        finite::to_value(value).map(Document).map_err(|e| match e {
-            finite::StrictJsonError::NonFinite(n) => JobError::NonFinite(n.to_string()),
-            finite::StrictJsonError::Json(e) => {
-                JobError::Transient(format!("serialising the result: {e}"))
-            }
-        })
-    }
-
-    /// The document.
-    pub fn into_value(self) -> serde_json::Value {
-        self.0
-    }
-}
-
-/// The output of a job.
-#[derive(Debug, Clone, PartialEq)]
-pub enum JobOutput {
-    /// An analysis: one result per signal channel, finished by the worker against the
-    /// asset's history, with an optional document added to the result (a simulation's
-    /// summary when the analysed record was simulated).
-    Analysis(
-        Vec<crate::analysis::record::ChannelResult>,
-        Option<Document>,
-    ),
-    /// Any other kind: its result document.
-    Document(Document),
-}
-
-impl JobOutput {
-    /// Checks that an analysis's channel results are finite (documents are by
-    /// construction); the path names the record and field as in the result.
-    pub fn check_finite(&self) -> Result<(), JobError> {
-        let JobOutput::Analysis(results, _) = self else {
-            return Ok(());
-        };
-        for (i, r) in results.iter().enumerate() {
-            finite::check(&r.report)
-                .and_then(|()| finite::check(&r.residual))
-                .map_err(|mut n| {
-                    n.path = format!("records[{i}].{}", n.path);
-                    JobError::NonFinite(n.to_string())
-                })?;
-        }
-        Ok(())
-    }
-}
-
 /// The files a job of `kind` writes for its result that every attempt writes alike (a
 /// simulation's series): removed by the queue when the job ends without its result stored.
-/// Files of one attempt (spectra) are named by the queue; a campaign removes its own.
+/// Files of one attempt (spectra) are named by [`attempt`]; a campaign removes its own.
 pub fn shared_files(kind: JobKind, input: &str) -> Vec<String> {
     match kind {
         JobKind::Simulate => serde_json::from_str::<simulate::SimulateInput>(input)

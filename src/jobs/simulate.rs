@@ -13,7 +13,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Document, JobError, JobOutput};
+use super::output::{Document, JobError, JobOutput};
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::{AnalysisError, AnalysisOptions};
 use crate::gear::scenario::Scenario;

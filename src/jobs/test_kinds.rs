@@ -7,7 +7,7 @@ use crate::progress::Progress;
 
 use serde::Serialize;
 
-use super::{Document, JobError, JobOutput};
+use super::output::{Document, JobError, JobOutput};
 
 /// The result of a `test-sleep` job.
 #[derive(Serialize)]

@@ -23,10 +23,25 @@ pub struct ComputePool {
     tasks: mpsc::Sender<Task>,
 }
 
-/// The computation's thread went away before answering (only at process exit).
-#[derive(Debug, thiserror::Error)]
-#[error("the computation thread stopped before answering")]
-pub struct Stopped;
+/// How a computation handed to the pool ended.
+#[derive(Debug, PartialEq)]
+pub enum Answer<T> {
+    /// It returned this value.
+    Value(T),
+    /// It panicked (the panic's message; the thread lives on).
+    Panicked(String),
+    /// Its thread went away before answering (only at process exit).
+    Stopped,
+}
+
+/// The message of a caught panic (`panic!` with a literal or a formatted string).
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
 
 impl ComputePool {
     /// Starts `n` threads (at least one).
@@ -58,13 +73,22 @@ impl ComputePool {
     pub async fn run<T: Send + 'static>(
         &self,
         f: impl FnOnce() -> T + Send + 'static,
-    ) -> Result<std::thread::Result<T>, Stopped> {
+    ) -> Answer<T> {
         let (reply, answer) = oneshot::channel();
         let task: Task = Box::new(move || {
-            let _ = reply.send(std::panic::catch_unwind(AssertUnwindSafe(f)));
+            let caught = std::panic::catch_unwind(AssertUnwindSafe(f));
+            // The receiver is gone only when the worker that asked was dropped (the runtime
+            // shutting down): then nobody is left to tell.
+            let _ = reply.send(caught.map_err(|p| panic_message(&*p)));
         });
-        self.tasks.send(task).map_err(|_| Stopped)?;
-        answer.await.map_err(|_| Stopped)
+        if self.tasks.send(task).is_err() {
+            return Answer::Stopped;
+        }
+        match answer.await {
+            Ok(Ok(value)) => Answer::Value(value),
+            Ok(Err(message)) => Answer::Panicked(message),
+            Err(_) => Answer::Stopped,
+        }
     }
 }
 
@@ -88,9 +112,17 @@ mod tests {
     #[tokio::test]
     async fn runs_values_and_survives_panics() {
         let pool = ComputePool::new(1).unwrap();
-        assert_eq!(pool.run(|| 6 * 7).await.unwrap().unwrap(), 42);
-        assert!(pool.run(|| panic!("boom")).await.unwrap().is_err());
-        assert_eq!(pool.run(|| "alive").await.unwrap().unwrap(), "alive");
+        assert_eq!(pool.run(|| 6 * 7).await, Answer::Value(42));
+        assert_eq!(
+            pool.run(|| -> i32 { panic!("boom") }).await,
+            Answer::Panicked("boom".into())
+        );
+        let n = 3;
+        assert_eq!(
+            pool.run(move || -> i32 { panic!("boom {n}") }).await,
+            Answer::Panicked("boom 3".into())
+        );
+        assert_eq!(pool.run(|| "alive").await, Answer::Value("alive"));
     }
 
     #[cfg(target_os = "linux")]
@@ -100,9 +132,7 @@ mod tests {
         // SAFETY: getpriority only reads its integer arguments.
         let nice = pool
             .run(|| unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) })
-            .await
-            .unwrap()
-            .unwrap();
-        assert_eq!(nice, JOB_NICENESS);
+            .await;
+        assert_eq!(nice, Answer::Value(JOB_NICENESS));
     }
 }

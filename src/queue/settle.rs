@@ -2,99 +2,30 @@
 //! (a worker whose lease expired, presumed dead and its job re-claimed, writes nothing).
 //!
 //! Each worker has one settler task that writes its attempts while the worker computes the
-//! next job. An analysis is finished here against the asset's stored history (NA4, IRatio)
-//! just before its completion is committed.
+//! next job. A computed output is finished by its kind ([`JobKind::finish`], which may read
+//! the store) just before its completion is committed.
 //!
 //! Every way an attempt can end is bounded: a failure to store the outcome counts as an
 //! attempt and is retried with the same backoff as a transient error, so no job runs more
 //! than `max_attempts` times; and when an outcome cannot be written at all, the heartbeat
 //! stops with the settling, the lease expires, and the lease rescue counts the attempt.
-//! Files an attempt wrote for a result that was not stored are removed.
+//! No refused write goes unnoticed: each is logged with what it would have written and
+//! counted in `motorgear_store_write_failures_total`. Files an attempt wrote for a result
+//! that was not stored are removed.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use serde_json::json;
 use tokio::sync::mpsc;
-use tokio::task::JoinHandle;
 
-use crate::jobs::{self, JobError, JobKind, JobOutput};
-use crate::metrics::Metrics;
+use crate::jobs::{AttemptFiles, Computed, FinishError, Finished, JobError, JobKind};
+use crate::metrics::{Metrics, OutcomeWrite};
 use crate::store::jobs::FailAction;
-use crate::store::{now_ms, Completion, JobRow, Store};
+use crate::store::{now_ms, Completion, JobRow, Store, StoreError};
 
-use super::finish::{finish_analysis, remove_files, FinishError};
-use super::worker::{WorkerConfig, SETTLE_BACKLOG};
-
-/// A computed job: its output and the files written for it.
-pub(crate) struct Computed {
-    /// The output.
-    pub output: JobOutput,
-    /// The files.
-    pub files: AttemptFiles,
-}
-
-/// The files an attempt wrote for its result.
-pub(crate) struct AttemptFiles {
-    /// The spectra files of this attempt, by channel position (analyses).
-    pub spectra: Vec<Option<String>>,
-    /// Files every attempt of the job writes alike ([`jobs::shared_files`]).
-    pub shared: Vec<String>,
-}
-
-impl AttemptFiles {
-    /// Every file of the attempt.
-    fn all(&self) -> impl Iterator<Item = &String> {
-        self.spectra.iter().flatten().chain(self.shared.iter())
-    }
-}
-
-/// How the computation of an attempt ended.
-pub(crate) enum Outcome {
-    /// It produced an output.
-    Done(Box<Computed>),
-    /// The job said why it has no output.
-    Failed(JobError),
-    /// It panicked (the message).
-    Panicked(String),
-    /// The computation thread went away before answering.
-    ThreadStopped,
-}
-
-/// One attempt at a job, computed, waiting to be written.
-pub(crate) struct Attempt {
-    /// The job as claimed.
-    pub job: JobRow,
-    /// Its kind (None: no worker runs it).
-    pub kind: Option<JobKind>,
-    /// Time from claim to the end of the computation (s).
-    pub seconds: f64,
-    /// The computation's result (None when nothing ran).
-    pub outcome: Option<Outcome>,
-    /// The heartbeat found the lease gone.
-    pub lost: bool,
-    /// A user asked to cancel.
-    pub user_cancel: bool,
-    /// The attempt was stopped after computing this long (`--job-timeout-seconds`).
-    pub timed_out: Option<Duration>,
-    /// The heartbeat, stopped once the outcome is written.
-    pub beat: Option<JoinHandle<()>>,
-}
-
-impl Attempt {
-    /// A job of a kind no worker runs.
-    pub fn unknown_kind(job: JobRow) -> Attempt {
-        Attempt {
-            job,
-            kind: None,
-            seconds: 0.0,
-            outcome: None,
-            lost: false,
-            user_cancel: false,
-            timed_out: None,
-            beat: None,
-        }
-    }
-}
+use super::config::{WorkerConfig, SETTLE_BACKLOG};
+use super::outcome::{Attempt, Outcome, Stop};
 
 /// The settler of one worker: writes its attempts until the worker hangs up. Attempts that
 /// queued up meanwhile are written concurrently, so their completions share a group commit;
@@ -103,7 +34,7 @@ pub(crate) async fn settler(
     store: Store,
     owner: String,
     cfg: WorkerConfig,
-    metrics: std::sync::Arc<Metrics>,
+    metrics: Arc<Metrics>,
     mut inbox: mpsc::Receiver<Attempt>,
 ) {
     let mut group = Vec::with_capacity(SETTLE_BACKLOG);
@@ -113,24 +44,27 @@ pub(crate) async fn settler(
                 store: &store,
                 owner: &owner,
                 cfg: &cfg,
+                metrics: &metrics,
             };
-            settle_and_log(settling, &metrics, attempt)
+            settle_and_log(settling, attempt)
         });
         futures_util::future::join_all(writes).await;
     }
 }
 
-async fn settle_and_log(s: Settling<'_>, metrics: &Metrics, mut attempt: Attempt) {
-    let outcome = s.settle(&mut attempt).await;
-    if let Some(beat) = attempt.beat.take() {
+async fn settle_and_log(s: Settling<'_>, attempt: Attempt) {
+    let Attempt {
+        job,
+        seconds,
+        outcome,
+        beat,
+    } = attempt;
+    let outcome = s.settle(&job, outcome).await;
+    if let Some(beat) = beat {
         beat.abort();
     }
-    let (job, seconds) = (&attempt.job, attempt.seconds);
-    let kind: &str = match attempt.kind {
-        Some(k) => k.name(),
-        None => &job.kind,
-    };
-    metrics.observe_job(kind, outcome, seconds);
+    let kind = job.kind.as_str();
+    s.metrics.observe_job(kind, outcome, seconds);
     tracing::info!(job = %job.id, kind, attempt = job.attempts, outcome, seconds, "job attempt finished");
 }
 
@@ -150,18 +84,36 @@ struct Settling<'a> {
     store: &'a Store,
     owner: &'a str,
     cfg: &'a WorkerConfig,
+    metrics: &'a Metrics,
 }
 
 impl Settling<'_> {
-    /// Fails the attempt for good (fenced), logging a store error: the job then stays
-    /// `running` until its lease expires and the lease rescue counts the attempt.
+    /// A write of an outcome that the store refused: logged with what was lost and counted.
+    /// The job then stays `running` until its lease expires and the lease rescue counts the
+    /// attempt (a refused completion is retried first, see [`Settling::store_failed`]).
+    fn refused(&self, job: &JobRow, op: OutcomeWrite, e: &StoreError) {
+        self.metrics.store_write_failed(op);
+        tracing::error!(
+            job = %job.id,
+            attempt = job.attempts,
+            op = op.name(),
+            error = %e,
+            "the store refused a job's outcome; its lease will expire and the lease rescue will count the attempt"
+        );
+    }
+
+    /// Fails the attempt (fenced): for good, or with a retry.
     async fn fail(&self, job: &JobRow, error: serde_json::Value, action: FailAction) {
+        let op = match action {
+            FailAction::Retry { .. } => OutcomeWrite::Retry,
+            FailAction::Fail => OutcomeWrite::Fail,
+        };
         if let Err(e) = self
             .store
             .fail(&job.id, self.owner, job.attempts, &error, action)
             .await
         {
-            tracing::error!(job = %job.id, error = %e, "writing a job's failure failed; its lease will expire");
+            self.refused(job, op, &e);
         }
     }
 
@@ -180,24 +132,12 @@ impl Settling<'_> {
     }
 
     /// Writes one attempt's outcome; returns its name for metrics and logs.
-    async fn settle(&self, a: &mut Attempt) -> &'static str {
-        let job = &a.job;
-        let Some(outcome) = a.outcome.take() else {
-            let detail = format!("no worker runs jobs of kind {:?}", job.kind);
-            let e = problem("unknown job kind", &detail, "invalid");
-            self.fail(job, e, FailAction::Fail).await;
-            return "invalid";
-        };
+    async fn settle(&self, job: &JobRow, outcome: Outcome) -> &'static str {
         match outcome {
-            Outcome::ThreadStopped => {
-                let e = problem(
-                    "internal error",
-                    "the job's computation thread stopped",
-                    "panic",
-                );
-                self.fail(job, e, FailAction::Fail).await;
-                "failed"
-            }
+            Outcome::Done(kind, computed) => self.settle_done(job, kind, *computed).await,
+            Outcome::Failed(e) => self.settle_error(job, e).await,
+            Outcome::Stopped(stop) => self.settle_stop(job, stop).await,
+            Outcome::Lost => "lease-lost",
             Outcome::Panicked(msg) => {
                 tracing::error!(job = %job.id, panic = %msg, "job panicked");
                 let detail = format!("the job panicked: {msg}");
@@ -205,23 +145,33 @@ impl Settling<'_> {
                 self.fail(job, e, FailAction::Fail).await;
                 "panicked"
             }
-            Outcome::Failed(e) => self.settle_error(job, e, a).await,
-            Outcome::Done(computed) => self.settle_done(job, *computed).await,
+            Outcome::ThreadStopped => {
+                let detail = "the job's computation thread stopped";
+                let e = problem("internal error", detail, "panic");
+                self.fail(job, e, FailAction::Fail).await;
+                "failed"
+            }
+            Outcome::UnknownKind => {
+                let detail = format!("no worker runs jobs of kind {:?}", job.kind);
+                let e = problem("unknown job kind", &detail, "invalid");
+                self.fail(job, e, FailAction::Fail).await;
+                "invalid"
+            }
         }
     }
 
-    async fn settle_error(&self, job: &JobRow, error: JobError, a: &Attempt) -> &'static str {
+    /// Writes a computation stopped at a cancellation check.
+    async fn settle_stop(&self, job: &JobRow, stop: Stop) -> &'static str {
         let (id, owner, attempt) = (&job.id, self.owner, job.attempts);
-        match error {
-            JobError::Cancelled if a.lost => "lease-lost",
-            JobError::Cancelled if a.user_cancel => {
+        match stop {
+            Stop::User => {
                 if let Err(e) = self.store.mark_cancelled(id, owner, attempt).await {
-                    tracing::error!(job = %id, error = %e, "marking a job cancelled failed; its lease will expire");
+                    self.refused(job, OutcomeWrite::Cancel, &e);
                 }
                 "cancelled"
             }
-            JobError::Cancelled if a.timed_out.is_some() => {
-                let limit = a.timed_out.unwrap_or_default().as_secs_f64();
+            Stop::TimedOut(limit) => {
+                let limit = limit.as_secs_f64();
                 let detail = format!(
                     "the job computed for longer than the server's limit of {limit} s (--job-timeout-seconds) and was stopped"
                 );
@@ -229,13 +179,19 @@ impl Settling<'_> {
                 self.fail(job, e, FailAction::Fail).await;
                 "timed-out"
             }
-            JobError::Cancelled => {
-                // Stopped by the shutdown grace period: back to the queue, attempt not counted.
+            Stop::Shutdown => {
+                // Back to the queue, attempt not counted.
                 if let Err(e) = self.store.release(id, owner, attempt).await {
-                    tracing::error!(job = %id, error = %e, "releasing a job failed; its lease will expire");
+                    self.refused(job, OutcomeWrite::Release, &e);
                 }
                 "released"
             }
+        }
+    }
+
+    /// Writes a job's own error.
+    async fn settle_error(&self, job: &JobRow, error: JobError) -> &'static str {
+        match error {
             JobError::Invalid(msg) => {
                 let e = problem("invalid input", &msg, "invalid");
                 self.fail(job, e, FailAction::Fail).await;
@@ -250,43 +206,30 @@ impl Settling<'_> {
                 let e = problem("transient error", &msg, "transient");
                 self.retry_or_fail(job, e).await
             }
+            JobError::Cancelled => {
+                // `Outcome::of` turns a cancelled computation into `Stopped` or `Lost`, so
+                // this does not happen; were it to, releasing the job is the safe answer
+                // (it runs again, its attempt not counted).
+                self.settle_stop(job, Stop::Shutdown).await
+            }
         }
     }
 
-    /// Finishes (analyses) and stores a computed output.
-    async fn settle_done(&self, job: &JobRow, c: Computed) -> &'static str {
-        let files = c.files;
-        let (document, results, extra) = match c.output {
-            JobOutput::Document(d) => (Some(d.into_value()), Vec::new(), None),
-            JobOutput::Analysis(results, extra) => (None, results, extra),
-        };
-        let finished = match document {
-            Some(d) => Ok((d, Vec::new())),
-            None => match serde_json::from_str::<jobs::analyze::AnalyzeInput>(&job.input) {
-                Ok(input) => finish_analysis(self.store, &input, results, &files.spectra)
-                    .await
-                    .map(|(mut result, rows)| {
-                        if let Some(extra) = extra {
-                            result["simulation"] = extra.into_value();
-                        }
-                        (result, rows)
-                    }),
-                Err(e) => Err(FinishError::Store(e.into())),
-            },
-        };
-        let (result, channels) = match finished {
-            Ok(v) => v,
+    /// Finishes a computed output (its kind's finish step) and stores it.
+    async fn settle_done(&self, job: &JobRow, kind: JobKind, c: Computed) -> &'static str {
+        let Computed { output, files } = c;
+        let finished = kind.finish(self.store, &job.input, output, &files).await;
+        let Finished { result, channels } = match finished {
+            Ok(f) => f,
             Err(FinishError::NonFinite(n)) => {
-                remove_files(files.all());
+                files.remove_all();
                 let detail = format!("the computation produced a non-finite number: {n}");
                 let e = problem("non-finite result", &detail, "non-finite");
                 self.fail(job, e, FailAction::Fail).await;
                 return "invalid";
             }
-            Err(FinishError::Store(e)) => {
-                return self
-                    .store_failed(job, &files, format!("finishing the analysis failed: {e}"))
-                    .await
+            Err(FinishError::Transient(detail)) => {
+                return self.store_failed(job, &files, detail).await;
             }
         };
         let stored = self
@@ -296,15 +239,16 @@ impl Settling<'_> {
         match stored {
             Ok(Completion::Stored) => "succeeded",
             Ok(Completion::Cancelled) => {
-                remove_files(files.all());
+                files.remove_all();
                 "cancelled"
             }
             Ok(Completion::LeaseLost) => {
                 // The job belongs to another attempt now: only this attempt's own files go.
-                remove_files(files.spectra.iter().flatten());
+                files.remove_own();
                 "lease-lost"
             }
             Err(e) => {
+                self.metrics.store_write_failed(OutcomeWrite::Complete);
                 self.store_failed(job, &files, format!("storing the result failed: {e}"))
                     .await
             }
@@ -320,7 +264,7 @@ impl Settling<'_> {
         detail: String,
     ) -> &'static str {
         tracing::error!(job = %job.id, error = %detail, "writing the outcome failed");
-        remove_files(files.all());
+        files.remove_all();
         let e = problem("transient error", &detail, "transient");
         self.retry_or_fail(job, e).await
     }
@@ -329,6 +273,8 @@ impl Settling<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::jobs::{Document, JobOutput};
+    use crate::store::{ClaimLanes, Durability, JobState, NewJob};
 
     #[test]
     fn backoff_doubles_up_to_five_minutes() {
@@ -338,5 +284,124 @@ mod tests {
         assert_eq!(backoff(base, 4), Duration::from_secs(8));
         assert_eq!(backoff(base, 40), Duration::from_secs(300));
         assert_eq!(backoff(base, 0), Duration::from_secs(1));
+    }
+
+    const OWNER: &str = "test-w0";
+
+    fn config(data_dir: &std::path::Path) -> WorkerConfig {
+        WorkerConfig {
+            owner_prefix: "test".into(),
+            lease: Duration::from_secs(30),
+            heartbeat: Duration::from_secs(1),
+            poll: Duration::from_millis(50),
+            backoff_base: Duration::from_millis(1),
+            shutdown_grace: Duration::from_secs(1),
+            data_dir: data_dir.to_path_buf(),
+            test_jobs: true,
+            long_workers: 1,
+            job_timeout: Duration::from_secs(60),
+        }
+    }
+
+    /// A store with one job claimed by [`OWNER`] under a lease of `lease_ms`, and a trigger
+    /// that makes the store refuse some write (`refuse`: the trigger's timing and event).
+    async fn claimed(lease_ms: i64, refuse: &str) -> (tempfile::TempDir, Store, JobRow) {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(&dir.path().join("q.db"), Durability::Normal, 1)
+            .await
+            .unwrap();
+        let job = NewJob {
+            id: "job-1".into(),
+            kind: "test-sleep".into(),
+            priority: 0,
+            asset: None,
+            input: json!({ "seconds": 0 }),
+            max_attempts: 3,
+            lane: "short",
+        };
+        store.submit(&job, None, None).await.unwrap();
+        let row = store
+            .claim(OWNER, lease_ms, ClaimLanes::Any)
+            .await
+            .unwrap()
+            .unwrap();
+        let trigger = format!(
+            "CREATE TRIGGER refuse {refuse} BEGIN SELECT RAISE(ABORT, 'injected failure'); END"
+        );
+        sqlx::query(sqlx::AssertSqlSafe(trigger))
+            .execute(store.writer())
+            .await
+            .unwrap();
+        (dir, store, row)
+    }
+
+    async fn settle(store: &Store, metrics: &Metrics, job: &JobRow, outcome: Outcome) -> String {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = config(dir.path());
+        let s = Settling {
+            store,
+            owner: OWNER,
+            cfg: &cfg,
+            metrics,
+        };
+        s.settle(job, outcome).await.to_string()
+    }
+
+    fn done() -> Outcome {
+        let output = JobOutput::Document(Document::of(&json!({ "slept_s": 0 })).unwrap());
+        let files = AttemptFiles::default();
+        Outcome::Done(JobKind::TestSleep, Box::new(Computed { output, files }))
+    }
+
+    #[tokio::test]
+    async fn a_refused_completion_is_counted_and_its_attempt_retried() {
+        let (_dir, store, job) = claimed(30_000, "BEFORE INSERT ON job_results").await;
+        let metrics = Metrics::default();
+        assert_eq!(settle(&store, &metrics, &job, done()).await, "retried");
+        assert_eq!(metrics.store_write_failures(OutcomeWrite::Complete), 1);
+        assert_eq!(metrics.store_write_failures(OutcomeWrite::Retry), 0);
+        let row = store.get_job(&job.id).await.unwrap().unwrap();
+        assert_eq!(row.state, JobState::Queued);
+        assert_eq!(
+            row.attempts, 1,
+            "the refused completion counts as the attempt"
+        );
+        let error = row.error.unwrap();
+        assert!(
+            error.contains("storing the result failed") && error.contains("injected failure"),
+            "{error}"
+        );
+    }
+
+    #[tokio::test]
+    async fn a_refused_failure_is_counted_and_left_to_the_lease_rescue() {
+        // Every write of an error is refused; the lease is already over when it is tried.
+        let refuse = "BEFORE UPDATE OF error ON jobs WHEN NEW.error IS NOT NULL";
+        let (_dir, store, job) = claimed(1, refuse).await;
+        let metrics = Metrics::default();
+        let failed = Outcome::Failed(JobError::Invalid("bad input".into()));
+        assert_eq!(settle(&store, &metrics, &job, failed).await, "invalid");
+        assert_eq!(metrics.store_write_failures(OutcomeWrite::Fail), 1);
+        let row = store.get_job(&job.id).await.unwrap().unwrap();
+        assert_eq!(row.state, JobState::Running, "nothing was written");
+        // The lease rescue takes it from there: the attempt counted, the job runs again.
+        tokio::time::sleep(Duration::from_millis(5)).await;
+        assert_eq!(store.requeue_expired().await.unwrap(), 1);
+        let row = store.get_job(&job.id).await.unwrap().unwrap();
+        assert_eq!((row.state, row.attempts), (JobState::Queued, 1));
+    }
+
+    #[tokio::test]
+    async fn refused_cancels_and_releases_are_counted() {
+        let (_dir, store, job) = claimed(30_000, "BEFORE UPDATE OF state ON jobs").await;
+        let metrics = Metrics::default();
+        let user = Outcome::Stopped(Stop::User);
+        assert_eq!(settle(&store, &metrics, &job, user).await, "cancelled");
+        let shutdown = Outcome::Stopped(Stop::Shutdown);
+        assert_eq!(settle(&store, &metrics, &job, shutdown).await, "released");
+        assert_eq!(metrics.store_write_failures(OutcomeWrite::Cancel), 1);
+        assert_eq!(metrics.store_write_failures(OutcomeWrite::Release), 1);
+        let row = store.get_job(&job.id).await.unwrap().unwrap();
+        assert_eq!(row.state, JobState::Running);
     }
 }

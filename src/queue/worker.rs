@@ -14,7 +14,6 @@
 //! ([`SETTLE_BACKLOG`]), so a slow store slows the workers down instead of piling up
 //! computed results.
 
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -22,44 +21,16 @@ use std::time::{Duration, Instant};
 use tokio::sync::{watch, Notify};
 use tokio::task::JoinHandle;
 
-use crate::jobs::{self, JobError, JobKind, JobOutput};
+use crate::jobs::JobKind;
 use crate::metrics::Metrics;
 use crate::progress::Progress;
 use crate::store::jobs::Heartbeat;
 use crate::store::{ClaimLanes, JobRow, Store};
 
-use super::compute_pool::{ComputePool, Stopped};
-use super::finish::store_spectra;
-use super::settle::{settler, Attempt, AttemptFiles, Computed, Outcome};
-
-/// Outcomes a worker may hand to its settler before it waits for them to be written.
-pub const SETTLE_BACKLOG: usize = 4;
-
-/// Worker settings.
-#[derive(Debug, Clone)]
-pub struct WorkerConfig {
-    /// Prefix of the lease owner names (host, process, start time).
-    pub owner_prefix: String,
-    /// Lease length.
-    pub lease: Duration,
-    /// Heartbeat interval (well below the lease).
-    pub heartbeat: Duration,
-    /// Poll interval when the queue is empty (new submissions also wake the workers).
-    pub poll: Duration,
-    /// First retry delay; doubles per attempt, capped at 5 minutes.
-    pub backoff_base: Duration,
-    /// How long running jobs may take to finish at shutdown before they are released.
-    pub shutdown_grace: Duration,
-    /// Data directory (spectra files).
-    pub data_dir: PathBuf,
-    /// Whether the test-only job kinds may run.
-    pub test_jobs: bool,
-    /// Most workers of this process that may run long jobs (simulations, campaigns) at
-    /// once; the others only take short ones (analyses).
-    pub long_workers: usize,
-    /// Longest an attempt may compute: then it is stopped and the job fails for good.
-    pub job_timeout: Duration,
-}
+use super::compute_pool::ComputePool;
+use super::config::{WorkerConfig, SETTLE_BACKLOG};
+use super::outcome::{Attempt, Outcome, StopSignals};
+use super::settle::settler;
 
 /// The long-lane slots of one process's workers: a worker reserves one before it may claim
 /// a long job, so at most `limit` run at once and short jobs always have a worker.
@@ -234,7 +205,11 @@ impl Worker {
         }
         // Every computed outcome is written before the worker stops.
         drop(to_settle);
-        let _ = settling.await;
+        if let Err(e) = settling.await {
+            // A panicking settler dropped the outcomes it had not written yet: their jobs
+            // stay `running` until the lease rescue re-queues them.
+            tracing::error!(worker = %self.owner, error = %e, "the settler stopped before writing every outcome");
+        }
     }
 
     /// Computes one claimed job, its heartbeat beating meanwhile, and returns the attempt
@@ -242,9 +217,7 @@ impl Worker {
     async fn process(&self, job: JobRow) -> Attempt {
         let started = Instant::now();
         let attempt = job.attempts;
-        let kind = JobKind::parse(&job.kind).filter(|k| {
-            self.cfg.test_jobs || !matches!(k, JobKind::TestSleep | JobKind::TestPanic)
-        });
+        let kind = JobKind::parse(&job.kind).filter(|k| self.cfg.test_jobs || !k.test_only());
         let Some(kind) = kind else {
             return Attempt::unknown_kind(job);
         };
@@ -254,52 +227,20 @@ impl Worker {
         if job.cancel_requested {
             sink.cancel.store(true, Ordering::Relaxed);
         }
-        let beat = {
-            let (store, sink, lost, user_cancel) = (
-                self.store.clone(),
-                sink.clone(),
-                lost.clone(),
-                user_cancel.clone(),
-            );
-            let (id, owner) = (job.id.clone(), self.owner.clone());
-            let (lease_ms, every) = (self.cfg.lease.as_millis() as i64, self.cfg.heartbeat);
-            tokio::spawn(async move {
-                let mut tick = tokio::time::interval(every);
-                tick.tick().await;
-                loop {
-                    tick.tick().await;
-                    let progress = sink.latest.lock().ok().and_then(|mut l| l.take());
-                    let p = progress.as_ref().map(|(f, s)| (*f, s.as_str()));
-                    match store.heartbeat(&id, &owner, attempt, lease_ms, p).await {
-                        Ok(Heartbeat::Alive { cancel }) => {
-                            if cancel {
-                                user_cancel.store(true, Ordering::Relaxed);
-                                sink.cancel.store(true, Ordering::Relaxed);
-                            }
-                        }
-                        Ok(Heartbeat::Lost) => {
-                            lost.store(true, Ordering::Relaxed);
-                            sink.cancel.store(true, Ordering::Relaxed);
-                            break;
-                        }
-                        Err(e) => tracing::warn!(job = %id, error = %e, "heartbeat failed"),
-                    }
-                }
-            })
-        };
+        let beat = self.heartbeat(&job, sink.clone(), lost.clone(), user_cancel.clone());
         let input = job.input.clone();
         let run_sink = sink.clone();
         let data_dir = self.cfg.data_dir.clone();
         let computation = self
             .compute
-            .run(move || compute(kind, &input, attempt, &data_dir, &run_sink));
+            .run(move || kind.run_attempt(&input, attempt, &data_dir, &*run_sink));
         tokio::pin!(computation);
         let mut shutdown = self.shutdown.clone();
         let mut shutting_down = false;
         let deadline = tokio::time::sleep(self.cfg.job_timeout);
         tokio::pin!(deadline);
         let mut timed_out = false;
-        let outcome = loop {
+        let answer = loop {
             tokio::select! {
                 r = &mut computation => break r,
                 () = &mut deadline, if !timed_out => {
@@ -318,57 +259,54 @@ impl Worker {
                 }
             }
         };
-        Attempt {
-            job,
-            kind: Some(kind),
-            seconds: started.elapsed().as_secs_f64(),
-            outcome: Some(outcome_of(outcome)),
+        let seen = StopSignals {
             lost: lost.load(Ordering::Relaxed),
             user_cancel: user_cancel.load(Ordering::Relaxed),
             timed_out: timed_out.then_some(self.cfg.job_timeout),
+        };
+        Attempt {
+            job,
+            seconds: started.elapsed().as_secs_f64(),
+            outcome: Outcome::of(kind, answer, seen),
             beat: Some(beat),
         }
     }
-}
 
-/// Runs a job on its computation thread: the kind's pure run step, then the spectra of an
-/// analysis to their files (blocking I/O, so here rather than on the runtime).
-fn compute(
-    kind: JobKind,
-    input: &str,
-    attempt: i64,
-    data_dir: &std::path::Path,
-    sink: &Sink,
-) -> Result<Computed, JobError> {
-    let mut output = jobs::run(kind, input, sink)?;
-    let mut spectra = Vec::new();
-    if let JobOutput::Analysis(results, _) = &mut output {
-        let i = serde_json::from_str::<jobs::analyze::AnalyzeInput>(input)
-            .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
-        spectra = store_spectra(data_dir, &i.record_id, attempt, results)
-            .map_err(|e| JobError::Transient(format!("writing the spectra: {e}")))?;
-    }
-    Ok(Computed {
-        output,
-        files: AttemptFiles {
-            spectra,
-            shared: jobs::shared_files(kind, input),
-        },
-    })
-}
-
-/// The computation thread's answer as an outcome.
-fn outcome_of(r: Result<std::thread::Result<Result<Computed, JobError>>, Stopped>) -> Outcome {
-    match r {
-        Err(Stopped) => Outcome::ThreadStopped,
-        Ok(Err(panic)) => Outcome::Panicked(
-            panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into()),
-        ),
-        Ok(Ok(Err(e))) => Outcome::Failed(e),
-        Ok(Ok(Ok(c))) => Outcome::Done(Box::new(c)),
+    /// Starts the heartbeat of a claimed job: every `heartbeat` it extends the lease,
+    /// writes the latest progress, and raises the cancel flag when a user asked to cancel
+    /// (`user_cancel`) or the lease is gone (`lost`, and then it stops).
+    fn heartbeat(
+        &self,
+        job: &JobRow,
+        sink: Arc<Sink>,
+        lost: Arc<AtomicBool>,
+        user_cancel: Arc<AtomicBool>,
+    ) -> JoinHandle<()> {
+        let store = self.store.clone();
+        let (id, owner, attempt) = (job.id.clone(), self.owner.clone(), job.attempts);
+        let (lease_ms, every) = (self.cfg.lease.as_millis() as i64, self.cfg.heartbeat);
+        tokio::spawn(async move {
+            let mut tick = tokio::time::interval(every);
+            tick.tick().await;
+            loop {
+                tick.tick().await;
+                let progress = sink.latest.lock().ok().and_then(|mut l| l.take());
+                let p = progress.as_ref().map(|(f, s)| (*f, s.as_str()));
+                match store.heartbeat(&id, &owner, attempt, lease_ms, p).await {
+                    Ok(Heartbeat::Alive { cancel }) => {
+                        if cancel {
+                            user_cancel.store(true, Ordering::Relaxed);
+                            sink.cancel.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    Ok(Heartbeat::Lost) => {
+                        lost.store(true, Ordering::Relaxed);
+                        sink.cancel.store(true, Ordering::Relaxed);
+                        break;
+                    }
+                    Err(e) => tracing::warn!(job = %id, error = %e, "heartbeat failed"),
+                }
+            }
+        })
     }
 }

@@ -6,7 +6,7 @@ use serde_json::json;
 
 use super::*;
 use crate::analysis::trend::{evaluate, EvaluatedRecord, StoredBaseline, VariancePrefix};
-use crate::queue::finish::{history_entry, stored_baseline};
+use crate::jobs::asset_history::{history_entry, stored_baseline};
 
 async fn open() -> (tempfile::TempDir, Store) {
     let dir = tempfile::tempdir().unwrap();

@@ -1,51 +1,34 @@
-//! Finishing an analysis job: spectra to files, NA4 and IRatio against the asset's stored
-//! history, and the record object the job result and the record listing carry.
+//! The result of an analysed record (an uploaded one, or a simulation attached to an asset):
+//! its spectra to files on the computation thread, then NA4 and IRatio placed against the
+//! asset's stored history, and the record object the job result and the record listing
+//! carry. This is the finish step of [`super::JobOutput::Analysis`]; the queue only sees
+//! [`super::attempt`].
 
 use std::path::Path;
 
-use serde::Deserialize;
 use serde_json::json;
 
 use crate::analysis::record::ChannelResult;
 use crate::analysis::trend::{EvaluatedRecord, HistoryEntry, StoredBaseline, VariancePrefix};
-use crate::diagnostics::indicators::{Indicators, Moments};
-use crate::jobs::analyze::AnalyzeInput;
-use crate::jobs::finite::{self, NonFinite, StrictJsonError};
-use crate::store::{BaselineRow, ChannelRow, HistoryPoint, Store, StoreError};
+use crate::store::{ChannelRow, Store, StoreError};
 
-/// Why an analysis could not be finished.
-#[derive(Debug, thiserror::Error)]
-pub enum FinishError {
-    /// Reading the history failed.
-    #[error("{0}")]
-    Store(#[from] StoreError),
-    /// NA4 or an IRatio against the history is not finite.
-    #[error("{0}")]
-    NonFinite(NonFinite),
+use super::analyze::AnalyzeInput;
+use super::asset_history::stored_baseline;
+use super::attempt_files::remove_files;
+use super::finite::{self, StrictJsonError};
+use super::output::{FinishError, Finished};
+
+/// A store error met while finishing, as the job's error detail tells it.
+fn transient(e: StoreError) -> FinishError {
+    FinishError::Transient(format!("finishing the analysis failed: {e}"))
 }
 
-impl From<StrictJsonError> for FinishError {
-    fn from(e: StrictJsonError) -> FinishError {
-        match e {
-            StrictJsonError::NonFinite(n) => FinishError::NonFinite(n),
-            StrictJsonError::Json(e) => FinishError::Store(StoreError::Json(e)),
-        }
-    }
-}
-
-/// Converts a stored history point into an entry of the trend computation.
-pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
-    HistoryEntry {
-        indicators: Indicators::deserialize(&p.indicators).unwrap_or_default(),
-        residual: Moments {
-            n: p.residual_n.max(0) as usize,
-            mean: 0.0,
-            m2: p.residual_m2,
-            m4: p.residual_m4,
-            m6: 0.0,
-            m8: 0.0,
-        },
-        baseline: p.baseline,
+/// A failed strict conversion: a non-finite number fails the job for good, a JSON error is
+/// reported like a store error (it never happens with the types serialised here).
+fn strict(e: StrictJsonError) -> FinishError {
+    match e {
+        StrictJsonError::NonFinite(n) => FinishError::NonFinite(n),
+        StrictJsonError::Json(e) => transient(StoreError::Json(e)),
     }
 }
 
@@ -64,7 +47,7 @@ struct StoredPlots<'a> {
 /// name so that an attempt whose lease was lost (presumed dead, its job re-run) never
 /// overwrites or removes the files of the attempt that owns the job. Blocking file I/O:
 /// called on the job's computation thread; on an error the files written so far are removed.
-pub fn store_spectra(
+pub(super) fn store_spectra(
     data_dir: &Path,
     record_id: &str,
     attempt: i64,
@@ -97,47 +80,20 @@ pub fn store_spectra(
     Ok(paths)
 }
 
-/// Removes files (missing ones are fine), logging other failures.
-pub fn remove_files<'a>(paths: impl IntoIterator<Item = &'a String>) {
-    for p in paths {
-        match std::fs::remove_file(p) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => tracing::warn!(file = %p, error = %e, "could not remove a file"),
-        }
-    }
-}
-
-/// A stored baseline row as the trend computation takes it (an unreadable indicator
-/// document reads as all-undefined, as in [`history_entry`]).
-pub(crate) fn stored_baseline(b: &BaselineRow) -> StoredBaseline {
-    StoredBaseline {
-        indicators: serde_json::from_str::<Indicators>(&b.indicators).unwrap_or_default(),
-        residual: Moments {
-            n: b.residual_n.max(0) as usize,
-            mean: 0.0,
-            m2: b.residual_m2,
-            m4: b.residual_m4,
-            m6: 0.0,
-            m8: 0.0,
-        },
-        prefix: VariancePrefix {
-            count: b.prefix_count.max(0) as usize,
-            sum_m2: b.prefix_sum_m2,
-        },
-        after_new: b.after,
-    }
-}
-
 /// Builds the job result and the channel rows of an analysis whose spectra were stored by
 /// [`store_spectra`]: NA4 and IRatio against the asset's history as committed now (the
-/// trend endpoint re-evaluates the whole history whenever it is read).
-pub async fn finish_analysis(
+/// trend endpoint re-evaluates the whole history whenever it is read). `job_input` is the
+/// job's stored input, which carries the record's fields (an analysis job's, or an attached
+/// simulation's); `extra` goes into the result as `simulation`.
+pub(super) async fn finish(
     store: &Store,
-    input: &AnalyzeInput,
+    job_input: &str,
     results: Vec<ChannelResult>,
+    extra: Option<serde_json::Value>,
     spectra_paths: &[Option<String>],
-) -> Result<(serde_json::Value, Vec<ChannelRow>), FinishError> {
+) -> Result<Finished, FinishError> {
+    let input = serde_json::from_str::<AnalyzeInput>(job_input)
+        .map_err(|e| transient(StoreError::Json(e)))?;
     let mut reports = Vec::with_capacity(results.len());
     let mut rows = Vec::with_capacity(results.len());
     for (position, r) in results.into_iter().enumerate() {
@@ -147,7 +103,8 @@ pub async fn finish_analysis(
         // exists), so its placement does not matter.
         let placement = store
             .placement(&input.asset, &input.record_id, &report.channel)
-            .await?
+            .await
+            .map_err(transient)?
             .unwrap_or_default();
         let before = VariancePrefix {
             count: placement.channel.before_count.max(0) as usize,
@@ -175,13 +132,13 @@ pub async fn finish_analysis(
                 n.path = format!("records[{position}].{}", n.path);
                 FinishError::NonFinite(n)
             }
-            other => other.into(),
+            other => strict(other),
         })?;
         rows.push(ChannelRow {
             record_id: input.record_id.clone(),
             channel: report.channel.clone(),
             position: position as i64,
-            indicators: finite::to_value(&report.indicators)?,
+            indicators: finite::to_value(&report.indicators).map_err(strict)?,
             residual_m2: r.residual.m2,
             residual_m4: r.residual.m4,
             residual_n: r.residual.n as i64,
@@ -190,8 +147,13 @@ pub async fn finish_analysis(
         });
         reports.push(value);
     }
-    Ok((
-        json!({ "record_id": input.record_id, "asset": input.asset, "records": reports }),
-        rows,
-    ))
+    let mut result =
+        json!({ "record_id": input.record_id, "asset": input.asset, "records": reports });
+    if let Some(extra) = extra {
+        result["simulation"] = extra;
+    }
+    Ok(Finished {
+        result,
+        channels: rows,
+    })
 }
