@@ -1,4 +1,6 @@
-//! Group commit of the queue's hot writes (submissions, claims, completions).
+//! Group commit of the queue's hot writes (submissions, claims, completions), and their
+//! entry points on [`Store`]; the statements they run live with their tables
+//! ([`super::jobs`], [`super::records`]).
 //!
 //! With synchronous=FULL every commit waits for an fsync, and SQLite has one writer: doing
 //! each write in its own transaction caps the queue at a few hundred jobs per second on a
@@ -15,8 +17,10 @@ use std::time::{Duration, Instant};
 use sqlx::{Connection, SqliteConnection, SqlitePool};
 use tokio::sync::{mpsc, oneshot};
 
-use super::jobs::{claim_in, complete_in, ClaimLanes, Completion, JobRow, NewJob};
-use super::records::{submit_in, ChannelRow, IdempotencyKey, NewRecord, SubmitOutcome};
+use super::jobs::{claim_in, ClaimLanes, Completion, JobRow, NewJob};
+use super::records::{
+    complete_in, submit_in, ChannelRow, IdempotencyKey, NewRecord, SubmitOutcome,
+};
 use super::{Store, StoreError};
 
 /// Most operations in one transaction.
@@ -179,12 +183,69 @@ fn fail(op: Op, msg: &str) {
     }
 }
 
+/// The hot writes: each is sent to the batching task and answered once committed.
 impl Store {
-    /// Sends an operation to the batching task and waits for its committed answer.
-    pub(crate) async fn batch<T>(
+    /// Submits a job, optionally with its record, under an optional Idempotency-Key, in one
+    /// transaction (group-committed with other writes).
+    pub async fn submit(
         &self,
-        make: impl FnOnce(Reply<T>) -> Op,
-    ) -> Result<T, StoreError> {
+        job: &NewJob,
+        record: Option<&NewRecord>,
+        key: Option<&IdempotencyKey>,
+    ) -> Result<SubmitOutcome, StoreError> {
+        self.batch(|reply| Op::Submit {
+            job: Box::new(job.clone()),
+            record: record.cloned().map(Box::new),
+            key: key.cloned(),
+            reply,
+        })
+        .await
+    }
+
+    /// Claims the next due job of the allowed lanes: highest priority, then earliest due,
+    /// then oldest. One `UPDATE … WHERE id = (SELECT … LIMIT 1) RETURNING`, atomic under
+    /// SQLite's single writer, inside a `BEGIN IMMEDIATE` transaction (group-committed with
+    /// other writes).
+    pub async fn claim(
+        &self,
+        owner: &str,
+        lease_ms: i64,
+        lanes: ClaimLanes,
+    ) -> Result<Option<JobRow>, StoreError> {
+        self.batch(|reply| Op::Claim {
+            owner: owner.to_string(),
+            lease_ms,
+            lanes,
+            reply,
+        })
+        .await
+    }
+
+    /// Completes a job (fenced by owner and attempt) with its result and, for analyses, the
+    /// record channels, in one transaction. Writes nothing when the lease was lost (another
+    /// attempt owns the job, so a job never has two results), and cancels the job instead
+    /// when a cancel was requested meanwhile (a deleted record's job ends there).
+    pub async fn complete(
+        &self,
+        id: &str,
+        owner: &str,
+        attempt: i64,
+        result: &serde_json::Value,
+        channels: &[ChannelRow],
+    ) -> Result<Completion, StoreError> {
+        self.batch(|reply| Op::Complete {
+            id: id.to_string(),
+            owner: owner.to_string(),
+            attempt,
+            result: result.to_string(),
+            channels: channels.to_vec(),
+            reply,
+        })
+        .await
+    }
+
+    /// Sends an operation to the batching task and waits for its committed answer.
+    async fn batch<T>(&self, make: impl FnOnce(Reply<T>) -> Op) -> Result<T, StoreError> {
         let (reply, answer) = oneshot::channel();
         self.batcher
             .send(make(reply))

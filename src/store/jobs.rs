@@ -289,25 +289,6 @@ impl Store {
         Ok(out)
     }
 
-    /// Claims the next due job of the allowed lanes: highest priority, then earliest due,
-    /// then oldest. One `UPDATE … WHERE id = (SELECT … LIMIT 1) RETURNING`, atomic under
-    /// SQLite's single writer, inside a `BEGIN IMMEDIATE` transaction (group-committed with
-    /// other writes).
-    pub async fn claim(
-        &self,
-        owner: &str,
-        lease_ms: i64,
-        lanes: ClaimLanes,
-    ) -> Result<Option<JobRow>, StoreError> {
-        self.batch(|reply| super::batch::Op::Claim {
-            owner: owner.to_string(),
-            lease_ms,
-            lanes,
-            reply,
-        })
-        .await
-    }
-
     /// Queued jobs in all and of `asset`, counting at most `cap` of each (the queue limits
     /// only need to know whether a limit is reached, so the count stops there).
     pub async fn queue_depth(
@@ -515,29 +496,6 @@ impl Store {
                 .await?,
         )
     }
-
-    /// Completes a job (fenced by owner and attempt) with its result and, for analyses, the
-    /// record channels, in one transaction. Writes nothing when the lease was lost (another
-    /// attempt owns the job, so a job never has two results), and cancels the job instead
-    /// when a cancel was requested meanwhile (a deleted record's job ends there).
-    pub async fn complete(
-        &self,
-        id: &str,
-        owner: &str,
-        attempt: i64,
-        result: &serde_json::Value,
-        channels: &[super::ChannelRow],
-    ) -> Result<Completion, StoreError> {
-        self.batch(|reply| super::batch::Op::Complete {
-            id: id.to_string(),
-            owner: owner.to_string(),
-            attempt,
-            result: result.to_string(),
-            channels: channels.to_vec(),
-            reply,
-        })
-        .await
-    }
 }
 
 /// A job read inside a write transaction.
@@ -579,64 +537,4 @@ pub(crate) async fn claim_in(
     .fetch_optional(&mut *conn)
     .await?;
     Ok(row.map(|r| job_from_row(&r)).transpose()?)
-}
-
-/// The completion inside a write transaction, in one round trip to the connection's thread:
-/// the fenced cancellation of a job whose cancel was requested, then the fenced update to
-/// `succeeded` (which no longer matches a cancelled job), then the result and the record
-/// channels, each inserted only when the statement before it changed a row
-/// (`changes() = 1`), so nothing is written when the fence fails, and no channel when the
-/// record is gone. The changed-row total tells the outcomes apart: 0 lost, 1 cancelled, 2 or
-/// more stored. Positional `?` parameters, because sqlx numbers the arguments of a
-/// multi-statement query across its statements in order.
-pub(crate) async fn complete_in(
-    conn: &mut sqlx::SqliteConnection,
-    id: &str,
-    owner: &str,
-    attempt: i64,
-    result: &str,
-    channels: &[super::ChannelRow],
-) -> Result<Completion, StoreError> {
-    const UPDATE: &str = "UPDATE jobs SET state = 'cancelled', finished_at = ?, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled; its result was discarded', updated_at = ? WHERE id = ? AND lease_owner = ? AND attempts = ? AND state = 'running' AND cancel_requested = 1;\nUPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ? WHERE id = ? AND lease_owner = ? AND attempts = ? AND state = 'running';\nINSERT INTO job_results (job_id, result, created_at) SELECT ?, ?, ? WHERE changes() = 1;\n";
-    const CHANNEL: &str = "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE changes() = 1 AND EXISTS (SELECT 1 FROM records WHERE id = ?);\n";
-    let mut sql = String::with_capacity(UPDATE.len() + channels.len() * CHANNEL.len());
-    sql.push_str(UPDATE);
-    for _ in channels {
-        sql.push_str(CHANNEL);
-    }
-    let now = now_ms();
-    let mut q = sqlx::query(sqlx::AssertSqlSafe(sql))
-        .bind(now)
-        .bind(now)
-        .bind(id)
-        .bind(owner)
-        .bind(attempt)
-        .bind(now)
-        .bind(now)
-        .bind(id)
-        .bind(owner)
-        .bind(attempt)
-        .bind(id)
-        .bind(result)
-        .bind(now);
-    for c in channels {
-        q = q
-            .bind(&c.record_id)
-            .bind(&c.channel)
-            .bind(c.position)
-            .bind(c.indicators.to_string())
-            .bind(c.residual_m2)
-            .bind(c.residual_m4)
-            .bind(c.residual_n)
-            .bind(c.report.to_string())
-            .bind(&c.spectra_path)
-            .bind(&c.record_id);
-    }
-    let done = q.execute(&mut *conn).await?;
-    Ok(match done.rows_affected() {
-        0 => Completion::LeaseLost,
-        1 => Completion::Cancelled,
-        // The update and the result row, plus the channels written.
-        _ => Completion::Stored,
-    })
 }

@@ -14,6 +14,7 @@ macro_rules! job_columns {
 }
 
 pub(crate) mod batch;
+mod error;
 pub mod files;
 pub mod jobs;
 mod planner_stability;
@@ -30,6 +31,7 @@ use std::time::Duration;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
 use sqlx::SqlitePool;
 
+pub use error::StoreError;
 pub use jobs::{
     CancelOutcome, ClaimLanes, Completion, JobFilter, JobRow, JobState, NewJob, QueueDepth,
 };
@@ -46,23 +48,6 @@ pub enum Durability {
     /// `synchronous=NORMAL`: the last commits may be lost on power loss (never on a crash
     /// of the process).
     Normal,
-}
-
-/// Store errors.
-#[derive(Debug, thiserror::Error)]
-pub enum StoreError {
-    /// SQLite or pool error.
-    #[error("database error: {0}")]
-    Db(#[from] sqlx::Error),
-    /// Migration error.
-    #[error("database migration failed: {0}")]
-    Migrate(#[from] sqlx::migrate::MigrateError),
-    /// A stored JSON document does not parse (a bug or a corrupted row).
-    #[error("stored JSON is invalid: {0}")]
-    Json(#[from] serde_json::Error),
-    /// The group-commit task could not run the operation.
-    #[error("database write failed: {0}")]
-    Batch(String),
 }
 
 /// The store.

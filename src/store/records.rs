@@ -1,9 +1,10 @@
 //! Assets, records (one upload = one measurement of an asset), their per-channel results,
-//! and idempotent submission of a job with its record.
+//! and the two writes of a job together with its record: idempotent submission, and the
+//! completion that stores the record's channels with the job's result.
 
 use sqlx::Row;
 
-use super::jobs::{get_job_in, job_from_row, JobRow, NewJob};
+use super::jobs::{get_job_in, job_from_row, Completion, JobRow, NewJob};
 use super::{now_ms, Store, StoreError};
 
 /// A record to insert with its analysis job.
@@ -178,23 +179,6 @@ pub struct AssetRow {
 }
 
 impl Store {
-    /// Submits a job, optionally with its record, under an optional Idempotency-Key, in one
-    /// transaction (group-committed with other writes, see [`super::batch`]).
-    pub async fn submit(
-        &self,
-        job: &NewJob,
-        record: Option<&NewRecord>,
-        key: Option<&IdempotencyKey>,
-    ) -> Result<SubmitOutcome, StoreError> {
-        self.batch(|reply| super::batch::Op::Submit {
-            job: Box::new(job.clone()),
-            record: record.cloned().map(Box::new),
-            key: key.cloned(),
-            reply,
-        })
-        .await
-    }
-
     /// Assets with their record counts, by name.
     pub async fn list_assets(&self) -> Result<Vec<AssetRow>, StoreError> {
         let rows = sqlx::query(
@@ -612,4 +596,64 @@ pub(crate) async fn submit_in(
     .await?
     .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
     Ok(SubmitOutcome::Created(job_from_row(&row)?))
+}
+
+/// The completion inside a write transaction, in one round trip to the connection's thread:
+/// the fenced cancellation of a job whose cancel was requested, then the fenced update to
+/// `succeeded` (which no longer matches a cancelled job), then the result and the record
+/// channels, each inserted only when the statement before it changed a row
+/// (`changes() = 1`), so nothing is written when the fence fails, and no channel when the
+/// record is gone. The changed-row total tells the outcomes apart: 0 lost, 1 cancelled, 2 or
+/// more stored. Positional `?` parameters, because sqlx numbers the arguments of a
+/// multi-statement query across its statements in order.
+pub(crate) async fn complete_in(
+    conn: &mut sqlx::SqliteConnection,
+    id: &str,
+    owner: &str,
+    attempt: i64,
+    result: &str,
+    channels: &[ChannelRow],
+) -> Result<Completion, StoreError> {
+    const UPDATE: &str = "UPDATE jobs SET state = 'cancelled', finished_at = ?, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled; its result was discarded', updated_at = ? WHERE id = ? AND lease_owner = ? AND attempts = ? AND state = 'running' AND cancel_requested = 1;\nUPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = ?, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = ? WHERE id = ? AND lease_owner = ? AND attempts = ? AND state = 'running';\nINSERT INTO job_results (job_id, result, created_at) SELECT ?, ?, ? WHERE changes() = 1;\n";
+    const CHANNEL: &str = "INSERT INTO record_channels (record_id, channel, position, indicators, residual_m2, residual_m4, residual_n, report, spectra_path) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE changes() = 1 AND EXISTS (SELECT 1 FROM records WHERE id = ?);\n";
+    let mut sql = String::with_capacity(UPDATE.len() + channels.len() * CHANNEL.len());
+    sql.push_str(UPDATE);
+    for _ in channels {
+        sql.push_str(CHANNEL);
+    }
+    let now = now_ms();
+    let mut q = sqlx::query(sqlx::AssertSqlSafe(sql))
+        .bind(now)
+        .bind(now)
+        .bind(id)
+        .bind(owner)
+        .bind(attempt)
+        .bind(now)
+        .bind(now)
+        .bind(id)
+        .bind(owner)
+        .bind(attempt)
+        .bind(id)
+        .bind(result)
+        .bind(now);
+    for c in channels {
+        q = q
+            .bind(&c.record_id)
+            .bind(&c.channel)
+            .bind(c.position)
+            .bind(c.indicators.to_string())
+            .bind(c.residual_m2)
+            .bind(c.residual_m4)
+            .bind(c.residual_n)
+            .bind(c.report.to_string())
+            .bind(&c.spectra_path)
+            .bind(&c.record_id);
+    }
+    let done = q.execute(&mut *conn).await?;
+    Ok(match done.rows_affected() {
+        0 => Completion::LeaseLost,
+        1 => Completion::Cancelled,
+        // The update and the result row, plus the channels written.
+        _ => Completion::Stored,
+    })
 }

@@ -1,0 +1,19 @@
+//! The store's error, in a module of its own so the store's parts (the read pool, the
+//! batching task, the tables) share it without depending on each other.
+
+/// Store errors.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// SQLite or pool error.
+    #[error("database error: {0}")]
+    Db(#[from] sqlx::Error),
+    /// Migration error.
+    #[error("database migration failed: {0}")]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    /// A stored JSON document does not parse (a bug or a corrupted row).
+    #[error("stored JSON is invalid: {0}")]
+    Json(#[from] serde_json::Error),
+    /// The group-commit task could not run the operation.
+    #[error("database write failed: {0}")]
+    Batch(String),
+}
