@@ -15,6 +15,7 @@ use std::sync::Arc;
 use std::task::{Context, Poll};
 
 use axum::body::{Body, Bytes};
+use axum::http::StatusCode;
 use futures_util::Stream;
 use sha2::{Digest, Sha256};
 
@@ -246,6 +247,15 @@ fn part_error(e: multer::Error, gate: &Gate) -> Problem {
     }
 }
 
+/// 415 for text in another encoding than UTF-8 (a CSV body or a multipart file part).
+pub fn not_utf8(charset: &str) -> Problem {
+    Problem::new(
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "Unsupported media type",
+        format!("charset={charset}: the CSV must be UTF-8 (or ASCII) text; convert it first, e.g. iconv -f {charset} -t UTF-8"),
+    )
+}
+
 /// A part that declares a charset must declare UTF-8 (or ASCII): the text is read as such.
 fn check_charset(name: &str, content_type: Option<&mime::Mime>) -> Result<(), Problem> {
     let Some(charset) = content_type.and_then(|m| m.get_param(mime::CHARSET)) else {
@@ -255,7 +265,7 @@ fn check_charset(name: &str, content_type: Option<&mime::Mime>) -> Result<(), Pr
     if matches!(c.as_str(), "utf-8" | "utf8" | "us-ascii") {
         return Ok(());
     }
-    Err(super::record_upload::not_utf8(&c).field(name.to_string()))
+    Err(not_utf8(&c).field(name.to_string()))
 }
 
 /// Reads a text part up to its [`text_limit`].

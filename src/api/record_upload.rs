@@ -29,7 +29,7 @@ use crate::store::{now_ms, NewJob, NewRecord, SubmitOutcome};
 use super::admission::admit;
 use super::idempotency::idempotency_key;
 use super::jobs::{job_json, submitted};
-use super::multipart_upload::{self, FormFiles};
+use super::multipart_upload::{self, not_utf8, FormFiles};
 use super::problem::Problem;
 use super::query_options::{apply_meta, parse_query, UploadMeta};
 use super::upload::{hex, store_stream, write_durably, Budget, SMALL_BODY};
@@ -75,15 +75,6 @@ fn options_problem(e: AnalysisError) -> Problem {
         }
         other => Problem::unprocessable(other.to_string()),
     }
-}
-
-/// 415 for text in another encoding than UTF-8.
-pub fn not_utf8(charset: &str) -> Problem {
-    Problem::new(
-        StatusCode::UNSUPPORTED_MEDIA_TYPE,
-        "Unsupported media type",
-        format!("charset={charset}: the CSV must be UTF-8 (or ASCII) text; convert it first, e.g. iconv -f {charset} -t UTF-8"),
-    )
 }
 
 /// How the body comes.
