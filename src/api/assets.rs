@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 
 use super::problem::Problem;
 use super::time_format::rfc3339;
-use super::trend::load_trend;
+use super::latest_point::load_latest;
 use super::AppState;
 
 /// The IRatio levels an asset's status is judged against (`serve --iratio-warning-percent`,
@@ -51,13 +51,15 @@ impl Thresholds {
 /// The latest analysed record of an asset's first channel, with FM4 and M6A and their
 /// IRatio, and the status they give.
 async fn latest(state: &AppState, asset: &str) -> Result<Value, Problem> {
-    let Some(t) = load_trend(state, asset, None).await? else {
+    let channels = state.store.asset_channels(asset).await?;
+    let Some(first) = channels.first() else {
         return Ok(Value::Null);
     };
-    let (Some(p), Some(ind)) = (t.history.last(), t.evaluated.indicators.last()) else {
+    let Some(t) = load_latest(state, asset, first).await? else {
         return Ok(Value::Null);
     };
-    let (ratios, _) = t.evaluated.iratios(ind);
+    let (p, ind) = (&t.point, &t.evaluated.indicators);
+    let (ratios, _) = t.evaluated.iratios();
     let mut out = json!({
         "channel": t.channel,
         "record_id": p.record_id,

@@ -6,7 +6,7 @@ use crate::diagnostics::indicators::INDICATOR_KEYS;
 use crate::metrics::{IndicatorSample, Snapshot};
 
 use super::problem::Problem;
-use super::trend::load_trend;
+use super::latest_point::load_latest;
 use super::AppState;
 
 /// Reads the snapshot: at most `state.metrics_max_assets` assets, every analysed channel of
@@ -18,13 +18,11 @@ pub async fn snapshot(state: &AppState) -> Result<Snapshot, Problem> {
     let mut indicators = Vec::new();
     for asset in &assets[..exported] {
         for channel in state.store.asset_channels(&asset.name).await? {
-            let Some(t) = load_trend(state, &asset.name, Some(&channel)).await? else {
+            let Some(t) = load_latest(state, &asset.name, &channel).await? else {
                 continue;
             };
-            let Some(latest) = t.evaluated.indicators.last() else {
-                continue;
-            };
-            let (ratios, _) = t.evaluated.iratios(latest);
+            let latest = &t.evaluated.indicators;
+            let (ratios, _) = t.evaluated.iratios();
             for key in INDICATOR_KEYS {
                 let Some(value) = latest.get(key).filter(|v| v.is_finite()) else {
                     continue;

@@ -15,6 +15,7 @@ pub mod idempotency;
 pub mod indicator_metrics;
 pub mod jobs;
 pub mod json_body;
+pub mod latest_point;
 pub mod mesh_stiffness;
 pub mod multipart_upload;
 pub mod plots;

@@ -5,9 +5,9 @@
 
 use serde::Deserialize;
 
-use crate::analysis::trend::{HistoryEntry, StoredBaseline, VariancePrefix};
+use crate::analysis::trend::{EvaluatedRecord, HistoryEntry, StoredBaseline, VariancePrefix};
 use crate::diagnostics::indicators::{Indicators, Moments};
-use crate::store::{BaselineRow, HistoryPoint};
+use crate::store::{BaselineRow, ChannelPlacement, HistoryPoint};
 
 /// Converts a stored history point into an entry of the trend computation (an unreadable
 /// indicator document reads as all-undefined: one corrupted row must not hide the trend).
@@ -45,4 +45,16 @@ pub fn stored_baseline(b: &BaselineRow) -> StoredBaseline {
         },
         after_new: b.after,
     }
+}
+
+/// Evaluates a record at its place in one channel's stored history (NA4 over the records
+/// before it, the baseline statistics, the IRatio), as evaluating the whole history would:
+/// the job that finishes a record and the latest point of an asset go through here.
+pub fn evaluate_placed(entry: &HistoryEntry, place: &ChannelPlacement) -> EvaluatedRecord {
+    let before = VariancePrefix {
+        count: place.before_count.max(0) as usize,
+        sum_m2: place.before_sum_m2,
+    };
+    let baselines: Vec<StoredBaseline> = place.baselines.iter().map(stored_baseline).collect();
+    EvaluatedRecord::place(entry, before, &baselines)
 }

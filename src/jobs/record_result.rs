@@ -9,11 +9,11 @@ use std::path::Path;
 use serde_json::json;
 
 use crate::analysis::record::ChannelResult;
-use crate::analysis::trend::{EvaluatedRecord, HistoryEntry, StoredBaseline, VariancePrefix};
+use crate::analysis::trend::HistoryEntry;
 use crate::store::{ChannelRow, Store, StoreError};
 
 use super::analyze::AnalyzeInput;
-use super::asset_history::stored_baseline;
+use super::asset_history::evaluate_placed;
 use super::attempt_files::remove_files;
 use super::finite::{self, StrictJsonError};
 use super::output::{FinishError, Finished};
@@ -106,22 +106,12 @@ pub(super) async fn finish(
             .await
             .map_err(transient)?
             .unwrap_or_default();
-        let before = VariancePrefix {
-            count: placement.channel.before_count.max(0) as usize,
-            sum_m2: placement.channel.before_sum_m2,
-        };
-        let baselines: Vec<StoredBaseline> = placement
-            .channel
-            .baselines
-            .iter()
-            .map(stored_baseline)
-            .collect();
         let new = HistoryEntry {
             indicators: report.indicators,
             residual: r.residual,
             baseline: placement.baseline,
         };
-        let evaluated = EvaluatedRecord::place(&new, before, &baselines);
+        let evaluated = evaluate_placed(&new, &placement.channel);
         report.indicators = evaluated.indicators;
         report.baseline = placement.baseline;
         let (values, undefined) = evaluated.iratios();

@@ -417,6 +417,36 @@ impl Store {
             .collect()
     }
 
+    /// The latest analysed record of one channel of an asset (the last point of
+    /// [`Store::history`]), read from the end of the history index.
+    pub async fn latest_point(
+        &self,
+        asset: &str,
+        channel: &str,
+    ) -> Result<Option<HistoryPoint>, StoreError> {
+        let row = sqlx::query(
+            "SELECT r.id, r.measured_at, r.label, r.baseline, c.indicators, c.residual_m2, c.residual_m4, c.residual_n FROM records r INDEXED BY records_history JOIN record_channels c INDEXED BY record_channels_summary ON c.record_id = r.id WHERE r.asset = ?1 AND c.channel = ?2 ORDER BY r.measured_at DESC, r.id DESC LIMIT 1",
+        )
+        .bind(asset)
+        .bind(channel)
+        .fetch_optional(&mut *self.read().await?)
+        .await?;
+        row.map(|r| {
+            let ind: String = r.try_get("indicators")?;
+            Ok(HistoryPoint {
+                record_id: r.try_get("id")?,
+                measured_at: r.try_get("measured_at")?,
+                label: r.try_get("label")?,
+                baseline: r.try_get::<i64, _>("baseline")? != 0,
+                indicators: serde_json::from_str(&ind)?,
+                residual_m2: r.try_get("residual_m2")?,
+                residual_m4: r.try_get("residual_m4")?,
+                residual_n: r.try_get("residual_n")?,
+            })
+        })
+        .transpose()
+    }
+
     /// Channels analysed for an asset, in first-seen order.
     pub async fn asset_channels(&self, asset: &str) -> Result<Vec<String>, StoreError> {
         Ok(sqlx::query_scalar(

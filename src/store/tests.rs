@@ -6,7 +6,7 @@ use serde_json::json;
 
 use super::*;
 use crate::analysis::trend::{evaluate, EvaluatedRecord, StoredBaseline, VariancePrefix};
-use crate::jobs::asset_history::{history_entry, stored_baseline};
+use crate::jobs::asset_history::{evaluate_placed, history_entry, stored_baseline};
 
 async fn open() -> (tempfile::TempDir, Store) {
     let dir = tempfile::tempdir().unwrap();
@@ -320,6 +320,29 @@ async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
     }
     // A deleted record has no placement.
     store.delete_record("rig", "r5").await.unwrap().unwrap();
+    // The latest stored point (r6, a baseline record) at its own place: what the whole
+    // history's evaluation gives for its last entry (the assets listing and /metrics).
+    let latest = store.latest_point("rig", "vib").await.unwrap().unwrap();
+    assert_eq!(latest.record_id, "r6");
+    let place = store.placement("rig", "r6", "vib").await.unwrap().unwrap();
+    let at_end = evaluate_placed(&history_entry(&latest), &place.channel);
+    let stored: Vec<_> = store
+        .history("rig", "vib")
+        .await
+        .unwrap()
+        .iter()
+        .map(history_entry)
+        .collect();
+    let whole = evaluate(&stored);
+    let last = whole.indicators.last().unwrap();
+    assert!((at_end.indicators.na4.unwrap() - last.na4.unwrap()).abs() < 1e-12);
+    assert_eq!(at_end.baseline_records, whole.baseline_records);
+    let fm4 = |b: &crate::analysis::report::Keyed<_>| {
+        let s: &crate::diagnostics::baseline::BaselineStats = b.get("fm4").unwrap();
+        s.mean.unwrap()
+    };
+    assert!((fm4(&at_end.baseline) - fm4(&whole.baseline)).abs() < 1e-12);
+    assert_eq!(store.latest_point("rig", "acc").await.unwrap(), None);
     assert_eq!(store.placement("rig", "r5", "vib").await.unwrap(), None);
     // Another channel has no stored history: nothing before, no baselines.
     let other = store.placement("rig", "r4", "acc").await.unwrap().unwrap();
