@@ -2,7 +2,7 @@
 //! wall on one core (real time or faster), release build; the paper's nine-scenario
 //! campaign uses both cores".
 //!
-//! `cargo bench --bench coupled_1s` runs `motorgear::simulate::simulate` (single-threaded)
+//! `cargo bench --bench coupled_1s` runs `motorgear::scenario::run::simulate` (single-threaded)
 //! on the coupled presets b0g0 and b1g75 with a 1 s record and no settling, three times each,
 //! and prints the best and median wall time of the whole call, of the integration alone
 //! (gear and motor advancing together: `summary.integration_wall_s`, which includes the
@@ -17,10 +17,10 @@ use std::time::Instant;
 
 use common::best_median;
 
-use motorgear::campaign::{run_campaign, scratch_dir, CampaignSpec, PAPER_DURATION_S};
-use motorgear::gear::scenario::preset;
 use motorgear::progress::Silent;
-use motorgear::simulate::simulate;
+use motorgear::scenario::campaign::{run_campaign, scratch_dir, CampaignSpec, PAPER_DURATION_S};
+use motorgear::scenario::presets::preset;
+use motorgear::scenario::run::simulate;
 
 const RUNS: usize = 3;
 

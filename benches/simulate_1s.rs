@@ -1,7 +1,7 @@
 //! Benchmark of the simulation target: "decoupled: one simulated second at 20 kHz output in at
 //! most 0.2 s wall on one core, release build".
 //!
-//! `cargo bench --bench simulate_1s` runs `motorgear::simulate::simulate` (single-threaded) on
+//! `cargo bench --bench simulate_1s` runs `motorgear::scenario::run::simulate` (single-threaded) on
 //! the presets g0 and g75 with a 1 s record, without settling (`settle_s = 0`) and with the
 //! default 0.2 s of settling, five times each, and prints the best and median wall time of the
 //! whole call and of the integration alone (`summary.integration_wall_s`: static equilibrium,
@@ -17,10 +17,11 @@ use std::time::Instant;
 use common::best_median;
 
 use motorgear::gear::geometry::StageGeometry;
-use motorgear::gear::scenario::{preset, Scenario};
-use motorgear::gear::stage_model::{build_model, stage_meshes};
 use motorgear::progress::Silent;
-use motorgear::simulate::simulate;
+use motorgear::scenario::document::Scenario;
+use motorgear::scenario::presets::preset;
+use motorgear::scenario::run::simulate;
+use motorgear::scenario::stage_model::{build_model, stage_meshes};
 
 const RUNS: usize = 5;
 

@@ -41,7 +41,7 @@ pub fn paper_values(scenario: &str) -> Option<PaperValues> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::campaign::PAPER_SCENARIOS;
+    use crate::scenario::campaign::PAPER_SCENARIOS;
 
     #[test]
     fn every_paper_scenario_has_its_values() {

@@ -5,7 +5,7 @@
 mod common;
 
 use common::motorgear;
-use motorgear::gear::scenario::PAPER_LOAD_TORQUE_N_M;
+use motorgear::scenario::document::PAPER_LOAD_TORQUE_N_M;
 use serde_json::Value;
 
 fn json(run: &common::Run) -> Value {

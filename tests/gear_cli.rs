@@ -14,7 +14,8 @@ use std::sync::OnceLock;
 use common::motorgear;
 use motorgear::diagnostics::spectrum::{amplitude_spectrum, Spectrum};
 use motorgear::gear::geometry::StageGeometry;
-use motorgear::gear::scenario::{preset, PAPER_LOAD_TORQUE_N_M, PAPER_SUN_SPEED_HZ};
+use motorgear::scenario::document::{PAPER_LOAD_TORQUE_N_M, PAPER_SUN_SPEED_HZ};
+use motorgear::scenario::presets::preset;
 use serde_json::Value;
 
 /// The CSV header's leading columns, in order.

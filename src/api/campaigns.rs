@@ -19,10 +19,11 @@ use super::query_options::check_priority;
 use super::simulations::MAX_SERVICE_DURATION_S;
 use super::upload::hex;
 use super::AppState;
-use crate::campaign::{CampaignSpec, PAPER_DURATION_S};
-use crate::gear::scenario::{preset, Scenario, PRESETS};
 use crate::jobs::campaign::CampaignInput;
 use crate::jobs::JobKind;
+use crate::scenario::campaign::{CampaignSpec, PAPER_DURATION_S};
+use crate::scenario::document::Scenario;
+use crate::scenario::presets::{preset, PRESETS};
 use crate::store::{NewJob, SubmitOutcome};
 
 /// Most scenarios one campaign may hold in the service.

@@ -20,10 +20,12 @@ use super::query_options::check_priority;
 use super::time_format::parse_rfc3339;
 use super::upload::hex;
 use super::{check_asset, AppState};
-use crate::gear::scenario::{preset, Scenario, PRESETS};
 use crate::jobs::simulate::SimulateInput;
 use crate::jobs::JobKind;
-use crate::simulate::{analysis_options, report_signals, validate};
+use crate::scenario::document::Scenario;
+use crate::scenario::presets::{preset, PRESETS};
+use crate::scenario::record_analysis::{analysis_options, report_signals};
+use crate::scenario::run::{faulty_planet, validate};
 use crate::store::{JobState, NewJob, NewRecord, SubmitOutcome};
 
 /// Longest simulated record the service accepts (s); the CLI has no such limit.
@@ -125,7 +127,7 @@ pub async fn submit(
     admit(&state, req.asset.as_deref(), 0).await?;
     let job_id = uuid::Uuid::now_v7().to_string();
     let series = state.data.simulations().join(format!("{job_id}.csv"));
-    let planet = crate::simulate::faulty_planet(&scenario);
+    let planet = faulty_planet(&scenario);
     let record_id = req.asset.as_ref().map(|_| uuid::Uuid::now_v7().to_string());
     let label = req
         .label
@@ -190,7 +192,7 @@ pub async fn submit(
             let mut body = job_json(&row);
             body["series_url"] = json!(format!("/v1/simulations/{}/series", row.id));
             if let Ok(first) = serde_json::from_str::<SimulateInput>(&row.input) {
-                body["faulty_planet"] = json!(crate::simulate::faulty_planet(&first.scenario));
+                body["faulty_planet"] = json!(faulty_planet(&first.scenario));
                 if let Some(id) = first.record_id {
                     body["record_id"] = json!(id);
                 }

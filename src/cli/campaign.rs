@@ -5,10 +5,11 @@
 
 use std::path::PathBuf;
 
-use motorgear::campaign::{
+use motorgear::scenario::campaign::{
     run_campaign, scratch_dir, CampaignReport, CampaignRow, CampaignSpec, PAPER_DURATION_S,
 };
-use motorgear::gear::scenario::{preset, Scenario, PRESETS};
+use motorgear::scenario::document::Scenario;
+use motorgear::scenario::presets::{preset, PRESETS};
 
 /// Arguments of `campaign`.
 #[derive(clap::Args)]

@@ -6,9 +6,11 @@
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use motorgear::gear::scenario::{preset, Scenario, PRESETS};
 use motorgear::progress::Silent;
-use motorgear::simulate::{analyze_record, faulty_planet, simulate};
+use motorgear::scenario::document::Scenario;
+use motorgear::scenario::presets::{preset, PRESETS};
+use motorgear::scenario::record_analysis::analyze_record;
+use motorgear::scenario::run::{faulty_planet, simulate};
 
 /// Arguments of `simulate`.
 #[derive(clap::Args)]

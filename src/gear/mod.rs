@@ -8,10 +8,13 @@
 //!   and its natural modes;
 //! - [`lateral_torsional`]: the non-linear equations of motion used in the time domain;
 //! - [`simulation`]: static equilibrium, step choice and integration; [`outputs`]: the
-//!   recorded series; [`scenario`], [`stage_model`]: what a user runs and how it becomes a
-//!   model.
+//!   recorded series; [`anti_alias`]: the filter between the internal and the output rate;
+//!   [`mesh_stiffness_report`]: one mesh's stiffness over a planet revolution.
 //!
-//! Pure and deterministic: no I/O, no async. The service and the CLI wrap it.
+//! What a user runs, and how it becomes a model, is in the `scenario` module above.
+//!
+//! Pure and deterministic: no I/O, no async. Imports nothing above itself: only
+//! [`crate::progress`] for cancellation of long integrations.
 
 pub mod anti_alias;
 pub mod crack;
@@ -22,7 +25,5 @@ pub mod mesh_stiffness;
 pub mod mesh_stiffness_report;
 pub mod modal;
 pub mod outputs;
-pub mod scenario;
 pub mod simulation;
-pub mod stage_model;
 pub mod tooth_compliance;

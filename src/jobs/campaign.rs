@@ -5,9 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Document, JobError, JobOutput};
-use crate::campaign::{run_campaign, CampaignSpec};
 use crate::progress::Progress;
-use crate::simulate::SimulateError;
+use crate::scenario::campaign::{run_campaign, CampaignSpec};
+use crate::scenario::run::SimulateError;
 
 /// Input of a campaign job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -16,9 +16,9 @@ use serde::{Deserialize, Serialize};
 use super::{Document, JobError, JobOutput};
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::{AnalysisError, AnalysisOptions};
-use crate::gear::scenario::Scenario;
 use crate::progress::{Progress, Scaled};
-use crate::simulate::{simulate, SimulateError};
+use crate::scenario::document::Scenario;
+use crate::scenario::run::{simulate, SimulateError};
 
 /// Input of a simulation job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -13,10 +13,12 @@
 //! - [`equivalent_circuit`]: the classical T circuit from the same geometry, for validation
 //!   and for the start-up state;
 //! - [`motor_run`]: the motor alone, at prescribed speed or with inertia and load;
-//! - [`motor_scenario`]: the motor section of a coupled scenario;
 //! - [`torque_speed`]: the steady torque-speed curve against the equivalent circuit.
 //!
-//! Pure and deterministic: no I/O, no async.
+//! The motor section of a scenario and its coupling to the gear are in the `scenario` module
+//! above.
+//!
+//! Pure and deterministic: no I/O, no async. Imports nothing outside itself.
 
 pub mod air_gap_permeance;
 pub mod cage;
@@ -25,7 +27,6 @@ pub mod equivalent_circuit;
 pub mod inductance_table;
 pub mod induction_motor;
 pub mod motor_run;
-pub mod motor_scenario;
 pub mod permeance_network;
 pub mod supply;
 pub mod torque_speed;

@@ -20,15 +20,16 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
+use super::document::Scenario;
+use super::presets::preset;
+use super::record_analysis::analysis_options;
+use super::run::{faulty_planet, simulate, SimulateError};
+use super::summary::SimulationSummary;
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::AnalysisError;
 use crate::diagnostics::spectrum::amplitude_spectrum;
 use crate::gear::outputs::SimulationTable;
-use crate::gear::scenario::{preset, Scenario};
 use crate::progress::{Progress, Scaled};
-use crate::simulate::{
-    analysis_options, faulty_planet, simulate, SimulateError, SimulationSummary,
-};
 
 /// The paper's nine scenarios: coupled b0g0, b1g0, b1g25, b1g75, b0g25, b0g75 (tables 3-4)
 /// and decoupled g0, g25, g75 (table 5).
@@ -89,8 +90,7 @@ impl CampaignSpec {
                     s.name
                 ));
             }
-            crate::simulate::validate(s)
-                .map_err(|e| format!("scenarios[{i}] ({}): {e}", s.name))?;
+            super::run::validate(s).map_err(|e| format!("scenarios[{i}] ({}): {e}", s.name))?;
         }
         if self.threads == Some(0) || self.threads.is_some_and(|t| t > 256) {
             return Err("threads: must be 1 to 256".into());

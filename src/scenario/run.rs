@@ -1,33 +1,25 @@
 //! A scenario end to end: geometry, mesh stiffness tables, the stage model, its natural
-//! modes, the time integration, and then the diagnostics pipeline on the simulated record,
-//! unchanged (the record is the same CSV a user would upload).
+//! modes, the time integration (with the motor for a coupled scenario). The diagnostics of
+//! the simulated record are in [`super::record_analysis`].
 //!
-//! Shared by `motorgear simulate` and the service's simulation jobs.
+//! Shared by `motorgear simulate`, the campaign and the service's simulation jobs.
 
-use std::path::Path;
 use std::time::Instant;
 
-use serde::Serialize;
-
-use crate::analysis::options::{EncoderKind, Target};
-use crate::analysis::record::{analyze_file, Outputs};
-use crate::analysis::report::RecordReport;
-use crate::analysis::{AnalysisError, AnalysisOptions};
-use crate::coupled::motor_drive::MotorDrive;
-use crate::coupled::operating_point::{operating_point, OperatingPoint};
+use super::document::{Scenario, SunDrive};
+use super::motor_drive::MotorDrive;
+use super::stage_model::{build_model, linear_model, stage_meshes, sun_inertia_kg_m2};
+use super::start_up::operating_point;
+use super::summary::{MotorSummary, SimulationSummary, StageFrequencies};
 use crate::diagnostics::frequencies::gear_frequencies;
 use crate::diagnostics::kinematics::PlanetaryStage;
 use crate::gear::geometry::StageGeometry;
-use crate::gear::lateral_torsional::DriveShaft;
-use crate::gear::lateral_torsional::SunInput;
-use crate::gear::mesh_stiffness::MeshStiffnessSummary;
-use crate::gear::modal::{modal_summary, ModeGroup};
+use crate::gear::lateral_torsional::{DriveShaft, SunInput};
+use crate::gear::modal::modal_summary;
 use crate::gear::outputs::SimulationTable;
-use crate::gear::scenario::{Scenario, SunDrive};
 use crate::gear::simulation::{
-    check_settings, run_with_drive, Drive, RunSettings, SimulationError, StepChoice,
+    check_settings, run_with_drive, Drive, RunSettings, SimulationError,
 };
-use crate::gear::stage_model::{build_model, linear_model, stage_meshes};
 use crate::motor::equivalent_circuit::EquivalentCircuit;
 use crate::motor::induction_motor::InductionMotor;
 use crate::progress::Progress;
@@ -46,95 +38,9 @@ pub enum SimulateError {
     Cancelled,
 }
 
-/// The characteristic frequencies of the simulated stage (paper eqs 8-9), at the sun speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StageFrequencies {
-    /// Sun speed (Hz).
-    pub sun_hz: f64,
-    /// Carrier speed (Hz).
-    pub carrier_hz: f64,
-    /// Planet spin relative to the carrier (Hz).
-    pub planet_relative_hz: f64,
-    /// Mesh frequency f_m (Hz), eq 8.
-    pub mesh_hz: f64,
-}
-
-/// What a run produced besides the series.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SimulationSummary {
-    /// Scenario name.
-    pub scenario: String,
-    /// Derived geometry (radii, pressure angles, contact ratios, planet angles...).
-    pub geometry: StageGeometry,
-    /// The sun-planet mesh of the cracked planet (planet 1 when healthy).
-    pub sun_planet_mesh: MeshStiffnessSummary,
-    /// The ring-planet mesh of the same planet.
-    pub ring_planet_mesh: MeshStiffnessSummary,
-    /// Natural modes at mean mesh stiffness.
-    pub modes: Vec<ModeGroup>,
-    /// Characteristic frequencies.
-    pub frequencies: StageFrequencies,
-    /// Integration step.
-    pub step: StepSummary,
-    /// Recorded samples.
-    pub samples: usize,
-    /// Wall time of the integration (s): static equilibrium, step choice, settling and
-    /// recording (gear and motor together); a coupled run's magnetising comes before.
-    pub integration_wall_s: f64,
-    /// The motor of a coupled run.
-    pub motor: Option<MotorSummary>,
-}
-
-/// What a coupled run's motor was and where it started.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MotorSummary {
-    /// Supply line voltage (V rms).
-    pub line_voltage_v: f64,
-    /// Supply frequency f₁ (Hz).
-    pub supply_frequency_hz: f64,
-    /// Start-up operating point from the equivalent circuit.
-    pub operating_point: OperatingPoint,
-    /// The equivalent circuit of the same geometry.
-    pub equivalent_circuit: EquivalentCircuit,
-    /// Broken bars (open).
-    pub broken_bars: Vec<usize>,
-    /// Rotor inertia (kg m²).
-    pub rotor_inertia_kg_m2: f64,
-    /// Electrical Runge-Kutta substeps per output interval.
-    pub electrical_substeps: usize,
-    /// Magnetising time before the run (s).
-    pub magnetise_s: f64,
-    /// Wall time to build the permeance network's inductance table (s).
-    pub table_wall_s: f64,
-}
-
 /// Magnetising time of a coupled run before its settling (s); see
-/// `coupled::operating_point`.
+/// `scenario::start_up`.
 pub const MAGNETISE_S: f64 = 0.3;
-
-/// The step the integrator used.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StepSummary {
-    /// Highest natural frequency of the linearised equations (Hz).
-    pub max_natural_frequency_hz: f64,
-    /// Steps per output sample.
-    pub substeps: u32,
-    /// Step (s).
-    pub step_s: f64,
-    /// ω_max h.
-    pub omega_h: f64,
-}
-
-impl From<StepChoice> for StepSummary {
-    fn from(c: StepChoice) -> StepSummary {
-        StepSummary {
-            max_natural_frequency_hz: c.max_natural_frequency_hz,
-            substeps: c.substeps,
-            step_s: c.step_s,
-            omega_h: c.omega_h,
-        }
-    }
-}
 
 /// A finished run.
 #[derive(Debug, Clone, PartialEq)]
@@ -278,7 +184,7 @@ pub fn simulate(
     let modes = modal_summary(&linear_model(&geometry, &scenario.physics, k_sp, k_rp))
         .map_err(|e| SimulateError::Failed(format!("modal analysis: {e}")))?;
     let shaft = scenario.motor.as_ref().map(|ms| {
-        let j_sun = crate::gear::stage_model::sun_inertia_kg_m2(&geometry, &scenario.physics);
+        let j_sun = sun_inertia_kg_m2(&geometry, &scenario.physics);
         DriveShaft {
             stiffness_n_m_per_rad: ms.shaft.stiffness_n_m_per_rad,
             damping_n_m_s_per_rad: 2.0
@@ -378,59 +284,4 @@ fn stage_of(g: &StageGeometry) -> PlanetaryStage {
         ring_teeth: g.ring.teeth as u32,
         planets: g.n_planets as u32,
     }
-}
-
-/// The analysis options that read a simulated record: the given signal columns, the `time`
-/// column, the sun angle as the encoder, averaged over planet revolutions (the paper's
-/// processing of the faulty planet's mesh force), with the scenario's tooth counts.
-pub fn analysis_options(scenario: &Scenario, signals: Vec<String>) -> AnalysisOptions {
-    AnalysisOptions {
-        signal: signals,
-        time: Some("time".into()),
-        encoder: Some("sun_angle".into()),
-        encoder_kind: Some(EncoderKind::Angle),
-        target: Target::Planet,
-        zs: Some(scenario.gear.sun_teeth as u32),
-        zp: Some(scenario.gear.planet_teeth as u32),
-        zr: Some(scenario.gear.ring_teeth as u32),
-        planets: Some(scenario.gear.n_planets as u32),
-        // Spectra up to 2.5 kHz: the first 15 mesh harmonics and their sidebands, and a
-        // result document of bounded size (the series itself is downloadable).
-        max_frequency_hz: Some(2500.0),
-        ..AnalysisOptions::default()
-    }
-}
-
-/// The signal columns the simulation report analyses: every mesh force and the housing
-/// acceleration.
-pub fn report_signals(planets: usize) -> Vec<String> {
-    let mut s: Vec<String> = (1..=planets).map(|n| format!("f_sp{n}")).collect();
-    s.extend((1..=planets).map(|n| format!("f_rp{n}")));
-    s.push("ring_ax".into());
-    s.push("ring_ay".into());
-    s
-}
-
-/// Runs the diagnostics pipeline on a simulated record written to `csv`: ASA over planet
-/// revolutions, indicators, spectra and peaks of every mesh force and of the housing
-/// acceleration.
-pub fn analyze_record(
-    csv: &Path,
-    scenario: &Scenario,
-    progress: &dyn Progress,
-) -> Result<Vec<RecordReport>, AnalysisError> {
-    let opts = analysis_options(scenario, report_signals(scenario.gear.n_planets));
-    let source = opts.validate()?;
-    let results = analyze_file(
-        csv,
-        &csv.display().to_string(),
-        &opts,
-        &source,
-        Outputs {
-            spectra: true,
-            waveforms: false,
-        },
-        progress,
-    )?;
-    Ok(results.into_iter().map(|r| r.report).collect())
 }

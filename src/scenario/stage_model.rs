@@ -4,14 +4,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::crack::ToothCrack;
-use super::geometry::StageGeometry;
-use super::lateral_torsional::{
+use crate::gear::crack::ToothCrack;
+use crate::gear::geometry::StageGeometry;
+use crate::gear::lateral_torsional::{
     DriveShaft, LateralTorsionalModel, MassProperties, MeshStiffnessModel, ModelError,
     PreparedModel, Support,
 };
-use super::lin_parker::{CentralMember, LinearModel, Planet};
-use super::mesh_stiffness::{
+use crate::gear::lin_parker::{CentralMember, LinearModel, Planet};
+use crate::gear::mesh_stiffness::{
     planet_initial_roll_rad, MeshKind, MeshStiffness, MeshStiffnessError, MeshStiffnessOptions,
 };
 

@@ -3,9 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::cage::BarFault;
-use super::design::MotorDesign;
-use super::supply::Supply;
+use crate::motor::cage::{BarFault, Cage};
+use crate::motor::design::MotorDesign;
+use crate::motor::supply::Supply;
 
 /// The torsional shaft between the motor rotor and the sun (the rig's flexible coupling and
 /// the sun shaft).
@@ -50,7 +50,7 @@ impl MotorScenario {
         self.supply
             .validate(&self.design)
             .map_err(|e| format!("motor.{e}"))?;
-        super::cage::Cage::new(&self.design, &self.bar_faults).map_err(|e| format!("motor.{e}"))?;
+        Cage::new(&self.design, &self.bar_faults).map_err(|e| format!("motor.{e}"))?;
         let k = self.shaft.stiffness_n_m_per_rad;
         if !(k.is_finite() && k > 0.0 && k < 1e9) {
             return Err(format!(
