@@ -970,8 +970,11 @@ paths:
         does not deserialise (an unknown or ill-typed member; `field` `scenario`), an
         override that cannot be applied (`field` `set.<key>`), `duration_s` above the
         service's limit of 60 s (`field` `duration_s`), a malformed `measured_at` (`field`
-        `measured_at`), and a geometry, crack, physics, operating point or run setting out of
-        range or inconsistent (the detail names the member) give 422. What needs the mesh
+        `measured_at`), and a geometry, crack, physics, operating point, motor or run
+        setting out of range or inconsistent give 422, `field` naming the member by its path
+        in the scenario document, where the body has it: `scenario.gear.x_ring` in a
+        `scenario`, `set.crack.level` for an override's key, else the preset's member
+        (`motor.bar_faults[0].resistance_factor`). What needs the mesh
         tables (`mesh.table_points` below 16, `mesh.crack_slices` 0, `mesh.spacing_errors_m`,
         `mesh.nominal_force_n`) and an integration that diverges fail the job instead
         (error kind `invalid`).
@@ -1170,8 +1173,8 @@ paths:
         b0g75, g0, g25, g75), `presets` or `scenarios`. Checked before answering: a body
         that is not JSON or has unknown members is a 400; none or several of the three, an
         unknown preset (`field` `presets[i]`), a scenario that does not deserialise (`field`
-        `scenarios[i]`) or is out of range (the detail names `scenarios[i]` and the
-        member), two scenarios with the same name, more than 16 scenarios, or a duration
+        `scenarios[i]`) or is out of range (`field` `scenarios[i]` and the member's path,
+        e.g. `scenarios[1].crack.level`), two scenarios with the same name, more than 16 scenarios, or a duration
         over 60 s give 422.
 
         `Idempotency-Key` (scoped to this route): a retry with the same key and the same
@@ -3464,8 +3467,9 @@ components:
             `settle_s` 0.5. All at 35 % load (144.8 N m on the carrier). Not with `scenario`.
         scenario:
           description: |
-            A scenario (members not given take their defaults); not with `preset`. Errors in
-            it are a 422 with `field` `scenario`.
+            A scenario (members not given take their defaults); not with `preset`. A member
+            that does not deserialise is a 422 with `field` `scenario`; a value out of range,
+            one with `field` `scenario.` and the member's path (`scenario.gear.module_m`).
           default: null
           anyOf:
             - $ref: '#/components/schemas/Scenario'
@@ -3949,7 +3953,7 @@ components:
         delta design in IEC 160M proportions (paper table 2). Every member has a default;
         unknown members are errors; out-of-range or inconsistent values (no yoke left, a
         slot wider than its pitch, a slot count that is not a multiple of 3 × poles...) are a
-        422 naming `motor.<member>`.
+        422 with `field` naming `motor.design.<member>`.
       additionalProperties: false
       properties:
         rated_power_w:

@@ -26,8 +26,11 @@
 //!    [`serve`] (the `serve` command that assembles them). The other commands of the binary
 //!    call layers 2-4 directly.
 //!
-//! Utilities any layer may use: [`progress`] (the progress and cancellation trait a long
-//! computation polls; it knows nothing of its callers, so the gear integrator may use it).
+//! Utilities any layer may use, knowing nothing of their callers: [`progress`] (the progress
+//! and cancellation trait a long computation polls, so the gear integrator may use it) and
+//! [`field_error`] (the one error of invalid input, a member's path and the reason, built up
+//! as it passes outward: the gear's `x_ring` is the scenario's `gear.x_ring` and the API's
+//! 422 `field`; with the range checks every layer shares).
 //!
 //! # Finding an equation of the paper
 //! `docs/equations.md` maps every numbered equation to its file and function; the module
@@ -37,6 +40,7 @@ pub mod analysis;
 pub mod api;
 pub mod data_dir;
 pub mod diagnostics;
+pub mod field_error;
 pub mod gear;
 pub mod ingest;
 pub mod jobs;

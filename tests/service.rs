@@ -1061,12 +1061,28 @@ async fn simulations_run_as_jobs_attach_to_assets_and_serve_their_series() {
     )
     .await;
     assert!(p["detail"].as_str().unwrap().contains("level"), "{p}");
+    assert_eq!(p["field"], "set.crack.level", "{p}");
     let p = problem(
         submit(json!({"scenario": {"gear": {"module_m": -1}}})).await,
         422,
     )
     .await;
     assert!(p["detail"].as_str().unwrap().contains("module_m"), "{p}");
+    assert_eq!(p["field"], "scenario.gear.module_m", "{p}");
+    // A nested member of a list, named as the scenario document names it.
+    let faults = json!([{"bar": 3}, {"bar": 5, "resistance_factor": 0.5}]);
+    let p = problem(
+        submit(json!({"preset": "b0g0", "set": {"motor.bar_faults": faults}})).await,
+        422,
+    )
+    .await;
+    assert_eq!(p["field"], "motor.bar_faults[1].resistance_factor", "{p}");
+    let p = problem(
+        submit(json!({"scenario": {"motor": {"shaft": {"damping_ratio": 9}}}})).await,
+        422,
+    )
+    .await;
+    assert_eq!(p["field"], "scenario.motor.shaft.damping_ratio", "{p}");
     let p = problem(submit(json!({"scenario": {"duration_s": 1e6}})).await, 422).await;
     assert_eq!(p["field"], "duration_s");
     let p = problem(submit(json!({"presets": "g0"})).await, 400).await;
@@ -1172,6 +1188,13 @@ async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
         p["detail"].as_str().unwrap().contains("bar_faults[0].bar"),
         "{p}"
     );
+    assert_eq!(p["field"], "scenarios[0].motor.bar_faults[0].bar", "{p}");
+    let p = problem(
+        submit(json!({"scenarios": [{"name": "a"}, {"name": "b", "crack": {"level": 2}}]})).await,
+        422,
+    )
+    .await;
+    assert_eq!(p["field"], "scenarios[1].crack.level", "{p}");
     let p = problem(submit(json!({"paper": true, "duration_s": 100})).await, 422).await;
     assert_eq!(p["field"], "duration_s");
     let p = problem(submit(json!({"paper": true, "colour": 1})).await, 400).await;

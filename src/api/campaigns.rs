@@ -159,7 +159,7 @@ pub async fn submit(
     tokio::task::spawn_blocking(move || checked.validate())
         .await
         .map_err(Problem::internal)?
-        .map_err(Problem::unprocessable)?;
+        .map_err(|e| Problem::unprocessable(e.to_string()).field(e.path.to_string()))?;
     admit(&state, None, 0).await?;
     let job_id = uuid::Uuid::now_v7().to_string();
     let input = CampaignInput {

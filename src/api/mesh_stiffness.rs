@@ -9,10 +9,17 @@ use serde::Deserialize;
 
 use super::problem::Problem;
 use super::AppState;
+use crate::field_error::FieldError;
 use crate::gear::crack::ToothCrack;
 use crate::gear::geometry::GearParams;
 use crate::gear::mesh_stiffness::MeshKind;
 use crate::gear::mesh_stiffness_report::report;
+
+/// The 422 of a curve that cannot be drawn: `field` names the group of query parameters
+/// (`crack` for the `crack_*` ones, `gear` for the stage, `points`), the detail the member.
+pub fn mesh_input_refused(e: &FieldError) -> Problem {
+    Problem::unprocessable(e.to_string()).field(e.path.head().unwrap_or_default())
+}
 
 fn default_points() -> usize {
     2400
@@ -76,6 +83,6 @@ pub async fn get(
         tokio::task::spawn_blocking(move || report(&GearParams::default(), pair, &crack, points))
             .await
             .map_err(Problem::internal)?
-            .map_err(|e| Problem::unprocessable(e.to_string()).field(e.field.clone()))?;
+            .map_err(|e| mesh_input_refused(&e))?;
     Ok(Json(doc).into_response())
 }

@@ -8,6 +8,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::Value;
 
+use crate::field_error::FieldError;
 use crate::gear::crack::ToothCrack;
 use crate::gear::geometry::GearParams;
 use crate::gear::mesh_stiffness_report::report;
@@ -20,7 +21,7 @@ use crate::plot::figures::{
 use crate::plot::PlotError;
 use crate::store::JobState;
 
-use super::mesh_stiffness::{parse_request, MeshStiffnessQuery};
+use super::mesh_stiffness::{mesh_input_refused, parse_request, MeshStiffnessQuery};
 use super::problem::Problem;
 use super::AppState;
 
@@ -153,9 +154,7 @@ pub async fn mesh_stiffness_plot(
     })
     .await
     .map_err(Problem::internal)?;
-    let refused = |e: crate::gear::mesh_stiffness_report::ReportError| {
-        Problem::unprocessable(e.to_string()).field(e.field.clone())
-    };
+    let refused = |e: FieldError| mesh_input_refused(&e);
     let healthy = drawn.0.map_err(refused)?;
     let cracked = drawn.1.transpose().map_err(refused)?;
     let level = drawn.2;

@@ -20,6 +20,7 @@ use super::query_options::check_priority;
 use super::time_format::parse_rfc3339;
 use super::upload::hex;
 use super::{check_asset, AppState};
+use crate::field_error::FieldError;
 use crate::jobs::simulate::SimulateInput;
 use crate::jobs::JobKind;
 use crate::scenario::document::Scenario;
@@ -91,6 +92,21 @@ fn scenario_of(req: &SimulationRequest) -> Result<Scenario, Problem> {
         .map_err(|e| Problem::unprocessable(e.to_string()).field(format!("set.{}", e.key)))
 }
 
+/// The 422 of a scenario out of range. `field` names the member where the body has it: under
+/// `scenario` when the body gave one (`scenario.gear.x_ring`), the `set` key when an
+/// override set it (`set.crack.level`), else the preset's member (`crack.level`).
+fn scenario_refused(req: &SimulationRequest, e: &FieldError) -> Problem {
+    let path = e.path.to_string();
+    let field = if req.set.contains_key(&path) {
+        format!("set.{path}")
+    } else if req.scenario.is_some() {
+        format!("scenario.{path}")
+    } else {
+        path
+    };
+    Problem::unprocessable(e.to_string()).field(field)
+}
+
 /// `POST /v1/simulations`.
 pub async fn submit(
     State(state): State<AppState>,
@@ -114,7 +130,7 @@ pub async fn submit(
     tokio::task::spawn_blocking(move || validate(&checked))
         .await
         .map_err(Problem::internal)?
-        .map_err(|e| Problem::unprocessable(e.to_string()))?;
+        .map_err(|e| scenario_refused(&req, &e))?;
     if let Some(a) = &req.asset {
         check_asset(a)?;
     }

@@ -73,7 +73,7 @@ fn spec_of(args: &CampaignArgs) -> Result<CampaignSpec, String> {
     if args.threads.is_some() {
         spec.threads = args.threads;
     }
-    spec.validate()?;
+    spec.validate().map_err(|e| e.to_string())?;
     Ok(spec)
 }
 

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::geometry::StageGeometry;
 use super::tooth_compliance::{CrackedSection, ExternalTooth, Material, PreparedCrack};
+use crate::field_error::FieldError;
 
 /// A root crack on one planet tooth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,23 +55,6 @@ impl Default for ToothCrack {
             depth_ratio: 0.5,
             angle_deg: 45.0,
         }
-    }
-}
-
-/// Why a crack description is rejected.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid crack parameter {field}: {message}")]
-pub struct CrackError {
-    /// Field of [`ToothCrack`] that has to change.
-    pub field: &'static str,
-    /// What is wrong.
-    pub message: String,
-}
-
-fn crack_error(field: &'static str, message: impl Into<String>) -> CrackError {
-    CrackError {
-        field,
-        message: message.into(),
     }
 }
 
@@ -125,21 +109,21 @@ impl CrackShape {
 
 impl ToothCrack {
     /// Checks the ranges: level ∈ [0, 1], depth_ratio ∈ [0, 1), angle_deg ∈ (0, 90).
-    pub fn validate(&self) -> Result<(), CrackError> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.level.is_finite() && (0.0..=1.0).contains(&self.level)) {
-            return Err(crack_error(
+            return Err(FieldError::new(
                 "level",
                 format!("must lie in [0, 1], got {}", self.level),
             ));
         }
         if !(self.depth_ratio.is_finite() && self.depth_ratio >= 0.0 && self.depth_ratio < 1.0) {
-            return Err(crack_error(
+            return Err(FieldError::new(
                 "depth_ratio",
                 format!("must lie in [0, 1), got {}", self.depth_ratio),
             ));
         }
         if !(self.angle_deg.is_finite() && self.angle_deg > 0.0 && self.angle_deg < 90.0) {
-            return Err(crack_error(
+            return Err(FieldError::new(
                 "angle_deg",
                 format!("must lie in (0, 90) degrees, got {}", self.angle_deg),
             ));
@@ -148,10 +132,10 @@ impl ToothCrack {
     }
 
     /// [`ToothCrack::validate`] plus the planet and tooth indices against the stage.
-    pub fn validate_for(&self, geometry: &StageGeometry) -> Result<(), CrackError> {
+    pub fn validate_for(&self, geometry: &StageGeometry) -> Result<(), FieldError> {
         self.validate()?;
         if self.planet >= geometry.n_planets {
-            return Err(crack_error(
+            return Err(FieldError::new(
                 "planet",
                 format!(
                     "planet {} does not exist (the stage has {})",
@@ -160,7 +144,7 @@ impl ToothCrack {
             ));
         }
         if self.tooth >= geometry.planet.teeth {
-            return Err(crack_error(
+            return Err(FieldError::new(
                 "tooth",
                 format!(
                     "tooth {} does not exist (planets have {} teeth)",
@@ -319,7 +303,10 @@ mod tests {
         ];
         for (c, field) in cases {
             assert_eq!(
-                c.validate_for(&g).err().map(|e| e.field),
+                c.validate_for(&g)
+                    .err()
+                    .map(|e| e.path.to_string())
+                    .as_deref(),
                 Some(field),
                 "{c:?}"
             );

@@ -22,6 +22,8 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
+use crate::field_error::{finite, positive, FieldError};
+
 /// Minimum tooth thickness at the tip circle, in modules ("pointed tip" limit).
 const MIN_TIP_THICKNESS_MODULES: f64 = 0.2;
 /// Smallest tooth counts accepted for the sun and the planet.
@@ -37,25 +39,6 @@ pub const MAX_PLANETS: usize = 32;
 const CENTRE_DISTANCE_TOLERANCE_MODULES: f64 = 1e-4;
 /// Tolerance, in modules, of geometric inequality checks (interference, clearances).
 const GEOMETRY_TOLERANCE_MODULES: f64 = 1e-9;
-
-/// Why a gear parameter set is rejected: the offending field and what is wrong with it.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid gear parameter {field}: {message}")]
-pub struct GeometryError {
-    /// Field of [`GearParams`] (snake_case) that has to change.
-    pub field: &'static str,
-    /// What is wrong.
-    pub message: String,
-}
-
-impl GeometryError {
-    fn new(field: &'static str, message: impl Into<String>) -> Self {
-        GeometryError {
-            field,
-            message: message.into(),
-        }
-    }
-}
 
 /// Design parameters of the single planetary stage.
 ///
@@ -429,83 +412,61 @@ fn frac(v: f64) -> f64 {
     }
 }
 
-fn check_positive(field: &'static str, v: f64) -> Result<(), GeometryError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(GeometryError::new(
-            field,
-            format!("must be a positive finite number, got {v}"),
-        ))
-    }
-}
-
-fn check_finite(field: &'static str, v: f64) -> Result<(), GeometryError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(GeometryError::new(
-            field,
-            format!("must be a finite number, got {v}"),
-        ))
-    }
-}
-
-fn validate_scalars(p: &GearParams) -> Result<(), GeometryError> {
-    check_positive("module_m", p.module_m)?;
+fn validate_scalars(p: &GearParams) -> Result<(), FieldError> {
+    positive("module_m", p.module_m)?;
     if !(p.pressure_angle_deg.is_finite()
         && p.pressure_angle_deg > 0.0
         && p.pressure_angle_deg < 45.0)
     {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "pressure_angle_deg",
             format!("must lie in (0, 45) degrees, got {}", p.pressure_angle_deg),
         ));
     }
-    check_positive("face_width_m", p.face_width_m)?;
-    check_positive("addendum_coefficient", p.addendum_coefficient)?;
+    positive("face_width_m", p.face_width_m)?;
+    positive("addendum_coefficient", p.addendum_coefficient)?;
     if !(p.clearance_coefficient.is_finite() && p.clearance_coefficient >= 0.0) {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "clearance_coefficient",
             format!("must be finite and >= 0, got {}", p.clearance_coefficient),
         ));
     }
     if let Some(x) = p.x_sun {
-        check_finite("x_sun", x)?;
+        finite("x_sun", x)?;
     }
-    check_finite("x_planet", p.x_planet)?;
-    check_finite("x_ring", p.x_ring)?;
+    finite("x_planet", p.x_planet)?;
+    finite("x_ring", p.x_ring)?;
     if !(p.planet_gap_coefficient.is_finite() && p.planet_gap_coefficient >= 0.0) {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "planet_gap_coefficient",
             format!("must be finite and >= 0, got {}", p.planet_gap_coefficient),
         ));
     }
-    check_positive("sun_bore_radius_m", p.sun_bore_radius_m)?;
-    check_positive("planet_bore_radius_m", p.planet_bore_radius_m)?;
-    check_positive("ring_outer_radius_m", p.ring_outer_radius_m)?;
-    check_positive("youngs_modulus_pa", p.youngs_modulus_pa)?;
+    positive("sun_bore_radius_m", p.sun_bore_radius_m)?;
+    positive("planet_bore_radius_m", p.planet_bore_radius_m)?;
+    positive("ring_outer_radius_m", p.ring_outer_radius_m)?;
+    positive("youngs_modulus_pa", p.youngs_modulus_pa)?;
     if !(p.poisson_ratio.is_finite() && p.poisson_ratio > 0.0 && p.poisson_ratio < 0.5) {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "poisson_ratio",
             format!("must lie in (0, 0.5), got {}", p.poisson_ratio),
         ));
     }
-    check_positive("density_kg_per_m3", p.density_kg_per_m3)?;
+    positive("density_kg_per_m3", p.density_kg_per_m3)?;
     if p.sun_teeth < MIN_TEETH {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "sun_teeth",
             format!("must be at least {MIN_TEETH}, got {}", p.sun_teeth),
         ));
     }
     if p.planet_teeth < MIN_TEETH {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "planet_teeth",
             format!("must be at least {MIN_TEETH}, got {}", p.planet_teeth),
         ));
     }
     if p.ring_teeth < p.planet_teeth + MIN_RING_PLANET_DIFFERENCE {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "ring_teeth",
             format!(
                 "must exceed planet_teeth ({}) by at least {MIN_RING_PLANET_DIFFERENCE}, got {}",
@@ -514,7 +475,7 @@ fn validate_scalars(p: &GearParams) -> Result<(), GeometryError> {
         ));
     }
     if p.n_planets == 0 {
-        return Err(GeometryError::new("n_planets", "must be at least 1"));
+        return Err(FieldError::new("n_planets", "must be at least 1"));
     }
     for (field, n) in [
         ("sun_teeth", p.sun_teeth),
@@ -522,14 +483,14 @@ fn validate_scalars(p: &GearParams) -> Result<(), GeometryError> {
         ("ring_teeth", p.ring_teeth),
     ] {
         if n > MAX_TEETH {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 field,
                 format!("at most {MAX_TEETH} teeth, got {n}"),
             ));
         }
     }
     if p.n_planets > MAX_PLANETS {
-        return Err(GeometryError::new(
+        return Err(FieldError::new(
             "n_planets",
             format!("at most {MAX_PLANETS} planets, got {}", p.n_planets),
         ));
@@ -538,18 +499,18 @@ fn validate_scalars(p: &GearParams) -> Result<(), GeometryError> {
 }
 
 /// Planet angles (rad): explicit or the assemblable set nearest to equal spacing.
-fn resolve_planet_angles(p: &GearParams) -> Result<Vec<f64>, GeometryError> {
+fn resolve_planet_angles(p: &GearParams) -> Result<Vec<f64>, FieldError> {
     let n = p.n_planets;
     match &p.planet_angles_deg {
         Some(deg) => {
             if deg.len() != n {
-                return Err(GeometryError::new(
+                return Err(FieldError::new(
                     "planet_angles_deg",
                     format!("has {} angles but n_planets is {n}", deg.len()),
                 ));
             }
             if let Some(bad) = deg.iter().find(|a| !a.is_finite()) {
-                return Err(GeometryError::new(
+                return Err(FieldError::new(
                     "planet_angles_deg",
                     format!("angles must be finite, got {bad}"),
                 ));
@@ -559,7 +520,7 @@ fn resolve_planet_angles(p: &GearParams) -> Result<Vec<f64>, GeometryError> {
         None => {
             let zsum = (p.sun_teeth + p.ring_teeth) as f64;
             if n as f64 > zsum {
-                return Err(GeometryError::new(
+                return Err(FieldError::new(
                     "n_planets",
                     format!("more planets ({n}) than assembly positions Z_s + Z_r"),
                 ));
@@ -596,7 +557,7 @@ fn annulus(inner: f64, outer: f64, width: f64, density: f64) -> (f64, f64) {
 
 impl StageGeometry {
     /// Derives and validates the stage geometry. Every rejection names the field to change.
-    pub fn new(p: &GearParams) -> Result<StageGeometry, GeometryError> {
+    pub fn new(p: &GearParams) -> Result<StageGeometry, FieldError> {
         validate_scalars(p)?;
         let m = p.module_m;
         let alpha = p.pressure_angle_deg.to_radians();
@@ -608,7 +569,7 @@ impl StageGeometry {
         // Ring mesh fixes the centre distance.
         let alpha_wr =
             internal_operating_pressure_angle(zr, zp, xr - xp, alpha).ok_or_else(|| {
-                GeometryError::new(
+                FieldError::new(
                     "x_ring",
                     format!(
                         "x_ring − x_planet = {} leaves no operating pressure angle",
@@ -621,7 +582,7 @@ impl StageGeometry {
         // The sun mesh must share it.
         let cos_ws = m * (zs + zp) as f64 * alpha.cos() / (2.0 * aw);
         if cos_ws.is_nan() || cos_ws >= 1.0 {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_ring",
                 format!(
                     "the ring-planet centre distance {aw:.6e} m is below the sun-planet base \
@@ -640,7 +601,7 @@ impl StageGeometry {
                 match a_given {
                     Some(a) if (a - aw).abs() <= CENTRE_DISTANCE_TOLERANCE_MODULES * m => xs,
                     _ => {
-                        return Err(GeometryError::new(
+                        return Err(FieldError::new(
                             "x_sun",
                             format!(
                                 "x_sun = {xs} does not give the ring mesh's centre distance \
@@ -659,7 +620,7 @@ impl StageGeometry {
         // Undercut: the rack's straight flank must reach the base circle.
         let sun_form_roll = rack_form_roll(m, zs, x_sun, alpha, ha);
         if sun_form_roll < -tol {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_sun",
                 format!(
                     "the sun is undercut: x_sun = {x_sun:.4} < {:.4}",
@@ -669,7 +630,7 @@ impl StageGeometry {
         }
         let planet_form_roll = rack_form_roll(m, zp, xp, alpha, ha);
         if planet_form_roll < -tol {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_planet",
                 format!(
                     "the planet is undercut: x_planet = {xp} < {:.4}",
@@ -688,7 +649,7 @@ impl StageGeometry {
         let ras = m * (zs as f64 / 2.0 + ha + x_sun - k_y);
 
         if p.sun_bore_radius_m >= rfs {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "sun_bore_radius_m",
                 format!(
                     "{} m is not below the sun root radius {rfs:.6e} m",
@@ -697,7 +658,7 @@ impl StageGeometry {
             ));
         }
         if p.planet_bore_radius_m >= rfp {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "planet_bore_radius_m",
                 format!(
                     "{} m is not below the planet root radius {rfp:.6e} m",
@@ -706,7 +667,7 @@ impl StageGeometry {
             ));
         }
         if p.ring_outer_radius_m <= rfr {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "ring_outer_radius_m",
                 format!(
                     "{} m is not above the ring root radius {rfr:.6e} m",
@@ -725,7 +686,7 @@ impl StageGeometry {
         let gap = min_angular_gap(&planet_angles_rad);
         if let Some(g) = gap {
             if g <= 1e-9 {
-                return Err(GeometryError::new(
+                return Err(FieldError::new(
                     angles_field,
                     "two planets share the same angle",
                 ));
@@ -736,7 +697,7 @@ impl StageGeometry {
         let rap = match rap_limit {
             Some(limit) if limit < rap_nominal => {
                 if limit <= rref(zp) {
-                    return Err(GeometryError::new(
+                    return Err(FieldError::new(
                         angles_field,
                         format!(
                             "adjacent planets' tip circles overlap (centre spacing {:.6e} m, tip \
@@ -757,7 +718,7 @@ impl StageGeometry {
         // Ring tip: nominal, enlarged so its first contact is on the planet's involute.
         let rar_nominal = m * (zr as f64 / 2.0 - ha + xr);
         if rar_nominal <= rbr {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_ring",
                 format!(
                     "the ring tip circle {rar_nominal:.6e} m lies inside its base circle {rbr:.6e} m"
@@ -778,7 +739,7 @@ impl StageGeometry {
         let sar = 2.0 * rar * (cr + involute(pressure_angle_at(rar, rbr)));
         let min_s = MIN_TIP_THICKNESS_MODULES * m;
         if sas < min_s {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_sun",
                 format!(
                     "pointed sun tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
@@ -787,7 +748,7 @@ impl StageGeometry {
             ));
         }
         if sap < min_s {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_planet",
                 format!(
                     "pointed planet tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
@@ -796,7 +757,7 @@ impl StageGeometry {
             ));
         }
         if sar < min_s {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_ring",
                 format!(
                     "pointed ring tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
@@ -812,13 +773,13 @@ impl StageGeometry {
         let sp_start = t_pa;
         let sp_end = g_s - t_sa;
         if sp_end < planet_form_roll - tol {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_sun",
                 "the sun tip reaches below the planet's form circle (fillet interference)",
             ));
         }
         if g_s - sp_start < sun_form_roll - tol {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_sun",
                 "the planet tip reaches below the sun's form circle (fillet interference)",
             ));
@@ -842,7 +803,7 @@ impl StageGeometry {
         let ring_form_radius = rfr - cc * m;
         let ring_contact_radius = (rbr * rbr + (g_r + rp_end).powi(2)).sqrt();
         if ring_contact_radius > ring_form_radius + tol {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "x_ring",
                 format!(
                     "the planet tip contacts the ring at radius {ring_contact_radius:.6e} m, \
@@ -871,7 +832,7 @@ impl StageGeometry {
                 } else {
                     String::new()
                 };
-                return Err(GeometryError::new(
+                return Err(FieldError::new(
                     "addendum_coefficient",
                     format!(
                         "the {name} contact ratio {:.4} is below 1{why}",
@@ -896,7 +857,7 @@ impl StageGeometry {
             cr,
         });
         if penetration > tol.max(1e-6 * m) {
-            return Err(GeometryError::new(
+            return Err(FieldError::new(
                 "ring_teeth",
                 format!(
                     "tip (trochoid) interference at the internal mesh: the teeth overlap by \
@@ -1194,7 +1155,13 @@ mod tests {
             x_sun: Some(0.3),
             ..GearParams::default()
         };
-        assert_eq!(StageGeometry::new(&p).err().map(|e| e.field), Some("x_sun"));
+        assert_eq!(
+            StageGeometry::new(&p)
+                .err()
+                .map(|e| e.path.to_string())
+                .as_deref(),
+            Some("x_sun")
+        );
     }
 
     #[test]
@@ -1334,8 +1301,8 @@ mod tests {
         assert!(start < form - 0.05 * g.module_m, "{start} {form}");
     }
 
-    fn field_of(p: GearParams) -> Option<&'static str> {
-        StageGeometry::new(&p).err().map(|e| e.field)
+    fn field_of(p: GearParams) -> Option<String> {
+        StageGeometry::new(&p).err().map(|e| e.path.to_string())
     }
 
     #[test]
@@ -1579,7 +1546,7 @@ mod tests {
         ];
         for (p, want) in cases {
             let got = field_of(p.clone());
-            assert_eq!(got, Some(want), "{p:?}");
+            assert_eq!(got.as_deref(), Some(want), "{p:?}");
         }
     }
 

@@ -50,6 +50,8 @@
 
 use std::f64::consts::PI;
 
+use crate::field_error::{non_negative, positive, FieldError};
+
 /// The time-varying stiffness of one mesh as the dynamics sees it: a function of the roll of
 /// the planet in that mesh (its rotation relative to the carrier, positive in its running
 /// direction), in N/m.
@@ -237,47 +239,15 @@ pub mod dof {
     pub const PLANETS: usize = 9;
 }
 
-/// A parameter of the model that cannot be simulated.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {reason}")]
-pub struct ModelError {
-    /// Offending field.
-    pub field: &'static str,
-    /// What is wrong.
-    pub reason: String,
-}
-
-fn positive(field: &'static str, v: f64) -> Result<(), ModelError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError {
-            field,
-            reason: format!("must be a positive finite number, got {v}"),
-        })
-    }
-}
-
-fn non_negative(field: &'static str, v: f64) -> Result<(), ModelError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError {
-            field,
-            reason: format!("must be a non-negative finite number, got {v}"),
-        })
-    }
-}
-
 impl<M: MeshStiffnessModel> PreparedModel<M> {
     /// Validates the model and precomputes its constants.
-    pub fn new(model: LateralTorsionalModel<M>) -> Result<PreparedModel<M>, ModelError> {
+    pub fn new(model: LateralTorsionalModel<M>) -> Result<PreparedModel<M>, FieldError> {
         let n = model.planet_angles_rad.len();
         if n == 0 {
-            return Err(ModelError {
-                field: "planet_angles_rad",
-                reason: "at least one planet is needed".into(),
-            });
+            return Err(FieldError::new(
+                "planet_angles_rad",
+                "at least one planet is needed",
+            ));
         }
         for (field, len) in [
             ("sun_meshes", model.sun_meshes.len()),
@@ -285,10 +255,10 @@ impl<M: MeshStiffnessModel> PreparedModel<M> {
             ("initial_roll_rad", model.initial_roll_rad.len()),
         ] {
             if len != n {
-                return Err(ModelError {
+                return Err(FieldError::new(
                     field,
-                    reason: format!("{len} entries for {n} planets"),
-                });
+                    format!("{len} entries for {n} planets"),
+                ));
             }
         }
         for (field, v) in [
@@ -335,10 +305,10 @@ impl<M: MeshStiffnessModel> PreparedModel<M> {
             ("alpha_ring_rad", model.alpha_ring_rad),
         ] {
             if !(v.is_finite() && v > 0.0 && v < PI / 2.0) {
-                return Err(ModelError {
+                return Err(FieldError::new(
                     field,
-                    reason: format!("a pressure angle must lie in (0, π/2) rad, got {v}"),
-                });
+                    format!("a pressure angle must lie in (0, π/2) rad, got {v}"),
+                ));
             }
         }
         if let Some(sh) = model.drive_shaft {
@@ -353,10 +323,10 @@ impl<M: MeshStiffnessModel> PreparedModel<M> {
             )?;
         }
         if !model.load_torque_n_m.is_finite() || !model.nominal_carrier_speed_rad_s.is_finite() {
-            return Err(ModelError {
-                field: "load_torque_n_m",
-                reason: "load torque and nominal carrier speed must be finite".into(),
-            });
+            return Err(FieldError::new(
+                "load_torque_n_m",
+                "load torque and nominal carrier speed must be finite",
+            ));
         }
         let psi = &model.planet_angles_rad;
         let dir = Directions {

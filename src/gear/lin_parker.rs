@@ -37,6 +37,8 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use crate::field_error::{finite, non_negative, positive, FieldError};
+
 /// Largest number of planets accepted (keeps the matrices small; real stages have 3-8).
 pub const MAX_PLANETS: usize = 64;
 
@@ -57,59 +59,22 @@ pub fn n_dof(n_planets: usize) -> usize {
     3 * (n_planets + 3)
 }
 
-/// Why a [`LinearModel`] (or an argument of one of its methods) is invalid.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ModelError {
-    /// A field is out of range, not finite, or has the wrong length.
-    #[error("invalid {field}: {message}")]
-    Invalid {
-        /// Field name as in the struct (with `[n]` for a per-planet entry, `a.b` for nesting).
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
+fn check_positive(field: &str, v: f64) -> Result<(), FieldError> {
+    positive(field.to_string(), v).map(|_| ())
 }
 
-impl ModelError {
-    fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
-        ModelError::Invalid {
-            field: field.into(),
-            message: message.into(),
-        }
-    }
+fn check_non_negative(field: &str, v: f64) -> Result<(), FieldError> {
+    non_negative(field.to_string(), v).map(|_| ())
 }
 
-fn check_positive(field: &str, v: f64) -> Result<(), ModelError> {
-    if !v.is_finite() {
-        return Err(ModelError::invalid(field, format!("{v} is not finite")));
-    }
-    if v <= 0.0 {
-        return Err(ModelError::invalid(field, format!("{v} must be > 0")));
-    }
-    Ok(())
+fn check_finite(field: &str, v: f64) -> Result<(), FieldError> {
+    finite(field.to_string(), v).map(|_| ())
 }
 
-fn check_non_negative(field: &str, v: f64) -> Result<(), ModelError> {
-    if !v.is_finite() {
-        return Err(ModelError::invalid(field, format!("{v} is not finite")));
-    }
-    if v < 0.0 {
-        return Err(ModelError::invalid(field, format!("{v} must be >= 0")));
-    }
-    Ok(())
-}
-
-fn check_finite(field: &str, v: f64) -> Result<(), ModelError> {
-    if !v.is_finite() {
-        return Err(ModelError::invalid(field, format!("{v} is not finite")));
-    }
-    Ok(())
-}
-
-fn check_len(field: &str, len: usize, n_planets: usize) -> Result<(), ModelError> {
+fn check_len(field: &str, len: usize, n_planets: usize) -> Result<(), FieldError> {
     if len != n_planets {
-        return Err(ModelError::invalid(
-            field,
+        return Err(FieldError::new(
+            field.to_string(),
             format!("has {len} entries, expected n_planets = {n_planets}"),
         ));
     }
@@ -118,7 +83,7 @@ fn check_len(field: &str, len: usize, n_planets: usize) -> Result<(), ModelError
 
 /// `I/r²` (kg) from a rotational inertia `I` (kg m²) and the radius `r` (m) that defines
 /// `u = r θ` (base radius for gears, planet-centre circle radius for the carrier).
-pub fn inertia_over_r2_kg(inertia_kg_m2: f64, radius_m: f64) -> Result<f64, ModelError> {
+pub fn inertia_over_r2_kg(inertia_kg_m2: f64, radius_m: f64) -> Result<f64, FieldError> {
     check_positive("inertia_kg_m2", inertia_kg_m2)?;
     check_positive("radius_m", radius_m)?;
     Ok(inertia_kg_m2 / (radius_m * radius_m))
@@ -154,7 +119,7 @@ impl CentralMember {
         radius_m: f64,
         bearing_n_per_m: f64,
         torsional_n_per_m: f64,
-    ) -> Result<Self, ModelError> {
+    ) -> Result<Self, FieldError> {
         Ok(CentralMember {
             mass_kg,
             inertia_over_r2_kg: inertia_over_r2_kg(inertia_kg_m2, radius_m)?,
@@ -169,7 +134,7 @@ impl CentralMember {
         self.inertia_over_r2_kg * self.radius_m * self.radius_m
     }
 
-    fn validate(&self, name: &str) -> Result<(), ModelError> {
+    fn validate(&self, name: &str) -> Result<(), FieldError> {
         check_positive(&format!("{name}.mass_kg"), self.mass_kg)?;
         check_positive(
             &format!("{name}.inertia_over_r2_kg"),
@@ -202,7 +167,7 @@ impl Planet {
         inertia_kg_m2: f64,
         radius_m: f64,
         bearing_n_per_m: f64,
-    ) -> Result<Self, ModelError> {
+    ) -> Result<Self, FieldError> {
         Ok(Planet {
             mass_kg,
             inertia_over_r2_kg: inertia_over_r2_kg(inertia_kg_m2, radius_m)?,
@@ -501,10 +466,10 @@ impl LinearModel {
     }
 
     /// Checks every field; the error names the first offending one.
-    pub fn validate(&self) -> Result<(), ModelError> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let n = self.n_planets;
         if n == 0 || n > MAX_PLANETS {
-            return Err(ModelError::invalid(
+            return Err(FieldError::new(
                 "n_planets",
                 format!("{n} must be in 1..={MAX_PLANETS}"),
             ));
@@ -519,7 +484,7 @@ impl LinearModel {
         ] {
             check_finite(field, a)?;
             if !(0.0..PI / 2.0).contains(&a) {
-                return Err(ModelError::invalid(
+                return Err(FieldError::new(
                     field,
                     format!("{a} rad must be in [0, π/2)"),
                 ));
@@ -561,16 +526,16 @@ impl LinearModel {
     }
 
     /// Diagonal of the mass matrix `M` (kg), in DOF order. `M` is diagonal in this model.
-    pub fn mass_diagonal_kg(&self) -> Result<Vec<f64>, ModelError> {
+    pub fn mass_diagonal_kg(&self) -> Result<Vec<f64>, FieldError> {
         self.validate()?;
         Ok(self.mass_diagonal())
     }
 
     /// The local spring directions of planet `n` (0-based): `(v_sn, v_rn, w_xn, w_yn)`.
-    pub fn local_directions(&self, n: usize) -> Result<[LocalDirection; 4], ModelError> {
+    pub fn local_directions(&self, n: usize) -> Result<[LocalDirection; 4], FieldError> {
         self.validate()?;
         let psi = *self.planet_angles_rad.get(n).ok_or_else(|| {
-            ModelError::invalid(
+            FieldError::new(
                 "planet index",
                 format!("{n} out of range for n_planets = {}", self.n_planets),
             )
@@ -588,7 +553,7 @@ impl LinearModel {
     }
 
     /// The full-length spring-direction vectors `v_sn`, `v_rn`, `w_xn`, `w_yn` of every planet.
-    pub fn spring_directions(&self) -> Result<SpringDirections, ModelError> {
+    pub fn spring_directions(&self) -> Result<SpringDirections, FieldError> {
         self.validate()?;
         Ok(self.spring_directions_unchecked())
     }
@@ -628,7 +593,7 @@ impl LinearModel {
     }
 
     /// Assembles `M`, `G`, `K_Ω`, `K_b`, `K_m` (LP99, §1.2 of the physics notes).
-    pub fn matrices(&self) -> Result<SystemMatrices, ModelError> {
+    pub fn matrices(&self) -> Result<SystemMatrices, FieldError> {
         self.validate()?;
         let nd = self.n_dof();
         let md = self.mass_diagonal();
@@ -668,7 +633,7 @@ impl LinearModel {
         })
     }
 
-    fn validate_damping(&self, d: &Damping) -> Result<(), ModelError> {
+    fn validate_damping(&self, d: &Damping) -> Result<(), FieldError> {
         self.validate()?;
         let n = self.n_planets;
         check_len("sun_mesh_n_s_per_m", d.sun_mesh_n_s_per_m.len(), n)?;
@@ -695,7 +660,7 @@ impl LinearModel {
 
     /// Mesh and planet-bearing damping `C_m = Σ_n c_sn v_sn v_snᵀ + c_rn v_rn v_rnᵀ +
     /// c_p (w_xn w_xnᵀ + w_yn w_ynᵀ)` (N s/m), the same rank-1 form as `K_m`.
-    pub fn mesh_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, ModelError> {
+    pub fn mesh_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         self.validate_damping(damping)?;
         Ok(self.rank1_sum(
             &damping.sun_mesh_n_s_per_m,
@@ -705,7 +670,7 @@ impl LinearModel {
     }
 
     /// Central-member bearing and torsional support damping `C_b` (N s/m), diagonal like `K_b`.
-    pub fn bearing_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, ModelError> {
+    pub fn bearing_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         self.validate_damping(damping)?;
         let mut c = DVector::zeros(self.n_dof());
         for (off, t, r) in [
@@ -733,7 +698,7 @@ impl LinearModel {
     }
 
     /// Total damping `C_m + C_b` (N s/m).
-    pub fn damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, ModelError> {
+    pub fn damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         Ok(self.mesh_damping_matrix(damping)? + self.bearing_damping_matrix(damping)?)
     }
 
@@ -744,7 +709,7 @@ impl LinearModel {
         carrier_torque_n_m: f64,
         ring_torque_n_m: f64,
         sun_torque_n_m: f64,
-    ) -> Result<DVector<f64>, ModelError> {
+    ) -> Result<DVector<f64>, FieldError> {
         self.validate()?;
         check_finite("carrier_torque_n_m", carrier_torque_n_m)?;
         check_finite("ring_torque_n_m", ring_torque_n_m)?;
@@ -992,9 +957,7 @@ mod tests {
         let mut bad = d.clone();
         bad.ring_mesh_n_s_per_m.pop();
         let e = model.damping_matrix(&bad).unwrap_err();
-        assert!(
-            matches!(e, ModelError::Invalid { ref field, .. } if field == "ring_mesh_n_s_per_m")
-        );
+        assert_eq!(e.path.to_string(), "ring_mesh_n_s_per_m");
     }
 
     #[test]
@@ -1010,10 +973,8 @@ mod tests {
         assert!((t[SUN_DOF + 2] - 10.0 / 0.0387).abs() < 1e-9);
     }
 
-    fn field_of(e: ModelError) -> String {
-        match e {
-            ModelError::Invalid { field, .. } => field,
-        }
+    fn field_of(e: FieldError) -> String {
+        e.path.to_string()
     }
 
     #[test]

@@ -45,14 +45,13 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::crack::{
-    sliced_beam_compliance_m_per_n, CrackError, CrackShape, SlicedCrack, ToothCrack,
-};
+use super::crack::{sliced_beam_compliance_m_per_n, CrackShape, SlicedCrack, ToothCrack};
 use super::geometry::{MeshGeometry, StageGeometry};
 use super::tooth_compliance::{
     hertz_compliance_m_per_n, Compliance, ComponentStiffness, ExternalTooth, InternalTooth,
     Material,
 };
+use crate::field_error::{positive, FieldError, Within};
 
 /// Which mesh of a planet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -128,36 +127,41 @@ impl Default for MeshStiffnessOptions {
     }
 }
 
-/// Why a mesh stiffness cannot be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MeshStiffnessError {
-    /// The crack description is invalid.
-    #[error(transparent)]
-    Crack(#[from] CrackError),
-    /// An argument or option is invalid.
-    #[error("invalid mesh-stiffness input {field}: {message}")]
-    Invalid {
-        /// The argument or [`MeshStiffnessOptions`] field.
-        field: &'static str,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-impl MeshStiffnessError {
-    /// The offending field.
-    pub fn field(&self) -> &'static str {
-        match self {
-            MeshStiffnessError::Crack(e) => e.field,
-            MeshStiffnessError::Invalid { field, .. } => field,
+impl MeshStiffnessOptions {
+    /// Checks the ranges for planets of `planet_teeth` teeth, naming the member
+    /// (`table_points`).
+    pub fn validate(&self, planet_teeth: usize) -> Result<(), FieldError> {
+        let teeth = planet_teeth;
+        if !(16..=1_000_000).contains(&self.table_points) {
+            return Err(FieldError::new(
+                "table_points",
+                format!("must lie in 16..=1000000, got {}", self.table_points),
+            ));
         }
-    }
-
-    fn invalid(field: &'static str, message: impl Into<String>) -> Self {
-        MeshStiffnessError::Invalid {
-            field,
-            message: message.into(),
+        if !(1..=10_000).contains(&self.crack_slices) {
+            return Err(FieldError::new(
+                "crack_slices",
+                format!("must lie in 1..=10000, got {}", self.crack_slices),
+            ));
         }
+        let errors = &self.spacing_errors_m;
+        if !errors.is_empty() && errors.len() != teeth {
+            return Err(FieldError::new(
+                "spacing_errors_m",
+                format!(
+                    "needs one value per planet tooth ({teeth}) or none, got {}",
+                    errors.len()
+                ),
+            ));
+        }
+        if let Some(e) = errors.iter().find(|e| !(e.is_finite() && **e >= 0.0)) {
+            return Err(FieldError::new(
+                "spacing_errors_m",
+                format!("spacing errors must be finite and >= 0, got {e}"),
+            ));
+        }
+        positive("nominal_force_n", self.nominal_force_n)?;
+        Ok(())
     }
 }
 
@@ -416,9 +420,9 @@ impl MeshStiffness {
         planet: usize,
         crack: Option<&ToothCrack>,
         options: &MeshStiffnessOptions,
-    ) -> Result<MeshStiffness, MeshStiffnessError> {
+    ) -> Result<MeshStiffness, FieldError> {
         if planet >= geometry.n_planets {
-            return Err(MeshStiffnessError::invalid(
+            return Err(FieldError::new(
                 "planet",
                 format!(
                     "planet {planet} does not exist (the stage has {})",
@@ -427,11 +431,11 @@ impl MeshStiffness {
             ));
         }
         if let Some(c) = crack {
-            c.validate_for(geometry)?;
+            c.validate_for(geometry).within("crack")?;
         }
         let mesh = mesh_of(geometry, kind);
         let pair = PairModel::from_stage(geometry, kind).ok_or_else(|| {
-            MeshStiffnessError::invalid("geometry", "the sun and planet must be external gears")
+            FieldError::new("geometry", "the sun and planet must be external gears")
         })?;
         let r_bp = geometry.planet.base_radius_m;
         let alpha2 = geometry.planet.half_tooth_angle_base_rad;
@@ -469,49 +473,16 @@ impl MeshStiffness {
         pitch_position_m: f64,
         crack: Option<(&ToothCrack, CrackShape)>,
         options: &MeshStiffnessOptions,
-    ) -> Result<MeshStiffness, MeshStiffnessError> {
+    ) -> Result<MeshStiffness, FieldError> {
+        options.validate(teeth)?;
         let n = options.table_points;
-        if !(16..=1_000_000).contains(&n) {
-            return Err(MeshStiffnessError::invalid(
-                "table_points",
-                format!("must lie in 16..=1000000, got {n}"),
-            ));
-        }
-        if !(1..=10_000).contains(&options.crack_slices) {
-            return Err(MeshStiffnessError::invalid(
-                "crack_slices",
-                format!("must lie in 1..=10000, got {}", options.crack_slices),
-            ));
-        }
-        let errors = &options.spacing_errors_m;
-        if !errors.is_empty() && errors.len() != teeth {
-            return Err(MeshStiffnessError::invalid(
-                "spacing_errors_m",
-                format!(
-                    "needs one value per planet tooth ({teeth}) or none, got {}",
-                    errors.len()
-                ),
-            ));
-        }
-        if let Some(e) = errors.iter().find(|e| !(e.is_finite() && **e >= 0.0)) {
-            return Err(MeshStiffnessError::invalid(
-                "spacing_errors_m",
-                format!("spacing errors must be finite and >= 0, got {e}"),
-            ));
-        }
-        if !(options.nominal_force_n.is_finite() && options.nominal_force_n > 0.0) {
-            return Err(MeshStiffnessError::invalid(
-                "nominal_force_n",
-                format!("must be positive, got {}", options.nominal_force_n),
-            ));
-        }
         let len = pair.path_length_m;
         let step = len / (n - 1) as f64;
-        let table = |f: &dyn Fn(f64) -> Option<f64>| -> Result<Vec<f64>, MeshStiffnessError> {
+        let table = |f: &dyn Fn(f64) -> Option<f64>| -> Result<Vec<f64>, FieldError> {
             (0..n)
                 .map(|i| {
                     f(step * i as f64).ok_or_else(|| {
-                        MeshStiffnessError::invalid(
+                        FieldError::new(
                             "geometry",
                             "a contact point of the path lies off a tooth's involute",
                         )
@@ -545,7 +516,7 @@ impl MeshStiffness {
             cracked,
             cracked_tooth,
             crack: crack.map(|(c, _)| c.clone()),
-            spacing_errors_m: errors.clone(),
+            spacing_errors_m: options.spacing_errors_m.clone(),
             nominal_force_n: options.nominal_force_n,
             contact_ratio: len / base_pitch_m,
             pitch_position_m,
@@ -821,12 +792,9 @@ impl Iterator for Contacts<'_> {
 /// holds tooth 0 of planet 0 pointing at the sun). With rigid kinematics
 /// ρ_n = (Z_s/Z_p) θ_sc + ρ_n0 ([`kinematic_planet_roll_rad`]). The ring meshes follow from each
 /// planet's roll; they are mutually consistent exactly when the stage is assemblable.
-pub fn planet_initial_roll_rad(
-    geometry: &StageGeometry,
-    n: usize,
-) -> Result<f64, MeshStiffnessError> {
+pub fn planet_initial_roll_rad(geometry: &StageGeometry, n: usize) -> Result<f64, FieldError> {
     let gamma = geometry.sun_mesh_phase.get(n).ok_or_else(|| {
-        MeshStiffnessError::invalid(
+        FieldError::new(
             "planet",
             format!(
                 "planet {n} does not exist (the stage has {})",
@@ -843,7 +811,7 @@ pub fn kinematic_planet_roll_rad(
     geometry: &StageGeometry,
     n: usize,
     sun_relative_angle_rad: f64,
-) -> Result<f64, MeshStiffnessError> {
+) -> Result<f64, FieldError> {
     let ratio = geometry.sun.teeth as f64 / geometry.planet.teeth as f64;
     Ok(ratio * sun_relative_angle_rad + planet_initial_roll_rad(geometry, n)?)
 }
@@ -1343,19 +1311,19 @@ mod tests {
         let build = |planet: usize, crack: Option<&ToothCrack>, o: MeshStiffnessOptions| {
             MeshStiffness::new(&g, MeshKind::RingPlanet, planet, crack, &o)
                 .err()
-                .map(|e| e.field())
+                .map(|e| e.path.to_string())
         };
-        assert_eq!(build(4, None, d()), Some("planet"));
+        assert_eq!(build(4, None, d()).as_deref(), Some("planet"));
         let bad = ToothCrack {
             level: 2.0,
             ..ToothCrack::default()
         };
-        assert_eq!(build(0, Some(&bad), d()), Some("level"));
+        assert_eq!(build(0, Some(&bad), d()).as_deref(), Some("crack.level"));
         let bad = ToothCrack {
             tooth: 30,
             ..ToothCrack::default()
         };
-        assert_eq!(build(0, Some(&bad), d()), Some("tooth"));
+        assert_eq!(build(0, Some(&bad), d()).as_deref(), Some("crack.tooth"));
         let cases = [
             (
                 MeshStiffnessOptions {
@@ -1401,10 +1369,13 @@ mod tests {
             ),
         ];
         for (o, field) in cases {
-            assert_eq!(build(0, None, o), Some(field));
+            assert_eq!(build(0, None, o).as_deref(), Some(field));
         }
         assert_eq!(
-            planet_initial_roll_rad(&g, 4).err().map(|e| e.field()),
+            planet_initial_roll_rad(&g, 4)
+                .err()
+                .map(|e| e.path.to_string())
+                .as_deref(),
             Some("planet")
         );
     }

@@ -6,6 +6,7 @@ use serde::Serialize;
 use super::crack::ToothCrack;
 use super::geometry::{GearParams, StageGeometry};
 use super::mesh_stiffness::{MeshKind, MeshStiffness, MeshStiffnessOptions, MeshStiffnessSummary};
+use crate::field_error::{FieldError, Within};
 
 /// Most points a curve may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -23,16 +24,6 @@ pub struct MeshStiffnessReport {
     pub summary: MeshStiffnessSummary,
 }
 
-/// Why the report cannot be made.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {message}")]
-pub struct ReportError {
-    /// Offending parameter.
-    pub field: String,
-    /// Why.
-    pub message: String,
-}
-
 /// Computes the stiffness of planet 1's `pair` mesh with `crack` (level 0 = healthy) at
 /// `points` rolls over one planet revolution.
 pub fn report(
@@ -40,32 +31,22 @@ pub fn report(
     pair: MeshKind,
     crack: &ToothCrack,
     points: usize,
-) -> Result<MeshStiffnessReport, ReportError> {
+) -> Result<MeshStiffnessReport, FieldError> {
     if !(2..=MAX_POINTS).contains(&points) {
-        return Err(ReportError {
-            field: "points".into(),
-            message: format!("must be in 2..={MAX_POINTS}, got {points}"),
-        });
+        return Err(FieldError::new(
+            "points",
+            format!("must be in 2..={MAX_POINTS}, got {points}"),
+        ));
     }
-    let geometry = StageGeometry::new(params).map_err(|e| ReportError {
-        field: "gear".into(),
-        message: e.to_string(),
-    })?;
-    crack.validate_for(&geometry).map_err(|e| ReportError {
-        field: "crack".into(),
-        message: e.to_string(),
-    })?;
+    let geometry = StageGeometry::new(params).within("gear")?;
+    crack.validate_for(&geometry).within("crack")?;
     let mesh = MeshStiffness::new(
         &geometry,
         pair,
         crack.planet,
         Some(crack),
         &MeshStiffnessOptions::default(),
-    )
-    .map_err(|e| ReportError {
-        field: e.field().to_string(),
-        message: e.to_string(),
-    })?;
+    )?;
     let curve = mesh.curve(points);
     Ok(MeshStiffnessReport {
         pair: pair.as_str().to_string(),

@@ -13,8 +13,9 @@
 //!
 //! What a user runs, and how it becomes a model, is in the `scenario` module above.
 //!
-//! Pure and deterministic: no I/O, no async. Imports nothing above itself: only
-//! [`crate::progress`] for cancellation of long integrations.
+//! Pure and deterministic: no I/O, no async. Imports nothing above itself: only the
+//! utilities [`crate::progress`] (cancellation of long integrations) and
+//! [`crate::field_error`] (invalid input, named by its member: `x_ring`).
 
 pub mod anti_alias;
 pub mod crack;

@@ -15,7 +15,8 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector, Schur, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
-use super::lin_parker::{LinearModel, ModelError, SystemMatrices};
+use super::lin_parker::{LinearModel, SystemMatrices};
+use crate::field_error::FieldError;
 
 /// Energy tolerance of the mode classification: a group of members "does not move" in a mode
 /// when it carries at most this fraction of the mode's kinetic energy (`φᵀ M φ` split by DOF).
@@ -40,7 +41,7 @@ const MAX_ITER: usize = 10_000;
 pub enum ModalError {
     /// The model is invalid (the error names the field).
     #[error(transparent)]
-    Model(#[from] ModelError),
+    Model(#[from] FieldError),
     /// The model has a negative stiffness direction or growing solutions.
     #[error("unstable configuration: {0}")]
     Unstable(String),

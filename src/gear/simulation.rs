@@ -30,6 +30,7 @@ use nalgebra::DMatrix;
 use super::lateral_torsional::{
     dof, MeshState, MeshStiffnessModel, PreparedModel, Reactions, SunInput,
 };
+use crate::field_error::FieldError;
 use crate::progress::Progress;
 
 /// Output samples simulated before recording when the anti-alias filter is on (3.2 ms at
@@ -62,14 +63,9 @@ pub struct RunSettings {
 /// A simulation that cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {
-    /// Bad settings.
-    #[error("{field}: {reason}")]
-    Settings {
-        /// Offending field.
-        field: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
+    /// Bad settings (the path names the member of [`RunSettings`]).
+    #[error(transparent)]
+    Settings(#[from] FieldError),
     /// The loaded static equilibrium could not be found.
     #[error("no static equilibrium: {0}")]
     Equilibrium(String),
@@ -265,10 +261,9 @@ pub fn choose_step(
     }
 }
 
-/// Checks the run settings' ranges.
-pub fn check_settings(s: &RunSettings) -> Result<(), SimulationError> {
-    let bad =
-        |field: &'static str, reason: String| Err(SimulationError::Settings { field, reason });
+/// Checks the run settings' ranges, naming the member of [`RunSettings`].
+pub fn check_settings(s: &RunSettings) -> Result<(), FieldError> {
+    let bad = |field: &'static str, reason: String| Err(FieldError::new(field, reason));
     if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 600.0) {
         return bad(
             "duration_s",
@@ -318,13 +313,13 @@ pub const MAX_STEPS: f64 = 2e9;
 fn check_step_budget(s: &RunSettings, choice: &StepChoice) -> Result<(), SimulationError> {
     let steps = (s.settle_s + s.duration_s) * s.sample_rate_hz * f64::from(choice.substeps);
     if steps > MAX_STEPS {
-        return Err(SimulationError::Settings {
-            field: "substeps",
-            reason: format!(
+        return Err(SimulationError::Settings(FieldError::new(
+            "substeps",
+            format!(
                 "{steps:.3e} integration steps ({} per sample over settle_s + duration_s) exceed the limit of {MAX_STEPS:e}: shorten the record or lower the sample rate",
                 choice.substeps
             ),
-        });
+        )));
     }
     Ok(())
 }

@@ -4,10 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::simulate::job_error;
 use super::{Document, JobError, JobOutput};
 use crate::progress::Progress;
 use crate::scenario::campaign::{run_campaign, CampaignSpec};
-use crate::scenario::run::SimulateError;
 
 /// Input of a campaign job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,9 +23,6 @@ pub fn run(input: &CampaignInput, progress: &dyn Progress) -> Result<JobOutput, 
     let dir = std::path::Path::new(&input.work_dir);
     let result = run_campaign(&input.spec, dir, progress);
     let _ = std::fs::remove_dir_all(dir);
-    let report = result.map_err(|e| match e {
-        SimulateError::Cancelled => JobError::Cancelled,
-        SimulateError::Invalid(m) | SimulateError::Failed(m) => JobError::Invalid(m),
-    })?;
+    let report = result.map_err(job_error)?;
     Document::of(&report).map(JobOutput::Document)
 }

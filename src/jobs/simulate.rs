@@ -68,15 +68,22 @@ pub fn run(input: &SimulateInput, progress: &dyn Progress) -> Result<JobOutput, 
     out
 }
 
+/// A scenario that did not run, as a job error: cancelled, or invalid with the message
+/// (an invalid scenario and a run that diverged are both the input's fault).
+pub fn job_error(e: SimulateError) -> JobError {
+    match e {
+        SimulateError::Cancelled => JobError::Cancelled,
+        SimulateError::Invalid(e) => JobError::Invalid(e.to_string()),
+        SimulateError::Failed(m) => JobError::Invalid(m),
+    }
+}
+
 fn simulate_and_analyse(
     input: &SimulateInput,
     path: &Path,
     progress: &dyn Progress,
 ) -> Result<JobOutput, JobError> {
-    let sim = simulate(&input.scenario, &Scaled::new(progress, 0.0, 0.8)).map_err(|e| match e {
-        SimulateError::Cancelled => JobError::Cancelled,
-        SimulateError::Invalid(m) | SimulateError::Failed(m) => JobError::Invalid(m),
-    })?;
+    let sim = simulate(&input.scenario, &Scaled::new(progress, 0.0, 0.8)).map_err(job_error)?;
     progress.report(0.8, "writing the series");
     write_series(path, &sim.table)
         .map_err(|e| JobError::Transient(format!("writing the series: {e}")))?;

@@ -27,6 +27,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::design::MotorDesign;
+use crate::field_error::FieldError;
 
 /// Largest number of electrical substeps per motor step the fault handling may ask for.
 pub const MAX_SUBSTEPS: usize = 64;
@@ -56,41 +57,44 @@ pub struct Cage {
 }
 
 impl Cage {
-    /// The cage of a validated design with the given faults.
-    pub fn new(design: &MotorDesign, faults: &[BarFault]) -> Result<Cage, String> {
+    /// The cage of a validated design with the given faults; an error names the fault by
+    /// its place in `bar_faults`.
+    pub fn new(design: &MotorDesign, faults: &[BarFault]) -> Result<Cage, FieldError> {
         let nr = design.rotor_bars;
         let mut bar_resistance_ohm = vec![design.bar_resistance_ohm(); nr];
         let mut broken = Vec::new();
         let mut seen = vec![false; nr];
         for (i, f) in faults.iter().enumerate() {
             if f.bar >= nr {
-                return Err(format!(
-                    "bar_faults[{i}].bar: {} is not a bar of this rotor (0 to {})",
-                    f.bar,
-                    nr - 1
-                ));
+                return Err(FieldError::new(
+                    "bar",
+                    format!("{} is not a bar of this rotor (0 to {})", f.bar, nr - 1),
+                )
+                .in_list("bar_faults", i));
             }
             if seen[f.bar] {
-                return Err(format!(
-                    "bar_faults[{i}].bar: bar {} is listed twice",
-                    f.bar
-                ));
+                return Err(
+                    FieldError::new("bar", format!("bar {} is listed twice", f.bar))
+                        .in_list("bar_faults", i),
+                );
             }
             seen[f.bar] = true;
             match f.resistance_factor {
                 None => broken.push(f.bar),
                 Some(k) if k.is_finite() && k >= 1.0 => bar_resistance_ohm[f.bar] *= k,
                 Some(k) => {
-                    return Err(format!(
-                        "bar_faults[{i}].resistance_factor: must be a finite number ≥ 1 (omit it for a broken bar), got {k}"
-                    ))
+                    return Err(FieldError::new(
+                        "resistance_factor",
+                        format!("must be a finite number ≥ 1 (omit it for a broken bar), got {k}"),
+                    )
+                    .in_list("bar_faults", i))
                 }
             }
         }
         if broken.len() + 1 >= nr {
-            return Err(format!(
-                "bar_faults: {} of {nr} bars broken leaves no cage",
-                broken.len()
+            return Err(FieldError::new(
+                "bar_faults",
+                format!("{} of {nr} bars broken leaves no cage", broken.len()),
             ));
         }
         broken.sort_unstable();
@@ -130,17 +134,19 @@ mod tests {
         for o in out {
             assert!((o - 6.0 * c.end_ring_segment_ohm).abs() < 1e-15);
         }
-        let bad = |f: Vec<BarFault>| Cage::new(&d, &f).unwrap_err();
-        assert!(bad(vec![BarFault {
-            bar: 40,
-            resistance_factor: None
-        }])
-        .contains("bar_faults[0].bar"));
-        assert!(bad(vec![BarFault {
-            bar: 1,
-            resistance_factor: Some(0.5)
-        }])
-        .contains("resistance_factor"));
+        let bad = |f: Vec<BarFault>| Cage::new(&d, &f).unwrap_err().path.to_string();
+        assert!(
+            bad(vec![BarFault {
+                bar: 40,
+                resistance_factor: None
+            }]) == "bar_faults[0].bar"
+        );
+        assert!(
+            bad(vec![BarFault {
+                bar: 1,
+                resistance_factor: Some(0.5)
+            }]) == "bar_faults[0].resistance_factor"
+        );
         let c = Cage::new(
             &d,
             &[

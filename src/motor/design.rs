@@ -20,6 +20,8 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+use crate::field_error::{non_negative, positive, FieldError};
+
 /// Vacuum permeability μ₀ (H/m).
 pub const MU_0: f64 = 4.0e-7 * PI;
 
@@ -169,26 +171,20 @@ impl Default for MotorDesign {
     }
 }
 
-/// A design that cannot be built, naming the field.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("motor.{field}: {reason}")]
-pub struct DesignError {
-    /// Offending field (as in the scenario document).
-    pub field: &'static str,
-    /// What is wrong.
-    pub reason: String,
-}
-
-fn bad(field: &'static str, reason: impl Into<String>) -> DesignError {
-    DesignError {
-        field,
-        reason: reason.into(),
-    }
+fn bad(field: &'static str, reason: impl Into<String>) -> FieldError {
+    FieldError::new(field, reason)
 }
 
 impl MotorDesign {
-    /// Checks ranges and the geometric consistency of the slots, teeth and yokes.
-    pub fn validate(&self) -> Result<(), DesignError> {
+    /// Checks ranges and the geometric consistency of the slots, teeth and yokes; the error
+    /// names the member of the design (`air_gap_m`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.check_ranges()?;
+        self.check_counts()?;
+        self.check_proportions()
+    }
+
+    fn check_ranges(&self) -> Result<(), FieldError> {
         for (field, v) in [
             ("rated_power_w", self.rated_power_w),
             ("rated_voltage_v", self.rated_voltage_v),
@@ -228,9 +224,7 @@ impl MotorDesign {
             ),
             ("steel_density_kg_m3", self.steel_density_kg_m3),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(field, format!("must be a positive number, got {v}")));
-            }
+            positive(field, v)?;
         }
         for (field, v) in [
             (
@@ -240,13 +234,12 @@ impl MotorDesign {
             ("bar_overhang_m", self.bar_overhang_m),
             ("extra_rotor_inertia_kg_m2", self.extra_rotor_inertia_kg_m2),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(bad(
-                    field,
-                    format!("must be a non-negative number, got {v}"),
-                ));
-            }
+            non_negative(field, v)?;
         }
+        Ok(())
+    }
+
+    fn check_counts(&self) -> Result<(), FieldError> {
         if self.poles < 2 || self.poles % 2 != 0 || self.poles > 64 {
             return Err(bad(
                 "poles",
@@ -291,6 +284,10 @@ impl MotorDesign {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    fn check_proportions(&self) -> Result<(), FieldError> {
         if self.air_gap_m >= 0.05 * self.bore_diameter_m {
             return Err(bad(
                 "air_gap_m",
@@ -501,16 +498,19 @@ mod tests {
             stator_slots: 50,
             ..MotorDesign::default()
         };
-        assert_eq!(d.validate().unwrap_err().field, "stator_slots");
+        assert_eq!(d.validate().unwrap_err().path.to_string(), "stator_slots");
         let d = MotorDesign {
             shaft_diameter_m: 0.2,
             ..MotorDesign::default()
         };
-        assert_eq!(d.validate().unwrap_err().field, "shaft_diameter_m");
+        assert_eq!(
+            d.validate().unwrap_err().path.to_string(),
+            "shaft_diameter_m"
+        );
         let d = MotorDesign {
             air_gap_m: f64::NAN,
             ..MotorDesign::default()
         };
-        assert_eq!(d.validate().unwrap_err().field, "air_gap_m");
+        assert_eq!(d.validate().unwrap_err().path.to_string(), "air_gap_m");
     }
 }

@@ -31,6 +31,7 @@ use super::cage::{BarFault, Cage, MAX_SUBSTEPS};
 use super::design::{Connection, MotorDesign};
 use super::inductance_table::{InductanceTable, TablePoint, DEFAULT_NODES_PER_PITCH};
 use super::supply::{line_currents, PhaseVoltages, Supply};
+use crate::field_error::FieldError;
 
 /// A motor ready to simulate.
 pub struct InductionMotor {
@@ -74,6 +75,12 @@ pub struct MotorScratch {
 #[error("{0}")]
 pub struct MotorError(pub String);
 
+impl From<FieldError> for MotorError {
+    fn from(e: FieldError) -> MotorError {
+        MotorError(e.to_string())
+    }
+}
+
 impl InductionMotor {
     /// Builds the network, the inductance table and the fault constraints.
     pub fn new(
@@ -91,14 +98,18 @@ impl InductionMotor {
         faults: &[BarFault],
         intervals: usize,
     ) -> Result<InductionMotor, MotorError> {
-        design.validate().map_err(|e| MotorError(e.to_string()))?;
-        supply.validate(design).map_err(MotorError)?;
+        design
+            .validate()
+            .map_err(|e| MotorError(format!("motor.{e}")))?;
+        supply
+            .validate(design)
+            .map_err(|e| MotorError(format!("supply.{e}")))?;
         if !(4..=1024).contains(&intervals) {
             return Err(MotorError(format!(
                 "table intervals per rotor pitch must be 4 to 1024, got {intervals}"
             )));
         }
-        let cage = Cage::new(design, faults).map_err(MotorError)?;
+        let cage = Cage::new(design, faults).map_err(|e| MotorError(e.to_string()))?;
         let table = InductanceTable::new(design, intervals);
         let nr = design.rotor_bars;
         let mut constraints: Vec<Vec<(usize, f64)>> = cage
@@ -149,13 +160,17 @@ impl InductionMotor {
 
     /// Electrical substeps needed for a step of `h` seconds, or an error when a partially
     /// broken bar makes the equations too stiff for [`MAX_SUBSTEPS`].
-    pub fn substeps_for(&self, h: f64) -> Result<usize, MotorError> {
+    /// The error names `bar_faults`, the faults the motor was built with.
+    pub fn substeps_for(&self, h: f64) -> Result<usize, FieldError> {
         let n = (h / self.max_step_s).ceil().max(1.0) as usize;
         if n > MAX_SUBSTEPS {
-            return Err(MotorError(format!(
-                "bar_faults: a resistance factor this large makes the rotor equations stiff ({n} substeps per {:.1} µs step, limit {MAX_SUBSTEPS}); such a bar carries almost no current — declare it broken (omit resistance_factor)",
-                h * 1e6
-            )));
+            return Err(FieldError::new(
+                "bar_faults",
+                format!(
+                    "a resistance factor this large makes the rotor equations stiff ({n} substeps per {:.1} µs step, limit {MAX_SUBSTEPS}); such a bar carries almost no current — declare it broken (omit resistance_factor)",
+                    h * 1e6
+                ),
+            ));
         }
         Ok(n)
     }

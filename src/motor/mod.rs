@@ -18,7 +18,8 @@
 //! The motor section of a scenario and its coupling to the gear are in the `scenario` module
 //! above.
 //!
-//! Pure and deterministic: no I/O, no async. Imports nothing outside itself.
+//! Pure and deterministic: no I/O, no async. Imports nothing outside itself but the utility
+//! [`crate::field_error`] (invalid input, named by its member: `air_gap_m`).
 
 pub mod air_gap_permeance;
 pub mod cage;

@@ -5,7 +5,10 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+use std::ops::Bound::{Excluded, Included};
+
 use super::design::{Connection, MotorDesign};
+use crate::field_error::{in_range, FieldError};
 
 /// The supply of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,20 +41,22 @@ impl Supply {
         design.connection.phase_voltage(self.line_voltage(design))
     }
 
-    /// Checks the ranges, naming the field.
-    pub fn validate(&self, design: &MotorDesign) -> Result<(), String> {
-        if !(self.frequency_hz.is_finite() && self.frequency_hz > 0.5 && self.frequency_hz <= 400.0)
-        {
-            return Err(format!(
-                "supply.frequency_hz: must be in (0.5, 400] Hz, got {}",
-                self.frequency_hz
-            ));
-        }
+    /// Checks the ranges, naming the member of the supply (`frequency_hz`).
+    pub fn validate(&self, design: &MotorDesign) -> Result<(), FieldError> {
+        in_range(
+            "frequency_hz",
+            self.frequency_hz,
+            (Excluded(0.5), Included(400.0)),
+            "(0.5, 400] Hz",
+        )?;
         let v = self.line_voltage(design);
         if !(v.is_finite() && v > 0.0 && v <= 3.0 * design.rated_voltage_v) {
-            return Err(format!(
-                "supply.line_voltage_v: must be positive and at most three times the rated {} V, got {v}",
-                design.rated_voltage_v
+            return Err(FieldError::new(
+                "line_voltage_v",
+                format!(
+                    "must be positive and at most three times the rated {} V, got {v}",
+                    design.rated_voltage_v
+                ),
             ));
         }
         Ok(())

@@ -23,11 +23,12 @@ use serde::{Deserialize, Serialize};
 use super::document::Scenario;
 use super::presets::preset;
 use super::record_analysis::analysis_options;
-use super::run::{faulty_planet, simulate, SimulateError};
+use super::run::{faulty_planet, simulate, validate, SimulateError};
 use super::summary::SimulationSummary;
 use crate::analysis::record::{analyze_file, Outputs};
 use crate::analysis::AnalysisError;
 use crate::diagnostics::spectrum::amplitude_spectrum;
+use crate::field_error::{positive, FieldError, Within};
 use crate::gear::outputs::SimulationTable;
 use crate::progress::{Progress, Scaled};
 
@@ -74,33 +75,27 @@ impl CampaignSpec {
         }
     }
 
-    /// Checks the list and every scenario cheaply (the service answers 422 with this).
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the list and every scenario cheaply (the service answers 422 with this); the
+    /// error's path names the member of the campaign document (`scenarios[2].gear.x_ring`).
+    pub fn validate(&self) -> Result<(), FieldError> {
         if self.scenarios.is_empty() || self.scenarios.len() > 64 {
-            return Err(format!(
-                "scenarios: 1 to 64 scenarios, got {}",
-                self.scenarios.len()
+            return Err(FieldError::new(
+                "scenarios",
+                format!("1 to 64 scenarios, got {}", self.scenarios.len()),
             ));
         }
         let mut names = std::collections::HashSet::new();
         for (i, s) in self.scenarios.iter().enumerate() {
             if !names.insert(s.name.as_str()) {
-                return Err(format!(
-                    "scenarios[{i}].name: `{}` appears twice (names label the table rows)",
-                    s.name
-                ));
+                let reason = format!("`{}` appears twice (names label the table rows)", s.name);
+                return Err(FieldError::new("name", reason).in_list("scenarios", i));
             }
-            super::run::validate(s).map_err(|e| format!("scenarios[{i}] ({}): {e}", s.name))?;
+            validate(s).in_list("scenarios", i)?;
         }
         if self.threads == Some(0) || self.threads.is_some_and(|t| t > 256) {
-            return Err("threads: must be 1 to 256".into());
+            return Err(FieldError::new("threads", "must be 1 to 256"));
         }
-        if !(self.spectrum_max_hz.is_finite() && self.spectrum_max_hz > 0.0) {
-            return Err(format!(
-                "spectrum_max_hz: must be positive, got {}",
-                self.spectrum_max_hz
-            ));
-        }
+        positive("spectrum_max_hz", self.spectrum_max_hz)?;
         Ok(())
     }
 }
@@ -338,11 +333,8 @@ pub fn run_campaign(
         match r {
             Some(Ok(o)) => outcomes.push(o),
             Some(Err(SimulateError::Cancelled)) => return Err(SimulateError::Cancelled),
-            Some(Err(SimulateError::Invalid(m))) => {
-                return Err(SimulateError::Invalid(format!(
-                    "scenarios[{i}] ({}): {m}",
-                    spec.scenarios[i].name
-                )))
+            Some(Err(SimulateError::Invalid(e))) => {
+                return Err(SimulateError::Invalid(e.in_list("scenarios", i)))
             }
             Some(Err(SimulateError::Failed(m))) => {
                 return Err(SimulateError::Failed(format!(
@@ -424,7 +416,7 @@ fn run_one(
     let opts = analysis_options(scenario, vec![force_col.clone()]);
     let source = opts
         .validate()
-        .map_err(|e| SimulateError::Invalid(e.to_string()))?;
+        .map_err(|e| SimulateError::Failed(e.to_string()))?;
     let results = analyze_file(
         csv,
         &scenario.name,

@@ -1,8 +1,11 @@
 //! The motor section of a coupled scenario: design, supply, rotor bar faults, the shaft to
 //! the sun, and the magnetising start.
 
+use std::ops::Bound::Excluded;
+
 use serde::{Deserialize, Serialize};
 
+use crate::field_error::{in_range, FieldError, Within};
 use crate::motor::cage::{BarFault, Cage};
 use crate::motor::design::MotorDesign;
 use crate::motor::supply::Supply;
@@ -44,25 +47,26 @@ pub struct MotorScenario {
 }
 
 impl MotorScenario {
-    /// Checks what can be checked without building the model.
-    pub fn validate(&self) -> Result<(), String> {
-        self.design.validate().map_err(|e| e.to_string())?;
-        self.supply
-            .validate(&self.design)
-            .map_err(|e| format!("motor.{e}"))?;
-        Cage::new(&self.design, &self.bar_faults).map_err(|e| format!("motor.{e}"))?;
-        let k = self.shaft.stiffness_n_m_per_rad;
-        if !(k.is_finite() && k > 0.0 && k < 1e9) {
-            return Err(format!(
-                "motor.shaft.stiffness_n_m_per_rad: must be in (0, 1e9), got {k}"
-            ));
-        }
-        let z = self.shaft.damping_ratio;
-        if !(z.is_finite() && (0.0..=5.0).contains(&z)) {
-            return Err(format!(
-                "motor.shaft.damping_ratio: must be in [0, 5], got {z}"
-            ));
-        }
+    /// Checks what can be checked without building the model; the error's path starts at
+    /// this section (`design.air_gap_m`, `bar_faults[0].bar`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.design.validate().within("design")?;
+        self.supply.validate(&self.design).within("supply")?;
+        Cage::new(&self.design, &self.bar_faults)?;
+        self.shaft.validate().within("shaft")
+    }
+}
+
+impl ShaftParams {
+    /// Checks the ranges, naming the member (`damping_ratio`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        in_range(
+            "stiffness_n_m_per_rad",
+            self.stiffness_n_m_per_rad,
+            (Excluded(0.0), Excluded(1e9)),
+            "(0, 1e9)",
+        )?;
+        in_range("damping_ratio", self.damping_ratio, 0.0..=5.0, "[0, 5]")?;
         Ok(())
     }
 }

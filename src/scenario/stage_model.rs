@@ -2,17 +2,20 @@
 //! from the tooth blanks, supports, damping from ratios, and the time-varying mesh stiffness
 //! of every mesh (eqs 6-7) with the crack on its planet.
 
+use std::ops::Bound::Excluded;
+
 use serde::{Deserialize, Serialize};
+
+use crate::field_error::{in_range, non_negative, FieldError, Within};
 
 use crate::gear::crack::ToothCrack;
 use crate::gear::geometry::StageGeometry;
 use crate::gear::lateral_torsional::{
-    DriveShaft, LateralTorsionalModel, MassProperties, MeshStiffnessModel, ModelError,
-    PreparedModel, Support,
+    DriveShaft, LateralTorsionalModel, MassProperties, MeshStiffnessModel, PreparedModel, Support,
 };
 use crate::gear::lin_parker::{CentralMember, LinearModel, Planet};
 use crate::gear::mesh_stiffness::{
-    planet_initial_roll_rad, MeshKind, MeshStiffness, MeshStiffnessError, MeshStiffnessOptions,
+    planet_initial_roll_rad, MeshKind, MeshStiffness, MeshStiffnessOptions,
 };
 
 /// Masses, supports and damping of the stage (the tooth geometry is in `GearParams`).
@@ -66,28 +69,9 @@ impl Default for GearPhysics {
     }
 }
 
-/// Why the stage model cannot be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum StageModelError {
-    /// A physical parameter is out of range.
-    #[error("physics.{field}: {reason}")]
-    Physics {
-        /// Field of [`GearPhysics`].
-        field: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// The mesh stiffness could not be tabulated.
-    #[error(transparent)]
-    Mesh(#[from] MeshStiffnessError),
-    /// The assembled model is invalid.
-    #[error("model: {0}")]
-    Model(#[from] ModelError),
-}
-
 impl GearPhysics {
-    /// Checks every field's range.
-    pub fn validate(&self) -> Result<(), StageModelError> {
+    /// Checks every field's range, naming the member (`carrier_mass_kg`).
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("carrier_mass_kg", self.carrier_mass_kg),
             ("carrier_inertia_kg_m2", self.carrier_inertia_kg_m2),
@@ -98,36 +82,17 @@ impl GearPhysics {
             ("ring_support_n_per_m", self.ring_support_n_per_m),
         ];
         for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0 && v < 1e15) {
-                return Err(StageModelError::Physics {
-                    field,
-                    reason: format!("must be positive and below 1e15, got {v}"),
-                });
-            }
+            in_range(field, v, (Excluded(0.0), Excluded(1e15)), "(0, 1e15)")?;
         }
         let ratios = [
             ("mesh_damping_ratio", self.mesh_damping_ratio),
             ("support_damping_ratio", self.support_damping_ratio),
         ];
         for (field, v) in ratios {
-            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(StageModelError::Physics {
-                    field,
-                    reason: format!("a damping ratio must lie in [0, 1], got {v}"),
-                });
-            }
+            in_range(field, v, 0.0..=1.0, "[0, 1] (a damping ratio)")?;
         }
-        for (field, v) in [
-            ("sun_shaft_mass_kg", self.sun_shaft_mass_kg),
-            ("sun_shaft_inertia_kg_m2", self.sun_shaft_inertia_kg_m2),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(StageModelError::Physics {
-                    field,
-                    reason: format!("must be non-negative, got {v}"),
-                });
-            }
-        }
+        non_negative("sun_shaft_mass_kg", self.sun_shaft_mass_kg)?;
+        non_negative("sun_shaft_inertia_kg_m2", self.sun_shaft_inertia_kg_m2)?;
         Ok(())
     }
 }
@@ -271,12 +236,14 @@ pub struct StageMeshes {
     pub ring: Vec<MeshStiffness>,
 }
 
-/// Tabulates every mesh of the stage (the crack applies to its planet only).
+/// Tabulates every mesh of the stage (the crack applies to its planet only). An error names
+/// the scenario's member (`mesh.table_points`, `crack.level`).
 pub fn stage_meshes(
     geometry: &StageGeometry,
     crack: Option<&ToothCrack>,
     options: &MeshStiffnessOptions,
-) -> Result<StageMeshes, StageModelError> {
+) -> Result<StageMeshes, FieldError> {
+    options.validate(geometry.planet.teeth).within("mesh")?;
     let mut sun = Vec::new();
     let mut ring = Vec::new();
     for n in 0..geometry.n_planets {
@@ -330,8 +297,8 @@ pub fn build_model(
     load_damping_n_m_s: f64,
     nominal_carrier_speed_rad_s: f64,
     drive_shaft: Option<DriveShaft>,
-) -> Result<PreparedModel<TabulatedMesh>, StageModelError> {
-    physics.validate()?;
+) -> Result<PreparedModel<TabulatedMesh>, FieldError> {
+    physics.validate().within("physics")?;
     let [sun, planet, ring] = masses(geometry, physics);
     let carrier = MassProperties {
         mass_kg: physics.carrier_mass_kg,
@@ -400,7 +367,7 @@ pub fn build_model(
         nominal_carrier_speed_rad_s,
         drive_shaft,
     };
-    Ok(PreparedModel::new(model)?)
+    PreparedModel::new(model).within("model")
 }
 
 /// The linear model at mean mesh stiffness (Lin & Parker 1999 form) of the same stage, for

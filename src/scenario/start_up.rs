@@ -14,6 +14,7 @@
 //!    mismatch between the circuit's slip and the network's (slotting, harmonic leakage,
 //!    broken bars) settles at the electromechanical time constant, tens of ms.
 
+use crate::field_error::FieldError;
 use crate::motor::design::MotorDesign;
 use crate::motor::equivalent_circuit::EquivalentCircuit;
 use crate::motor::supply::Supply;
@@ -30,23 +31,28 @@ pub struct OperatingPoint {
 }
 
 /// The operating point for a carrier load torque and a stage ratio (carrier turns per sun
-/// turn, Z_s/(Z_s + Z_r)).
+/// turn, Z_s/(Z_s + Z_r)). A load beyond the breakdown torque is refused as the scenario's
+/// `operating.load_torque_n_m`.
 pub fn operating_point(
     design: &MotorDesign,
     supply: &Supply,
     carrier_load_n_m: f64,
     carrier_per_sun: f64,
-) -> Result<OperatingPoint, String> {
+) -> Result<OperatingPoint, FieldError> {
     let ec = EquivalentCircuit::new(design);
     let torque = carrier_load_n_m * carrier_per_sun;
     let phase_v = supply.phase_voltage(design);
     let slip = ec
         .slip_for_torque(torque, phase_v, supply.frequency_hz)
         .ok_or_else(|| {
-            format!(
-                "operating.load_torque_n_m: the motor cannot deliver the {torque:.1} N m this load needs at {:.1} V, {:.1} Hz (beyond its breakdown torque)",
-                phase_v, supply.frequency_hz
+            FieldError::new(
+                "load_torque_n_m",
+                format!(
+                    "the motor cannot deliver the {torque:.1} N m this load needs at {:.1} V, {:.1} Hz (beyond its breakdown torque)",
+                    phase_v, supply.frequency_hz
+                ),
             )
+            .within("operating")
         })?;
     Ok(OperatingPoint {
         motor_torque_n_m: torque,
