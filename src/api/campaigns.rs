@@ -19,10 +19,11 @@ use super::query_options::check_priority;
 use super::simulations::MAX_SERVICE_DURATION_S;
 use super::upload::hex;
 use super::AppState;
-use crate::campaign::{CampaignSpec, PAPER_DURATION_S};
-use crate::gear::scenario::{preset, Scenario, PRESETS};
 use crate::jobs::campaign::CampaignInput;
 use crate::jobs::JobKind;
+use crate::scenario::campaign::{CampaignSpec, PAPER_DURATION_S};
+use crate::scenario::document::Scenario;
+use crate::scenario::presets::{preset, PRESETS};
 use crate::store::{NewJob, SubmitOutcome};
 
 /// Most scenarios one campaign may hold in the service.
@@ -158,7 +159,7 @@ pub async fn submit(
     tokio::task::spawn_blocking(move || checked.validate())
         .await
         .map_err(Problem::internal)?
-        .map_err(Problem::unprocessable)?;
+        .map_err(|e| Problem::unprocessable(e.to_string()).field(e.path.to_string()))?;
     admit(&state, None, 0).await?;
     let job_id = uuid::Uuid::now_v7().to_string();
     let input = CampaignInput {

@@ -20,10 +20,13 @@ use super::query_options::check_priority;
 use super::time_format::parse_rfc3339;
 use super::upload::hex;
 use super::{check_asset, AppState};
-use crate::gear::scenario::{preset, Scenario, PRESETS};
+use crate::field_error::FieldError;
 use crate::jobs::simulate::SimulateInput;
 use crate::jobs::JobKind;
-use crate::simulate::{analysis_options, report_signals, validate};
+use crate::scenario::document::Scenario;
+use crate::scenario::presets::{preset, PRESETS};
+use crate::scenario::record_analysis::{analysis_options, report_signals};
+use crate::scenario::run::{faulty_planet, validate};
 use crate::store::{JobState, NewJob, NewRecord, SubmitOutcome};
 
 /// Longest simulated record the service accepts (s); the CLI has no such limit.
@@ -89,6 +92,21 @@ fn scenario_of(req: &SimulationRequest) -> Result<Scenario, Problem> {
         .map_err(|e| Problem::unprocessable(e.to_string()).field(format!("set.{}", e.key)))
 }
 
+/// The 422 of a scenario out of range. `field` names the member where the body has it: under
+/// `scenario` when the body gave one (`scenario.gear.x_ring`), the `set` key when an
+/// override set it (`set.crack.level`), else the preset's member (`crack.level`).
+fn scenario_refused(req: &SimulationRequest, e: &FieldError) -> Problem {
+    let path = e.path.to_string();
+    let field = if req.set.contains_key(&path) {
+        format!("set.{path}")
+    } else if req.scenario.is_some() {
+        format!("scenario.{path}")
+    } else {
+        path
+    };
+    Problem::unprocessable(e.to_string()).field(field)
+}
+
 /// `POST /v1/simulations`.
 pub async fn submit(
     State(state): State<AppState>,
@@ -112,7 +130,7 @@ pub async fn submit(
     tokio::task::spawn_blocking(move || validate(&checked))
         .await
         .map_err(Problem::internal)?
-        .map_err(|e| Problem::unprocessable(e.to_string()))?;
+        .map_err(|e| scenario_refused(&req, &e))?;
     if let Some(a) = &req.asset {
         check_asset(a)?;
     }
@@ -125,7 +143,7 @@ pub async fn submit(
     admit(&state, req.asset.as_deref(), 0).await?;
     let job_id = uuid::Uuid::now_v7().to_string();
     let series = state.data.simulations().join(format!("{job_id}.csv"));
-    let planet = crate::simulate::faulty_planet(&scenario);
+    let planet = faulty_planet(&scenario);
     let record_id = req.asset.as_ref().map(|_| uuid::Uuid::now_v7().to_string());
     let label = req
         .label
@@ -190,7 +208,7 @@ pub async fn submit(
             let mut body = job_json(&row);
             body["series_url"] = json!(format!("/v1/simulations/{}/series", row.id));
             if let Ok(first) = serde_json::from_str::<SimulateInput>(&row.input) {
-                body["faulty_planet"] = json!(crate::simulate::faulty_planet(&first.scenario));
+                body["faulty_planet"] = json!(faulty_planet(&first.scenario));
                 if let Some(id) = first.record_id {
                     body["record_id"] = json!(id);
                 }

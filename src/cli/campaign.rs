@@ -5,10 +5,11 @@
 
 use std::path::PathBuf;
 
-use motorgear::campaign::{
+use motorgear::scenario::campaign::{
     run_campaign, scratch_dir, CampaignReport, CampaignRow, CampaignSpec, PAPER_DURATION_S,
 };
-use motorgear::gear::scenario::{preset, Scenario, PRESETS};
+use motorgear::scenario::document::Scenario;
+use motorgear::scenario::presets::{preset, PRESETS};
 
 /// Arguments of `campaign`.
 #[derive(clap::Args)]
@@ -72,7 +73,7 @@ fn spec_of(args: &CampaignArgs) -> Result<CampaignSpec, String> {
     if args.threads.is_some() {
         spec.threads = args.threads;
     }
-    spec.validate()?;
+    spec.validate().map_err(|e| e.to_string())?;
     Ok(spec)
 }
 

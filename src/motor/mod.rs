@@ -13,10 +13,13 @@
 //! - [`equivalent_circuit`]: the classical T circuit from the same geometry, for validation
 //!   and for the start-up state;
 //! - [`motor_run`]: the motor alone, at prescribed speed or with inertia and load;
-//! - [`motor_scenario`]: the motor section of a coupled scenario;
 //! - [`torque_speed`]: the steady torque-speed curve against the equivalent circuit.
 //!
-//! Pure and deterministic: no I/O, no async.
+//! The motor section of a scenario and its coupling to the gear are in the `scenario` module
+//! above.
+//!
+//! Pure and deterministic: no I/O, no async. Imports nothing outside itself but the utility
+//! [`crate::field_error`] (invalid input, named by its member: `air_gap_m`).
 
 pub mod air_gap_permeance;
 pub mod cage;
@@ -25,7 +28,6 @@ pub mod equivalent_circuit;
 pub mod inductance_table;
 pub mod induction_motor;
 pub mod motor_run;
-pub mod motor_scenario;
 pub mod permeance_network;
 pub mod supply;
 pub mod torque_speed;
