@@ -258,6 +258,16 @@ async fn trends_plots_status_and_metrics_for_dashboards() {
         .read_to_string(&mut plain)
         .unwrap();
     assert_eq!(plain, csv);
+    // A browser's Accept-Encoding: zstd, the fastest of the three to compress.
+    let r = c
+        .get(s.url("/v1/assets/gb-1/trend?indicator=fm4&indicator=m6a&format=csv"))
+        .header("accept-encoding", "gzip, deflate, br, zstd")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.headers()["content-encoding"], "zstd");
+    let bytes = r.bytes().await.unwrap();
+    assert_eq!(zstd::decode_all(&bytes[..]).unwrap(), csv.as_bytes());
 
     // The healthcheck subcommand: 0 against the live server, non-zero against nothing.
     let ok = std::process::Command::new(env!("CARGO_BIN_EXE_motorgear"))

@@ -183,7 +183,13 @@ async fn the_dashboard_in_headless_chromium() {
         .await
         .unwrap();
     assert_eq!(scripts, json!(0));
-    assert!(count(&b, "form#upload").await == 1);
+    // The upload form comes once the trend and the table are drawn.
+    until(
+        &b,
+        "the upload form",
+        "return document.querySelectorAll('form#upload').length === 1",
+    )
+    .await;
     assert_eq!(count(&b, "button.baseline-toggle").await, 3);
     assert_eq!(count(&b, "button.delete").await, 3);
     shot(&b, &shots, "asset").await;

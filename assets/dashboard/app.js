@@ -4,6 +4,7 @@
 
 (() => {
   const TOKEN_KEY = 'motorgear-token';
+  const ASSETS_KEY = 'motorgear-assets';
   const SVGNS = 'http://www.w3.org/2000/svg';
 
   // Indicator keys (openapi IndicatorKey), in the order an engineer reads them.
@@ -47,7 +48,7 @@
   // Trend points drawn as circles (each focusable) up to this many; as paths beyond.
   const DENSE_POINTS = 300;
 
-  const app = { auth: null, thresholds: null, ctx: null, early: null };
+  const app = { auth: null, thresholds: null, ctx: null, early: new Map() };
 
   // ---------------------------------------------------------------- DOM helpers
 
@@ -189,6 +190,10 @@
   }
   // Whether this tab learnt that the server needs no token (its last /v1/auth said so).
   const OPEN_KEY = 'motorgear-open';
+  // The asset names of the tab's last assets listing.
+  function knownAsset(name) {
+    try { return (JSON.parse(sessionStorage.getItem(ASSETS_KEY) || '[]') || []).includes(name); } catch (_) { return false; }
+  }
   function knownOpen() {
     try { return sessionStorage.getItem(OPEN_KEY) === '1'; } catch (_) { return false; }
   }
@@ -235,10 +240,10 @@
   // brings back the prompt). opts: method, json, body, signal, raw (return the Response).
   async function api(path, opts = {}) {
     // The page's first request, started beside the token check (route): its answer, once.
-    if (app.early && app.early.path === path && !opts.method && !opts.raw && opts.json === undefined && opts.body === undefined) {
-      const { promise } = app.early;
-      app.early = null;
-      return promise.catch((e) => { if (e && e.status === 401) return api(path, opts); throw e; });
+    const early = app.early.get(path);
+    if (early && !opts.method && !opts.raw && opts.json === undefined && opts.body === undefined) {
+      app.early.delete(path);
+      return early.catch((e) => { if (e && e.status === 401) return api(path, opts); throw e; });
     }
     const headers = Object.assign({}, authHeaders(), opts.headers || {});
     let body = opts.body;
@@ -440,13 +445,20 @@
     history.replaceState(null, '', `#${base}${qs ? `?${qs}` : ''}`);
   }
 
-  // The first GET a page makes (see route).
-  function firstRequest(r) {
-    if (r.page === 'assets' || r.page === 'asset') return '/v1/assets';
-    if (r.page === 'record') return `/v1/assets/${enc(r.asset)}/records/${enc(r.id)}`;
-    if (r.page === 'jobs') return jobsPath(jobsFilter(r.query));
-    if (r.page === 'job') return `/v1/jobs/${enc(r.id)}`;
-    return null;
+  // The first GETs a page makes (see route): an asset page's trend and first records page
+  // too, when the asset existed at the tab's last look at the assets (a new asset would
+  // answer them 404).
+  function firstRequests(r) {
+    if (r.page === 'assets') return ['/v1/assets'];
+    if (r.page === 'asset') {
+      if (!knownAsset(r.asset)) return ['/v1/assets'];
+      const v = assetView(r.query);
+      return ['/v1/assets', assetTrendPath(r.asset, v.indicator, v.channel), assetRecordsPath(r.asset, null, v.pageRows)];
+    }
+    if (r.page === 'record') return [`/v1/assets/${enc(r.asset)}/records/${enc(r.id)}`];
+    if (r.page === 'jobs') return [jobsPath(jobsFilter(r.query))];
+    if (r.page === 'job') return [`/v1/jobs/${enc(r.id)}`];
+    return [];
   }
 
   let routeSeq = 0;
@@ -459,16 +471,17 @@
     const main = $('#main');
     const r = parseRoute();
     setNav(r.page);
-    app.early = null;
+    app.early = new Map();
     if (!app.auth) {
       // The page's first request goes beside the token check instead of after it, when it
       // cannot be refused for want of a token: the tab holds one (only a token that has
       // just become invalid then gets a 401), or this server needs none.
-      const first = firstRequest(r);
-      if (first && (getToken() || knownOpen())) {
-        const promise = api(first, { noAuthRedirect: true, signal: ctx.signal });
-        promise.catch(() => {});
-        app.early = { path: first, promise };
+      if (getToken() || knownOpen()) {
+        for (const path of firstRequests(r)) {
+          const promise = api(path, { noAuthRedirect: true, signal: ctx.signal });
+          promise.catch(() => {});
+          app.early.set(path, promise);
+        }
       }
       try {
         // /v1/auth is open: without a valid token it answers scope null (no 401 to log).
@@ -555,6 +568,7 @@
   async function fetchAssets(ctx) {
     const data = await api('/v1/assets', { signal: ctx.signal });
     app.thresholds = data.thresholds;
+    try { sessionStorage.setItem(ASSETS_KEY, JSON.stringify((data.assets || []).map((a) => a.name))); } catch (_) { /* storage full or off */ }
     return data;
   }
 
@@ -655,21 +669,43 @@
 
   // ---------------------------------------------------------------- asset page
 
+  // What the asset page's address asks for: the indicator shown, the channel (null: the
+  // asset's first), rows per page (1 to 1000, else RECORDS_PAGE).
+  function assetView(query) {
+    const ind = query.get('indicator');
+    const rows = query.get('rows') || '';
+    return {
+      indicator: INDICATORS.some(([k]) => k === ind) ? ind : 'fm4',
+      channel: query.get('channel') || null,
+      pageRows: /^[0-9]{1,4}$/.test(rows) && +rows >= 1 && +rows <= 1000 ? +rows : RECORDS_PAGE,
+    };
+  }
+
+  // The trend the asset page draws: the indicator shown, and the two whose IRatio the
+  // records table shows.
+  function assetTrendPath(asset, indicator, channel, extra) {
+    const q = new URLSearchParams();
+    for (const k of [indicator, 'fm4', 'm6a'].filter((x, i, arr) => arr.indexOf(x) === i)) q.append('indicator', k);
+    if (channel) q.set('channel', channel);
+    for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
+    return `/v1/assets/${enc(asset)}/trend?${q}`;
+  }
+
   // One page of the records table: newest first, continuing towards older records.
-  async function fetchRecordsPage(ctx, asset, cursor, rows) {
+  function assetRecordsPath(asset, cursor, rows) {
     const q = new URLSearchParams({ limit: String(rows), order: 'desc' });
     if (cursor) q.set('cursor', cursor);
-    return api(`/v1/assets/${enc(asset)}/records?${q}`, { signal: ctx.signal });
+    return `/v1/assets/${enc(asset)}/records?${q}`;
   }
 
   async function pageAsset(ctx, main, r) {
     const asset = r.asset;
     document.title = `${asset} · motorgear`;
+    const view = assetView(r.query);
     const st = {
-      indicator: INDICATORS.some(([k]) => k === r.query.get('indicator')) ? r.query.get('indicator') : 'fm4',
-      channel: r.query.get('channel') || null,
-      // Rows per page: 1 to 1000 from the address (`rows`), else RECORDS_PAGE.
-      pageRows: /^[0-9]{1,4}$/.test(r.query.get('rows') || '') && +r.query.get('rows') >= 1 && +r.query.get('rows') <= 1000 ? +r.query.get('rows') : RECORDS_PAGE,
+      indicator: view.indicator,
+      channel: view.channel,
+      pageRows: view.pageRows,
       // The table's pages: the cursor of each page seen so far (the first is null), the
       // page shown, its records and the cursor of the next (older) one.
       cursors: [null],
@@ -708,26 +744,23 @@
           : `${n} record${n === 1 ? '' : 's'} · ${a.baseline_records} baseline · last measurement ${fmtTime(a.last_measured_at)} UTC · ${thresholdsText(app.thresholds)}`)));
     }
 
-    // The indicators of a trend request: the one shown, and the two whose IRatio the
-    // records table shows.
-    function trendQuery(keys, extra) {
-      const q = new URLSearchParams();
-      for (const k of keys.filter((x, i, arr) => arr.indexOf(x) === i)) q.append('indicator', k);
+    // One indicator's trend query (the CSV and the server's plot).
+    function trendQuery(extra) {
+      const q = new URLSearchParams({ indicator: st.indicator });
       if (st.channel) q.set('channel', st.channel);
       for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
       return q;
     }
-    const tableKeys = () => [st.indicator, 'fm4', 'm6a'];
 
     // The trend of st.channel (the asset's first analysed channel when null, or when the
     // address names a channel the asset does not have).
     async function fetchTrend() {
       try {
-        return await api(`/v1/assets/${enc(asset)}/trend?${trendQuery(tableKeys())}`, { signal: ctx.signal });
+        return await api(assetTrendPath(asset, st.indicator, st.channel), { signal: ctx.signal });
       } catch (e) {
         if (e.status !== 404 || e.field !== 'channel' || !st.channel) throw e;
         st.channel = null;
-        return api(`/v1/assets/${enc(asset)}/trend?${trendQuery(tableKeys())}`, { signal: ctx.signal });
+        return api(assetTrendPath(asset, st.indicator, st.channel), { signal: ctx.signal });
       }
     }
 
@@ -745,8 +778,7 @@
         st.channels.length ? st.channels.map((c) => h('option', { value: c, selected: c === st.channel }, c)) : h('option', { value: '' }, 'no analysed channel'));
       ind.addEventListener('change', guard(ctx, async () => { st.indicator = ind.value; await refreshTrend(); }, 'Trend'));
       ch.addEventListener('change', guard(ctx, async () => { st.channel = ch.value; await refreshTrend(); renderRecords(); }, 'Trend'));
-      const one = [st.indicator];
-      const csv = downloadLink(ctx, 'Trend CSV', `/v1/assets/${enc(asset)}/trend?${trendQuery(one, { format: 'csv' })}`, `${asset}-${st.channel || 'trend'}-${st.indicator}.csv`, 'trend-csv');
+      const csv = downloadLink(ctx, 'Trend CSV', `/v1/assets/${enc(asset)}/trend?${trendQuery({ format: 'csv' })}`, `${asset}-${st.channel || 'trend'}-${st.indicator}.csv`, 'trend-csv');
       const svgBtn = h('a', { href: '#', id: 'trend-svg', class: 'btn btn-small', role: 'button' }, 'Server plot (trend.svg)');
       svgBtn.addEventListener('click', (ev) => { ev.preventDefault(); guard(ctx, showServerPlot, 'trend.svg')(); });
       append(trendControls, [
@@ -758,7 +790,7 @@
 
     let serverPlotUrl = null;
     async function showServerPlot() {
-      const resp = await api(`/v1/assets/${enc(asset)}/trend.svg?${trendQuery([st.indicator])}`, { raw: true, signal: ctx.signal });
+      const resp = await api(`/v1/assets/${enc(asset)}/trend.svg?${trendQuery()}`, { raw: true, signal: ctx.signal });
       const blob = await resp.blob();
       ctx.revoke(serverPlotUrl);
       serverPlotUrl = ctx.blobUrl(blob);
@@ -821,7 +853,7 @@
     // falls back to the one before it).
     async function loadPage(i) {
       for (let k = i; k >= 0; k--) {
-        const page = await fetchRecordsPage(ctx, asset, st.cursors[k], st.pageRows);
+        const page = await api(assetRecordsPath(asset, st.cursors[k], st.pageRows), { signal: ctx.signal });
         if (!ctx.alive) return;
         if (page.records.length || k === 0) {
           st.pageIndex = k;
@@ -950,15 +982,23 @@
       renderRecords();
     }
 
-    // The asset list first (a new, not yet existing, asset then gets no 404), then the
-    // trend and the newest page of records together.
+    // The trend and the newest page of records, beside the asset list when the asset
+    // existed at the tab's last look (else after it: a new asset would answer them 404).
+    const settle = (p) => p.then((value) => ({ value }), (error) => ({ error }));
+    const early = knownAsset(asset) ? [settle(fetchTrend()), settle(loadPage(0))] : null;
     const assets = await fetchAssets(ctx);
     if (!ctx.alive) return;
     st.assetInfo = (assets.assets || []).find((a) => a.name === asset) || null;
     let trend = null;
     if (!missing()) {
-      [trend] = await Promise.all([fetchTrend(), loadPage(0)]);
+      const got = await Promise.all(early || [settle(fetchTrend()), settle(loadPage(0))]);
       if (!ctx.alive) return;
+      for (const g of got) if (g.error) throw g.error;
+      trend = got[0].value;
+    } else if (early) {
+      await Promise.all(early);
+      st.rows = [];
+      st.next = null;
     }
     takeTrend(trend);
 
@@ -970,8 +1010,16 @@
     renderControls();
     renderTrend();
     renderRecords();
-    if (canWrite()) main.append(uploadPanel(ctx, asset, () => reload(0)));
-    else if (missing()) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
+    // The upload form (below the table, some forty fields) is built once the trend and the
+    // table have been drawn, in the next idle moment: not part of the page's first layout.
+    if (canWrite()) {
+      const addForm = () => { if (ctx.alive && !main.querySelector('form#upload')) main.append(uploadPanel(ctx, asset, () => reload(0))); };
+      if (missing() || !window.requestIdleCallback) addForm();
+      else {
+        const id = requestIdleCallback(addForm, { timeout: 250 });
+        ctx.cleanups.push(() => cancelIdleCallback(id));
+      }
+    } else if (missing()) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
 
     let resizeTimer = null;
     const onResize = () => {
@@ -1091,7 +1139,11 @@
     const base = trend.baseline || {};
     const mean = base.mean;
     const std = base.std;
-    const pts = trend.points.map((p) => ({ ...p, t: Date.parse(p.measured_at) })).filter((p) => Number.isFinite(p.t));
+    const pts = [];
+    for (const p of trend.points) {
+      const t = Date.parse(p.measured_at);
+      if (Number.isFinite(t)) pts.push(Object.assign(Object.create(p), { t }));
+    }
     const valued = pts.filter((p) => p.value !== null && Number.isFinite(p.value));
 
     const wrap = h('div', { class: 'chart' });

@@ -5,9 +5,9 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde_json::{json, Value};
 
+use super::latest_point::load_latest;
 use super::problem::Problem;
 use super::time_format::rfc3339;
-use super::latest_point::load_latest;
 use super::AppState;
 
 /// The IRatio levels an asset's status is judged against (`serve --iratio-warning-percent`,

@@ -5,8 +5,8 @@
 use crate::diagnostics::indicators::INDICATOR_KEYS;
 use crate::metrics::{IndicatorSample, Snapshot};
 
-use super::problem::Problem;
 use super::latest_point::load_latest;
+use super::problem::Problem;
 use super::AppState;
 
 /// Reads the snapshot: at most `state.metrics_max_assets` assets, every analysed channel of

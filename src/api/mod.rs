@@ -230,9 +230,11 @@ pub fn router(state: AppState) -> Router {
             slow_body::enforce,
         ))
         .layer(middleware::from_fn_with_state(state.clone(), observe))
-        // JSON, CSV and SVG answers compressed for clients that accept gzip or brotli, at
-        // the fastest level: on the fly, for pages of up to a megabyte of JSON, brotli's
-        // level 1 takes half the time of its default (4) for 0.5 to 4 % more bytes.
+        // JSON, CSV and SVG answers compressed for clients that accept zstd, brotli or
+        // gzip (zstd first when several are accepted alike, as browsers do), at the fastest
+        // level: on the fly, for pages of up to a megabyte of JSON, brotli's level 1 takes
+        // half the time of its default (4) for 0.5 to 4 % more bytes, and zstd's level 1
+        // a fraction of brotli's (docs/bench-dashboard.md).
         .layer(
             tower_http::compression::CompressionLayer::new()
                 .quality(tower_http::CompressionLevel::Precise(1)),
