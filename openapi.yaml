@@ -115,6 +115,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [status]
                 properties:
                   status:
@@ -136,6 +137,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [status]
                 properties:
                   status:
@@ -212,6 +214,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [tokens_required, scope]
                 properties:
                   tokens_required:
@@ -2161,8 +2164,16 @@ components:
             attempt.
 
     Job:
-      type: object
       description: A job of the queue.
+      allOf:
+        - $ref: '#/components/schemas/JobFields'
+      unevaluatedProperties: false
+
+    JobFields:
+      type: object
+      description: |
+        The fields of every job resource: a job of the queue (`Job`), or a submission's
+        answer, which adds to them (`UploadAccepted`, `SimulationAccepted`).
       required:
         - id
         - kind
@@ -2217,6 +2228,7 @@ components:
           description: A user asked to cancel.
         progress:
           type: object
+          additionalProperties: false
           required: [fraction, message]
           properties:
             fraction:
@@ -2250,6 +2262,7 @@ components:
           description: Not claimed before this time (retry backoff).
         links:
           type: object
+          additionalProperties: false
           required: [self, cancel]
           properties:
             self:
@@ -2265,17 +2278,21 @@ components:
 
     UploadAccepted:
       description: The analysis job of an upload, with the id of the stored record.
+      unevaluatedProperties: false
       allOf:
-        - $ref: '#/components/schemas/Job'
+        - $ref: '#/components/schemas/JobFields'
         - type: object
           required: [record_id]
           properties:
             record_id:
-              type: string
-              description: The record (UUIDv7), `/v1/assets/{asset}/records/{record_id}`.
+              type: [string, 'null']
+              description: |
+                The record (UUIDv7), `/v1/assets/{asset}/records/{record_id}`; null only on a
+                replay whose stored input names none.
 
     JobList:
       type: object
+      additionalProperties: false
       required: [jobs, next_cursor]
       properties:
         jobs:
@@ -2350,6 +2367,7 @@ components:
 
     Asset:
       type: object
+      additionalProperties: false
       required: [name, records, baseline_records, last_measured_at, created_at, latest, links]
       properties:
         name:
@@ -2377,6 +2395,7 @@ components:
           anyOf:
             - type: 'null'
             - type: object
+              additionalProperties: false
               required: [channel, record_id, measured_at, fm4, m6a, status]
               properties:
                 channel:
@@ -2395,6 +2414,7 @@ components:
                   enum: [ok, warning, alarm, unknown]
         links:
           type: object
+          additionalProperties: false
           required: [records, trend]
           properties:
             records:
@@ -2406,6 +2426,7 @@ components:
 
     LatestIndicator:
       type: object
+      additionalProperties: false
       required: [value, iratio_percent]
       properties:
         value:
@@ -2415,6 +2436,7 @@ components:
 
     AssetList:
       type: object
+      additionalProperties: false
       required: [assets, thresholds]
       properties:
         assets:
@@ -2426,6 +2448,7 @@ components:
           description: |
             The IRatio levels of `latest.status` (`serve --iratio-warning-percent`,
             `--iratio-alarm-percent`).
+          additionalProperties: false
           required: [iratio_warning_percent, iratio_alarm_percent]
           properties:
             iratio_warning_percent:
@@ -2550,6 +2573,7 @@ components:
 
     TrendPoint:
       type: object
+      additionalProperties: false
       required: [record_id, measured_at, label, baseline, value, iratio_percent, iratio_undefined]
       properties:
         record_id:
@@ -2583,6 +2607,7 @@ components:
 
     Trend:
       type: object
+      additionalProperties: false
       required: [asset, channel, channels, indicator, indicators, baseline, baselines, points, na4]
       properties:
         asset:
@@ -2608,25 +2633,12 @@ components:
         baselines:
           type: object
           description: Each indicator's baseline statistics, as `baseline`.
+          propertyNames:
+            $ref: '#/components/schemas/IndicatorKey'
           additionalProperties:
-            type: object
+            $ref: '#/components/schemas/TrendBaseline'
         baseline:
-          type: object
-          description: The indicator over the records marked as baseline.
-          required: [records, count, mean, std]
-          properties:
-            records:
-              type: integer
-              description: Records marked as baseline (with this channel analysed).
-            count:
-              type: integer
-              description: Baseline records with a defined value.
-            mean:
-              type: [number, 'null']
-              description: X_0, the mean (null without values).
-            std:
-              type: [number, 'null']
-              description: Sample standard deviation (n − 1; null below two values).
+          $ref: '#/components/schemas/TrendBaseline'
         points:
           type: array
           description: One per analysed record, in measurement order.
@@ -2637,6 +2649,7 @@ components:
           description: NA4 of each record over the history up to it (dimensionless).
           items:
             type: object
+            additionalProperties: false
             required: [record_id, measured_at, value]
             properties:
               record_id:
@@ -2646,6 +2659,25 @@ components:
                 format: date-time
               value:
                 type: [number, 'null']
+
+    TrendBaseline:
+      type: object
+      description: An indicator over the records marked as baseline.
+      additionalProperties: false
+      required: [records, count, mean, std]
+      properties:
+        records:
+          type: integer
+          description: Records marked as baseline (with this channel analysed).
+        count:
+          type: integer
+          description: Baseline records with a defined value.
+        mean:
+          type: [number, 'null']
+          description: X_0, the mean (null without values).
+        std:
+          type: [number, 'null']
+          description: Sample standard deviation (n − 1; null below two values).
 
     Spectra:
       type: object
@@ -3544,8 +3576,9 @@ components:
       description: |
         The simulation job, with the URL of its series and, when attached to an asset, the id
         of the record made of it.
+      unevaluatedProperties: false
       allOf:
-        - $ref: '#/components/schemas/Job'
+        - $ref: '#/components/schemas/JobFields'
         - type: object
           required: [series_url]
           properties:

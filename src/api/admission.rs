@@ -10,18 +10,7 @@ use axum::http::StatusCode;
 use crate::data_dir::free_space::available_bytes;
 
 use super::problem::Problem;
-use super::AppState;
-
-/// The limits.
-#[derive(Debug, Clone, Copy)]
-pub struct Admission {
-    /// Most queued jobs in all.
-    pub max_queued: i64,
-    /// Most queued jobs of one asset.
-    pub max_queued_per_asset: i64,
-    /// Free bytes the disk must keep.
-    pub min_free_space: u64,
-}
+use super::state::AppState;
 
 /// Seconds a refused client is asked to wait.
 const RETRY_AFTER_S: u64 = 30;

@@ -3,118 +3,127 @@
 use axum::extract::State;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde_json::{json, Value};
+use serde::Serialize;
 
-use super::problem::Problem;
-use super::time_format::rfc3339;
 use super::latest_point::load_latest;
-use super::AppState;
+use super::problem::Problem;
+use super::state::AppState;
+use super::time_format::rfc3339;
 
-/// The IRatio levels an asset's status is judged against (`serve --iratio-warning-percent`,
-/// `--iratio-alarm-percent`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Thresholds {
-    /// At or above: `warning`.
-    pub warning_percent: f64,
-    /// At or above: `alarm`.
-    pub alarm_percent: f64,
-}
-
-impl Default for Thresholds {
-    fn default() -> Self {
-        Thresholds {
-            warning_percent: 100.0,
-            alarm_percent: 300.0,
-        }
-    }
-}
-
-/// The indicators an asset's status is judged on.
+/// The indicators an asset's status is judged on (the fields of [`LatestJson`]).
 const STATUS_INDICATORS: [&str; 2] = ["fm4", "m6a"];
 
-impl Thresholds {
-    /// `ok`, `warning` or `alarm` from the largest IRatio, `unknown` without one.
-    pub fn status(&self, iratios: &[Option<f64>]) -> &'static str {
-        let worst = iratios.iter().flatten().copied().fold(f64::NAN, f64::max);
-        if worst.is_nan() {
-            "unknown"
-        } else if worst >= self.alarm_percent {
-            "alarm"
-        } else if worst >= self.warning_percent {
-            "warning"
-        } else {
-            "ok"
-        }
-    }
+// The bodies of `GET /v1/assets`, keys in alphabetical order (the order of the `serde_json`
+// maps they were built as, so the answer is the same text).
+
+/// The body of `GET /v1/assets`: every asset, and the thresholds its status is judged by.
+#[derive(Serialize)]
+struct AssetsJson {
+    assets: Vec<AssetJson>,
+    thresholds: ThresholdsJson,
 }
 
-/// The latest analysed record of an asset's first channel, with FM4 and M6A and their
-/// IRatio, and the status they give.
-async fn latest(state: &AppState, asset: &str) -> Result<Value, Problem> {
+/// The IRatio levels of [`super::thresholds::Thresholds`] (percent).
+#[derive(Serialize)]
+struct ThresholdsJson {
+    iratio_alarm_percent: f64,
+    iratio_warning_percent: f64,
+}
+
+/// One asset of the listing: its counts, its latest analysed record and its links.
+#[derive(Serialize)]
+struct AssetJson {
+    baseline_records: i64,
+    created_at: String,
+    last_measured_at: Option<String>,
+    /// Null until a record of the asset's first channel is analysed.
+    latest: Option<LatestJson>,
+    links: AssetLinks,
+    name: String,
+    records: i64,
+}
+
+/// The links of an asset: its records and its FM4 trend.
+#[derive(Serialize)]
+struct AssetLinks {
+    records: String,
+    trend: String,
+}
+
+/// The latest analysed record of an asset's first channel: FM4 and M6A with their IRatio,
+/// and the status they give.
+#[derive(Serialize)]
+struct LatestJson {
+    channel: String,
+    fm4: IndicatorJson,
+    m6a: IndicatorJson,
+    measured_at: String,
+    record_id: String,
+    status: &'static str,
+}
+
+/// An indicator's value and its IRatio (percent; null where undefined).
+#[derive(Serialize)]
+struct IndicatorJson {
+    iratio_percent: Option<f64>,
+    value: Option<f64>,
+}
+
+/// The latest analysed record of an asset's first channel (None when nothing of it was
+/// analysed).
+async fn latest(state: &AppState, asset: &str) -> Result<Option<LatestJson>, Problem> {
     let channels = state.store.asset_channels(asset).await?;
     let Some(first) = channels.first() else {
-        return Ok(Value::Null);
+        return Ok(None);
     };
     let Some(t) = load_latest(state, asset, first).await? else {
-        return Ok(Value::Null);
+        return Ok(None);
     };
-    let (p, ind) = (&t.point, &t.evaluated.indicators);
+    let ind = &t.evaluated.indicators;
     let (ratios, _) = t.evaluated.iratios();
-    let mut out = json!({
-        "channel": t.channel,
-        "record_id": p.record_id,
-        "measured_at": rfc3339(p.measured_at),
+    let [fm4, m6a] = STATUS_INDICATORS.map(|k| IndicatorJson {
+        iratio_percent: ratios.get(k).copied().flatten(),
+        value: ind.get(k),
     });
-    let mut levels = Vec::new();
-    for k in STATUS_INDICATORS {
-        let r = ratios.get(k).copied().flatten();
-        levels.push(r);
-        out[k] = json!({ "value": ind.get(k), "iratio_percent": r });
-    }
-    out["status"] = json!(state.thresholds.status(&levels));
-    Ok(out)
+    let status = state
+        .thresholds
+        .status(&[fm4.iratio_percent, m6a.iratio_percent]);
+    Ok(Some(LatestJson {
+        measured_at: rfc3339(t.point.measured_at),
+        record_id: t.point.record_id,
+        channel: t.channel,
+        fm4,
+        m6a,
+        status,
+    }))
 }
 
 /// `GET /v1/assets`: each asset with its counts and its latest FM4 and M6A with their IRatio
 /// and status against the thresholds.
 pub async fn list(State(state): State<AppState>) -> Result<Response, Problem> {
     let assets = state.store.list_assets().await?;
-    let mut items: Vec<Value> = Vec::with_capacity(assets.len());
-    for a in &assets {
-        items.push(json!({
-            "name": a.name,
-            "records": a.records,
-            "baseline_records": a.baseline_records,
-            "last_measured_at": a.last_measured_at.map(rfc3339),
-            "created_at": rfc3339(a.created_at),
-            "latest": latest(&state, &a.name).await?,
-            "links": {
-                "records": format!("/v1/assets/{}/records", a.name),
-                "trend": format!("/v1/assets/{}/trend?indicator=fm4", a.name),
-            }
-        }));
+    let mut items = Vec::with_capacity(assets.len());
+    for a in assets {
+        items.push(AssetJson {
+            baseline_records: a.baseline_records,
+            created_at: rfc3339(a.created_at),
+            last_measured_at: a.last_measured_at.map(rfc3339),
+            latest: latest(&state, &a.name).await?,
+            links: AssetLinks {
+                records: format!("/v1/assets/{}/records", a.name),
+                trend: format!("/v1/assets/{}/trend?indicator=fm4", a.name),
+            },
+            records: a.records,
+            name: a.name,
+        });
     }
     let t = state.thresholds;
-    Ok(Json(json!({
-        "assets": items,
-        "thresholds": {
-            "iratio_warning_percent": t.warning_percent,
-            "iratio_alarm_percent": t.alarm_percent,
+    Ok(Json(AssetsJson {
+        assets: items,
+        thresholds: ThresholdsJson {
+            iratio_alarm_percent: t.alarm_percent,
+            iratio_warning_percent: t.warning_percent,
         },
-    }))
+    })
     .into_response())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn status_from_the_largest_iratio() {
-        let t = Thresholds::default();
-        assert_eq!(t.status(&[Some(20.0), Some(-50.0)]), "ok");
-        assert_eq!(t.status(&[Some(20.0), Some(150.0)]), "warning");
-        assert_eq!(t.status(&[None, Some(300.0)]), "alarm");
-        assert_eq!(t.status(&[None, None]), "unknown");
-    }
 }

@@ -12,13 +12,13 @@ use sha2::{Digest, Sha256};
 
 use super::admission::admit;
 use super::idempotency::idempotency_key;
-use super::jobs::{job_json, submitted};
+use super::jobs::{submitted, ListedJob};
 use super::json_body::{from_value, JsonBody};
 use super::problem::Problem;
 use super::query_options::check_priority;
 use super::simulations::MAX_SERVICE_DURATION_S;
+use super::state::AppState;
 use super::upload::hex;
-use super::AppState;
 use crate::jobs::campaign::CampaignInput;
 use crate::jobs::JobKind;
 use crate::scenario::campaign::{CampaignSpec, PAPER_DURATION_S};
@@ -192,9 +192,9 @@ pub async fn submit(
     match state.store.submit(&job, None, key.as_ref()).await? {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();
-            Ok(submitted(&row.id, job_json(&row), false))
+            Ok(submitted(&row.id, ListedJob::of(&row), false))
         }
-        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, job_json(&row), true)),
+        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, ListedJob::of(&row), true)),
         SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
             "this Idempotency-Key was already used with a different request; use a new key for a new campaign",
         )),

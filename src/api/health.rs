@@ -7,14 +7,20 @@ use axum::extract::State;
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde_json::json;
+use serde::Serialize;
 
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 
 /// Liveness.
-pub async fn healthz() -> Json<serde_json::Value> {
-    Json(json!({ "status": "ok" }))
+pub async fn healthz() -> Json<Status> {
+    Json(Status { status: "ok" })
+}
+
+/// The body of `/healthz` (`ok`) and of a ready `/readyz` (`ready`).
+#[derive(Serialize)]
+pub struct Status {
+    status: &'static str,
 }
 
 /// Readiness.
@@ -35,7 +41,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         )
         .into_response();
     }
-    Json(json!({ "status": "ready" })).into_response()
+    Json(Status { status: "ready" }).into_response()
 }
 
 /// Prometheus metrics.

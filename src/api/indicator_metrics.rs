@@ -5,9 +5,9 @@
 use crate::diagnostics::indicators::INDICATOR_KEYS;
 use crate::metrics::{IndicatorSample, Snapshot};
 
-use super::problem::Problem;
 use super::latest_point::load_latest;
-use super::AppState;
+use super::problem::Problem;
+use super::state::AppState;
 
 /// Reads the snapshot: at most `state.metrics_max_assets` assets, every analysed channel of
 /// each, the latest record's value and IRatio of every defined indicator.

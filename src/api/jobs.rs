@@ -5,7 +5,7 @@ use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 use crate::jobs::{JobKind, Lane};
@@ -15,9 +15,9 @@ use super::idempotency::idempotency_key;
 use super::json_body::JsonBody;
 use super::problem::Problem;
 use super::query_options::check_priority;
+use super::state::AppState;
 use super::time_format::rfc3339;
 use super::upload::hex;
-use super::AppState;
 
 /// The job resource, serialized straight from the row (the hottest response: clients poll
 /// it).
@@ -92,13 +92,97 @@ impl<'a> JobView<'a> {
     }
 }
 
-/// The job resource as a JSON value (for responses that add to it).
-pub fn job_json(j: &JobRow) -> Value {
-    serde_json::to_value(JobView::of(j)).unwrap_or(Value::Null)
+/// The job resource as the listing, the cancel and the 202 of a submission write it: the
+/// fields of [`JobView`] with their keys (and the keys of `links`) in alphabetical order,
+/// as these bodies have always been written (they were built as `serde_json` maps, which
+/// sort their keys), and the fields a submission adds to it.
+#[derive(Serialize)]
+pub struct ListedJob<'a> {
+    asset: Option<&'a str>,
+    attempts: i64,
+    cancel_requested: bool,
+    created_at: String,
+    error: Value,
+    /// `POST /v1/simulations`: the faulty planet (1-based), when known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    faulty_planet: Option<usize>,
+    finished_at: Option<String>,
+    id: &'a str,
+    kind: &'a str,
+    lane: &'a str,
+    links: ListedLinks,
+    max_attempts: i64,
+    priority: i64,
+    progress: ProgressView<'a>,
+    /// Uploads and simulations with an asset: the record the job fills (`Some(None)` is a
+    /// stored input without one, written as `null`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    record_id: Option<Option<String>>,
+    run_at: String,
+    /// `POST /v1/simulations`: where the simulated series is served.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    series_url: Option<String>,
+    started_at: Option<String>,
+    state: &'static str,
+}
+
+/// The links of a [`ListedJob`], keys in alphabetical order.
+#[derive(Serialize)]
+struct ListedLinks {
+    cancel: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    result: Option<String>,
+    #[serde(rename = "self")]
+    this: String,
+}
+
+impl<'a> ListedJob<'a> {
+    /// The listed view of a row, with nothing added.
+    pub fn of(j: &'a JobRow) -> ListedJob<'a> {
+        let v = JobView::of(j);
+        ListedJob {
+            asset: v.asset,
+            attempts: v.attempts,
+            cancel_requested: v.cancel_requested,
+            created_at: v.created_at,
+            error: v.error,
+            faulty_planet: None,
+            finished_at: v.finished_at,
+            id: v.id,
+            kind: v.kind,
+            lane: v.lane,
+            links: ListedLinks {
+                cancel: v.links.cancel,
+                result: v.links.result,
+                this: v.links.this,
+            },
+            max_attempts: v.max_attempts,
+            priority: v.priority,
+            progress: v.progress,
+            record_id: None,
+            run_at: v.run_at,
+            series_url: None,
+            started_at: v.started_at,
+            state: v.state,
+        }
+    }
+
+    /// Adds the record the job fills.
+    pub fn with_record(mut self, record_id: Option<String>) -> ListedJob<'a> {
+        self.record_id = Some(record_id);
+        self
+    }
+
+    /// Adds a simulation's series link and faulty planet.
+    pub fn with_simulation(mut self, faulty_planet: Option<usize>) -> ListedJob<'a> {
+        self.series_url = Some(format!("/v1/simulations/{}/series", self.id));
+        self.faulty_planet = faulty_planet;
+        self
+    }
 }
 
 /// 202 Accepted with Location and the job.
-pub fn submitted(id: &str, body: Value, replayed: bool) -> Response {
+pub fn submitted(id: &str, body: ListedJob<'_>, replayed: bool) -> Response {
     let mut resp = (StatusCode::ACCEPTED, Json(body)).into_response();
     if let Ok(v) = HeaderValue::from_str(&format!("/v1/jobs/{id}")) {
         resp.headers_mut().insert(header::LOCATION, v);
@@ -108,6 +192,14 @@ pub fn submitted(id: &str, body: Value, replayed: bool) -> Response {
             .insert("idempotent-replayed", HeaderValue::from_static("true"));
     }
     resp
+}
+
+/// The body of `GET /v1/jobs`: a page of jobs, newest first, and the cursor of the next
+/// page (null on the last).
+#[derive(Serialize)]
+struct JobPage<'a> {
+    jobs: Vec<ListedJob<'a>>,
+    next_cursor: Option<String>,
 }
 
 /// Filters and paging of the job list.
@@ -157,10 +249,10 @@ pub async fn list(
     let more = rows.len() as i64 > limit;
     let rows = &rows[..rows.len().min(limit as usize)];
     let next = more.then(|| rows.last().map(|r| r.id.clone())).flatten();
-    let mut resp = Json(json!({
-        "jobs": rows.iter().map(job_json).collect::<Vec<_>>(),
-        "next_cursor": next,
-    }))
+    let mut resp = Json(JobPage {
+        jobs: rows.iter().map(ListedJob::of).collect(),
+        next_cursor: next.clone(),
+    })
     .into_response();
     if let Some(n) = &next {
         let mut link = format!("</v1/jobs?cursor={n}&limit={limit}");
@@ -207,9 +299,9 @@ pub async fn cancel(
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     match state.store.request_cancel(&id).await? {
-        CancelOutcome::Cancelled(j) => Ok(Json(job_json(&j)).into_response()),
+        CancelOutcome::Cancelled(j) => Ok(Json(ListedJob::of(&j)).into_response()),
         CancelOutcome::Requested(j) => {
-            Ok((StatusCode::ACCEPTED, Json(job_json(&j))).into_response())
+            Ok((StatusCode::ACCEPTED, Json(ListedJob::of(&j))).into_response())
         }
         CancelOutcome::AlreadyFinished(j) => Err(Problem::conflict(format!(
             "job {id} has already finished ({})",
@@ -339,11 +431,81 @@ pub async fn submit_test_job(
     match state.store.submit(&job, None, key.as_ref()).await? {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();
-            Ok(submitted(&row.id, job_json(&row), false))
+            Ok(submitted(&row.id, ListedJob::of(&row), false))
         }
-        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, job_json(&row), true)),
+        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, ListedJob::of(&row), true)),
         SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
             "this Idempotency-Key was already used with a different request",
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(state: JobState, error: Option<&str>) -> JobRow {
+        JobRow {
+            id: "0190-job".into(),
+            kind: "analyze".into(),
+            lane: "short".into(),
+            state,
+            priority: -3,
+            asset: Some("gb-1".into()),
+            input: "{}".into(),
+            attempts: 1,
+            max_attempts: 3,
+            run_at: 1_700_000_000_000,
+            lease_owner: None,
+            lease_until: None,
+            cancel_requested: false,
+            progress: 0.25,
+            progress_message: Some("reading".into()),
+            error: error.map(str::to_string),
+            created_at: 1_700_000_000_000,
+            started_at: Some(1_700_000_000_500),
+            finished_at: None,
+            updated_at: 1_700_000_000_500,
+        }
+    }
+
+    /// The listed job is the text the job's map gave (keys sorted, nested ones too), with
+    /// the added fields in their sorted places.
+    #[test]
+    fn listed_job_is_the_sorted_map_of_the_view() {
+        for j in [
+            row(JobState::Running, None),
+            row(JobState::Succeeded, Some(r#"{"title":"x","detail":"y"}"#)),
+        ] {
+            let map = |extra: &[(&str, Value)]| {
+                let mut v = serde_json::to_value(JobView::of(&j)).unwrap();
+                for (k, x) in extra {
+                    v[*k] = x.clone();
+                }
+                serde_json::to_string(&v).unwrap()
+            };
+            let text = |b: ListedJob| serde_json::to_string(&b).unwrap();
+            assert_eq!(text(ListedJob::of(&j)), map(&[]));
+            assert_eq!(
+                text(ListedJob::of(&j).with_record(Some("r1".into()))),
+                map(&[("record_id", "r1".into())])
+            );
+            assert_eq!(
+                text(ListedJob::of(&j).with_record(None)),
+                map(&[("record_id", Value::Null)])
+            );
+            assert_eq!(
+                text(
+                    ListedJob::of(&j)
+                        .with_simulation(Some(2))
+                        .with_record(Some("r2".into()))
+                ),
+                map(&[
+                    ("series_url", "/v1/simulations/0190-job/series".into()),
+                    ("faulty_planet", 2.into()),
+                    ("record_id", "r2".into()),
+                ])
+            );
+        }
     }
 }

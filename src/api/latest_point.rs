@@ -10,7 +10,7 @@ use crate::jobs::asset_history::{evaluate_placed, history_entry};
 use crate::store::HistoryPoint;
 
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 
 /// The latest point of a channel with its evaluation.
 pub struct LatestPoint {

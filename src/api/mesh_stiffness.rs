@@ -8,7 +8,7 @@ use axum::Json;
 use serde::Deserialize;
 
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 use crate::field_error::FieldError;
 use crate::gear::crack::ToothCrack;
 use crate::gear::geometry::GearParams;

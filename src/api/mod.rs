@@ -3,9 +3,12 @@
 //! do the computing.
 //!
 //! Every route is declared once in [`definitions`], which both builds the router and lists
-//! the (method, path) pairs that a test compares with `openapi.yaml`.
+//! the (method, path) pairs that a test compares with `openapi.yaml`. This module only wires
+//! the router: the handlers' shared state is in [`state`], and the route modules import
+//! their siblings, never this module.
 
 pub mod admission;
+pub mod asset_name;
 pub mod assets;
 pub mod auth;
 pub mod campaigns;
@@ -25,12 +28,13 @@ pub mod record_upload;
 pub mod records;
 pub mod simulations;
 pub mod slow_body;
+pub mod state;
+pub mod thresholds;
 pub mod time_format;
+pub mod tokens;
 pub mod trend;
 pub mod upload;
 
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use std::time::Instant;
 
 use axum::error_handling::HandleErrorLayer;
@@ -39,63 +43,10 @@ use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, patch, post, MethodRouter};
 use axum::Router;
-use tokio::sync::Notify;
 use tower_http::decompression::RequestDecompressionLayer;
 
-use crate::data_dir::DataDir;
-use crate::metrics::Metrics;
-use crate::store::Store;
-
 use problem::Problem;
-
-/// Shared state of the handlers: one allocation shared by reference count, since axum
-/// clones the state for every extractor of every request.
-#[derive(Clone)]
-pub struct AppState(Arc<AppShared>);
-
-impl AppState {
-    /// Wraps the shared state.
-    pub fn new(shared: AppShared) -> AppState {
-        AppState(Arc::new(shared))
-    }
-}
-
-impl std::ops::Deref for AppState {
-    type Target = AppShared;
-    fn deref(&self) -> &AppShared {
-        &self.0
-    }
-}
-
-/// What the handlers share.
-pub struct AppShared {
-    /// The store.
-    pub store: Store,
-    /// Data directory (uploads, spectra).
-    pub data: DataDir,
-    /// Wakes idle workers after a submission.
-    pub notify: Arc<Notify>,
-    /// Metrics registry.
-    pub metrics: Arc<Metrics>,
-    /// Bearer tokens.
-    pub tokens: auth::Tokens,
-    /// Upload body limit (bytes).
-    pub body_limit: u64,
-    /// The minimum rate of request bodies.
-    pub body_rate: slow_body::BodyRate,
-    /// Limits on new work.
-    pub admission: admission::Admission,
-    /// IRatio levels of an asset's status.
-    pub thresholds: assets::Thresholds,
-    /// Whether `/v1/test-jobs` is enabled.
-    pub test_jobs: bool,
-    /// Cleared when shutting down (readiness).
-    pub ready: Arc<AtomicBool>,
-    /// Most assets `/metrics` exports indicators of.
-    pub metrics_max_assets: usize,
-    /// Origins allowed to call the API from a browser (CORS).
-    pub cors_origins: Vec<axum::http::HeaderValue>,
-}
+use state::AppState;
 
 /// JSON bodies other than uploads are small.
 const JSON_BODY_LIMIT: usize = 1 << 20;
@@ -195,17 +146,9 @@ pub fn route_table() -> Vec<(String, String)> {
         .collect()
 }
 
-/// Paths served without a token (and the dashboard's files under `/ui/`).
-pub const OPEN_PATHS: [&str; 5] = ["/", "/healthz", "/readyz", "/openapi.yaml", "/v1/auth"];
-
-/// Whether a path is served without a token.
-pub fn is_open(path: &str) -> bool {
-    OPEN_PATHS.contains(&path) || path.starts_with("/ui/")
-}
-
 /// Builds the router. The token check wraps every route and the fallbacks (so a request
 /// without a token learns nothing about which routes and methods exist), except
-/// [`OPEN_PATHS`]; the body rate applies to every request.
+/// [`auth::OPEN_PATHS`]; the body rate applies to every request.
 pub fn router(state: AppState) -> Router {
     let mut app = Router::new();
     for (path, _, handler) in definitions() {
@@ -226,7 +169,7 @@ pub fn router(state: AppState) -> Router {
             auth::require_token,
         ))
         .layer(middleware::from_fn_with_state(
-            state.clone(),
+            state.body_rate,
             slow_body::enforce,
         ))
         .layer(middleware::from_fn_with_state(state.clone(), observe))
@@ -280,22 +223,4 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
     state.metrics.observe_http(method, route, status, seconds);
     tracing::debug!(%method, %route, status, seconds, "request");
     resp.into_response()
-}
-
-/// Checks an asset name: 1 to 128 of letters, digits, `.`, `_`, `-`.
-pub fn check_asset(asset: &str) -> Result<(), Problem> {
-    let ok = !asset.is_empty()
-        && asset.len() <= 128
-        && asset
-            .bytes()
-            .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
-        && !asset.starts_with('.');
-    if ok {
-        Ok(())
-    } else {
-        Err(Problem::bad_request(format!(
-            "asset name {asset:?} must be 1 to 128 letters, digits, '.', '_' or '-', not starting with '.'"
-        ))
-        .field("asset"))
-    }
 }

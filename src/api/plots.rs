@@ -23,7 +23,7 @@ use crate::store::JobState;
 
 use super::mesh_stiffness::{mesh_input_refused, parse_request, MeshStiffnessQuery};
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 
 /// An SVG answer from a rendering run on the blocking pool.
 pub fn svg_response(

@@ -17,7 +17,7 @@ use axum::extract::{Path, RawQuery, Request, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
-use serde_json::{json, Value};
+use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 use crate::analysis::{AnalysisError, AnalysisOptions, AngleSource};
@@ -27,13 +27,14 @@ use crate::jobs::JobKind;
 use crate::store::{now_ms, NewJob, NewRecord, SubmitOutcome};
 
 use super::admission::admit;
+use super::asset_name::check_asset;
 use super::idempotency::idempotency_key;
-use super::jobs::{job_json, submitted};
+use super::jobs::{submitted, ListedJob};
 use super::multipart_upload::{self, not_utf8, FormFiles};
 use super::problem::Problem;
 use super::query_options::{apply_meta, parse_query, UploadMeta};
+use super::state::AppState;
 use super::upload::{hex, store_stream, write_durably, Budget, SMALL_BODY};
-use super::{check_asset, AppState};
 
 /// The name of an upload without a `label` in reports and messages.
 const DEFAULT_LABEL: &str = "upload.csv";
@@ -443,14 +444,14 @@ async fn submit(
     match state.store.submit(&job, Some(&record), key.as_ref()).await? {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();
-            let mut body = job_json(&row);
-            body["record_id"] = json!(record_id);
+            let body = ListedJob::of(&row).with_record(Some(record_id.to_string()));
             Ok((submitted(&row.id, body, false), true))
         }
         SubmitOutcome::Replayed(row) => {
-            let mut body = job_json(&row);
+            // The record of the first request, from its stored input.
+            let mut body = ListedJob::of(&row);
             if let Ok(v) = serde_json::from_str::<Value>(&row.input) {
-                body["record_id"] = v["record_id"].clone();
+                body = body.with_record(v["record_id"].as_str().map(str::to_string));
             }
             Ok((submitted(&row.id, body, true), false))
         }

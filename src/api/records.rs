@@ -10,10 +10,11 @@ use serde_json::Value;
 
 use crate::store::{ChannelRow, RecordOrder, RecordRow};
 
+use super::asset_name::check_asset;
 use super::json_body::JsonBody;
 use super::problem::Problem;
+use super::state::AppState;
 use super::time_format::rfc3339;
-use super::{check_asset, AppState};
 
 /// A record as the API answers it, serialized straight from the stored row (no
 /// intermediate `Value` tree: a page of 500 records is written without copying their

@@ -8,18 +8,19 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
-use serde_json::{json, Value};
+use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 use super::admission::admit;
+use super::asset_name::check_asset;
 use super::idempotency::idempotency_key;
-use super::jobs::{job_json, submitted};
+use super::jobs::{submitted, ListedJob};
 use super::json_body::{from_value, JsonBody};
 use super::problem::Problem;
 use super::query_options::check_priority;
+use super::state::AppState;
 use super::time_format::parse_rfc3339;
 use super::upload::hex;
-use super::{check_asset, AppState};
 use crate::field_error::FieldError;
 use crate::jobs::simulate::SimulateInput;
 use crate::jobs::JobKind;
@@ -196,22 +197,18 @@ pub async fn submit(
     match state.store.submit(&job, record.as_ref(), key.as_ref()).await? {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();
-            let mut body = job_json(&row);
-            body["series_url"] = json!(format!("/v1/simulations/{}/series", row.id));
-            body["faulty_planet"] = json!(planet);
+            let mut body = ListedJob::of(&row).with_simulation(Some(planet));
             if let Some(id) = record_id {
-                body["record_id"] = json!(id);
+                body = body.with_record(Some(id));
             }
             Ok(submitted(&row.id, body, false))
         }
         SubmitOutcome::Replayed(row) => {
-            let mut body = job_json(&row);
-            body["series_url"] = json!(format!("/v1/simulations/{}/series", row.id));
-            if let Ok(first) = serde_json::from_str::<SimulateInput>(&row.input) {
-                body["faulty_planet"] = json!(faulty_planet(&first.scenario));
-                if let Some(id) = first.record_id {
-                    body["record_id"] = json!(id);
-                }
+            let first = serde_json::from_str::<SimulateInput>(&row.input).ok();
+            let mut body = ListedJob::of(&row)
+                .with_simulation(first.as_ref().map(|f| faulty_planet(&f.scenario)));
+            if let Some(id) = first.and_then(|f| f.record_id) {
+                body = body.with_record(Some(id));
             }
             Ok(submitted(&row.id, body, true))
         }

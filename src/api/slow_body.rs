@@ -24,7 +24,6 @@ use http_body::{Frame, SizeHint};
 use tokio::time::{Instant, Sleep};
 
 use super::problem::Problem;
-use super::AppState;
 
 /// The rule.
 #[derive(Debug, Clone, Copy)]
@@ -118,15 +117,14 @@ impl http_body::Body for MinRateBody {
 }
 
 /// Middleware: holds every request body to the server's [`BodyRate`].
-pub async fn enforce(State(state): State<AppState>, req: Request, next: Next) -> Response {
+pub async fn enforce(State(rate): State<BodyRate>, req: Request, next: Next) -> Response {
     let timed_out = Arc::new(AtomicBool::new(false));
     let (parts, body) = req.into_parts();
-    let body = Body::new(MinRateBody::new(body, state.body_rate, timed_out.clone()));
+    let body = Body::new(MinRateBody::new(body, rate, timed_out.clone()));
     let resp = next.run(Request::from_parts(parts, body)).await;
     if !timed_out.load(Ordering::Relaxed) {
         return resp;
     }
-    let rate = state.body_rate;
     let mut resp = Problem::new(
         StatusCode::REQUEST_TIMEOUT,
         "Request timeout",

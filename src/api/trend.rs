@@ -10,7 +10,6 @@ use axum::Json;
 use std::collections::BTreeMap;
 
 use serde::Serialize;
-use serde_json::json;
 
 use crate::analysis::trend::{evaluate, EvaluatedHistory};
 use crate::diagnostics::indicators::{indicator_name, INDICATOR_KEYS};
@@ -18,9 +17,10 @@ use crate::jobs::asset_history::history_entry;
 use crate::plot::{render_trend, Size, TrendAxis, TrendPlot, TrendPoint};
 use crate::store::HistoryPoint;
 
+use super::asset_name::check_asset;
 use super::problem::Problem;
+use super::state::AppState;
 use super::time_format::{parse_time, rfc3339};
-use super::{check_asset, AppState};
 
 /// What a trend request asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -227,7 +227,8 @@ struct TrendJson<'a> {
     asset: &'a str,
     baseline: BaselineJson,
     baselines: BTreeMap<&'static str, BaselineJson>,
-    channel: &'a str,
+    /// Null when the asset has no analysed channel.
+    channel: Option<&'a str>,
     channels: &'a [String],
     indicator: &'static str,
     indicators: &'a [&'static str],
@@ -238,12 +239,23 @@ struct TrendJson<'a> {
 fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Response {
     let first = r.indicators[0];
     let Some(t) = t else {
-        return Json(json!({
-            "asset": asset, "indicator": first, "indicators": r.indicators, "channel": null, "channels": [],
-            "points": [], "na4": [],
-            "baseline": { "count": 0, "mean": null, "std": null, "records": 0 },
-            "baselines": {},
-        }))
+        // An asset with no analysed channel.
+        return Json(TrendJson {
+            asset,
+            baseline: BaselineJson {
+                count: Some(0),
+                mean: None,
+                records: 0,
+                std: None,
+            },
+            baselines: BTreeMap::new(),
+            channel: None,
+            channels: &[],
+            indicator: first,
+            indicators: &r.indicators,
+            na4: Vec::new(),
+            points: Vec::new(),
+        })
         .into_response();
     };
     let many = r.indicators.len() > 1;
@@ -281,7 +293,7 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
             .iter()
             .map(|k| (*k, t.baseline_json(k)))
             .collect(),
-        channel: &t.channel,
+        channel: Some(&t.channel),
         channels: &t.channels,
         indicator: first,
         indicators: &r.indicators,

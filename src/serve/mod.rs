@@ -10,10 +10,11 @@ use std::time::Duration;
 
 use tokio::sync::{watch, Notify};
 
-use crate::api::admission::Admission;
-use crate::api::assets::Thresholds;
+use crate::api;
 use crate::api::slow_body::BodyRate;
-use crate::api::{self, auth::Tokens, AppShared, AppState};
+use crate::api::state::{Admission, AppShared, AppState};
+use crate::api::thresholds::Thresholds;
+use crate::api::tokens::Tokens;
 use crate::data_dir::retention::Retention;
 use crate::data_dir::{self, DataDir};
 use crate::metrics::Metrics;
