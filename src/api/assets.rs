@@ -127,3 +127,74 @@ pub async fn list(State(state): State<AppState>) -> Result<Response, Problem> {
     })
     .into_response())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// The listing is the text of the `json!` maps it was built as (keys sorted).
+    #[test]
+    fn listing_is_the_text_it_was() {
+        let indicator = |value, iratio_percent| IndicatorJson {
+            iratio_percent,
+            value,
+        };
+        let asset = |name: &str, latest| AssetJson {
+            baseline_records: 2,
+            created_at: "2026-01-01T00:00:00.000Z".into(),
+            last_measured_at: None,
+            latest,
+            links: AssetLinks {
+                records: format!("/v1/assets/{name}/records"),
+                trend: format!("/v1/assets/{name}/trend?indicator=fm4"),
+            },
+            name: name.into(),
+            records: 5,
+        };
+        let body = AssetsJson {
+            assets: vec![
+                asset(
+                    "a",
+                    Some(LatestJson {
+                        channel: "a1".into(),
+                        fm4: indicator(Some(3.5), Some(12.25)),
+                        m6a: indicator(None, None),
+                        measured_at: "2026-01-02T00:00:00.000Z".into(),
+                        record_id: "r1".into(),
+                        status: "ok",
+                    }),
+                ),
+                asset("b", None),
+            ],
+            thresholds: ThresholdsJson {
+                iratio_alarm_percent: 300.0,
+                iratio_warning_percent: 100.5,
+            },
+        };
+        let item = |name: &str, latest| {
+            json!({
+                "name": name, "records": 5, "baseline_records": 2, "last_measured_at": null,
+                "created_at": "2026-01-01T00:00:00.000Z", "latest": latest,
+                "links": {
+                    "records": format!("/v1/assets/{name}/records"),
+                    "trend": format!("/v1/assets/{name}/trend?indicator=fm4"),
+                }
+            })
+        };
+        let mut latest = json!({
+            "channel": "a1", "record_id": "r1", "measured_at": "2026-01-02T00:00:00.000Z",
+        });
+        latest["fm4"] = json!({ "value": 3.5, "iratio_percent": 12.25 });
+        latest["m6a"] = json!({ "value": null, "iratio_percent": null });
+        latest["status"] = json!("ok");
+        let before = json!({
+            "assets": [item("a", latest), item("b", serde_json::Value::Null)],
+            "thresholds": { "iratio_warning_percent": 100.5, "iratio_alarm_percent": 300.0 },
+        });
+        assert_eq!(
+            serde_json::to_string(&body).unwrap(),
+            serde_json::to_string(&before).unwrap()
+        );
+    }
+}

@@ -392,6 +392,28 @@ pub async fn trend_svg(
 mod tests {
     use super::*;
 
+    /// The trend of an asset without an analysed channel is the text of the `json!` map it
+    /// was built as (keys sorted).
+    #[tokio::test]
+    async fn empty_trend_is_the_text_it_was() {
+        let r = TrendRequest {
+            indicators: vec!["fm4", "rms"],
+            channel: None,
+            from: None,
+            to: None,
+            csv: false,
+        };
+        let body = trend_json("gb-1", &r, None).into_body();
+        let text = axum::body::to_bytes(body, 1 << 16).await.unwrap();
+        let before = serde_json::json!({
+            "asset": "gb-1", "indicator": "fm4", "indicators": r.indicators, "channel": null, "channels": [],
+            "points": [], "na4": [],
+            "baseline": { "count": 0, "mean": null, "std": null, "records": 0 },
+            "baselines": {},
+        });
+        assert_eq!(text, serde_json::to_vec(&before).unwrap());
+    }
+
     #[test]
     fn trend_queries() {
         let r =
