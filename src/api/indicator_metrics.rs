@@ -7,7 +7,7 @@ use crate::metrics::{IndicatorSample, Snapshot};
 
 use super::latest_point::load_latest;
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 
 /// Reads the snapshot: at most `state.metrics_max_assets` assets, every analysed channel of
 /// each, the latest record's value and IRatio of every defined indicator.
