@@ -555,425 +555,744 @@ fn annulus(inner: f64, outer: f64, width: f64, density: f64) -> (f64, f64) {
     (mass, 0.5 * mass * (outer * outer + inner * inner))
 }
 
-impl StageGeometry {
-    /// Derives and validates the stage geometry. Every rejection names the field to change.
-    pub fn new(p: &GearParams) -> Result<StageGeometry, FieldError> {
-        validate_scalars(p)?;
+/// The parameters every step of [`StageGeometry::new`] reads, unpacked once.
+#[derive(Debug, Clone, Copy)]
+struct Basics {
+    /// Module m (m).
+    m: f64,
+    /// Reference pressure angle α (rad).
+    alpha: f64,
+    zs: usize,
+    zp: usize,
+    zr: usize,
+    /// Addendum coefficient h_a*.
+    ha: f64,
+    /// Clearance coefficient c*.
+    cc: f64,
+    xp: f64,
+    xr: f64,
+    /// Tolerance of the geometric inequality checks (m).
+    tol: f64,
+}
+
+impl Basics {
+    fn of(p: &GearParams) -> Basics {
         let m = p.module_m;
-        let alpha = p.pressure_angle_deg.to_radians();
-        let (zs, zp, zr) = (p.sun_teeth, p.planet_teeth, p.ring_teeth);
-        let (ha, cc) = (p.addendum_coefficient, p.clearance_coefficient);
-        let (xp, xr) = (p.x_planet, p.x_ring);
-        let tol = GEOMETRY_TOLERANCE_MODULES * m;
-
-        // Ring mesh fixes the centre distance.
-        let alpha_wr =
-            internal_operating_pressure_angle(zr, zp, xr - xp, alpha).ok_or_else(|| {
-                FieldError::new(
-                    "x_ring",
-                    format!(
-                        "x_ring − x_planet = {} leaves no operating pressure angle",
-                        xr - xp
-                    ),
-                )
-            })?;
-        let aw = operating_centre_distance(m, zr - zp, alpha, alpha_wr);
-
-        // The sun mesh must share it.
-        let cos_ws = m * (zs + zp) as f64 * alpha.cos() / (2.0 * aw);
-        if cos_ws.is_nan() || cos_ws >= 1.0 {
-            return Err(FieldError::new(
-                "x_ring",
-                format!(
-                    "the ring-planet centre distance {aw:.6e} m is below the sun-planet base \
-                     radius sum; the two meshes cannot share it"
-                ),
-            ));
+        Basics {
+            m,
+            alpha: p.pressure_angle_deg.to_radians(),
+            zs: p.sun_teeth,
+            zp: p.planet_teeth,
+            zr: p.ring_teeth,
+            ha: p.addendum_coefficient,
+            cc: p.clearance_coefficient,
+            xp: p.x_planet,
+            xr: p.x_ring,
+            tol: GEOMETRY_TOLERANCE_MODULES * m,
         }
-        let alpha_ws = cos_ws.acos();
-        let x_sum_needed =
-            (involute(alpha_ws) - involute(alpha)) * (zs + zp) as f64 / (2.0 * alpha.tan());
-        let x_sun = match p.x_sun {
-            None => x_sum_needed - xp,
-            Some(xs) => {
-                let a_given = external_operating_pressure_angle(zs, zp, xs + xp, alpha)
-                    .map(|aw_s| operating_centre_distance(m, zs + zp, alpha, aw_s));
-                match a_given {
-                    Some(a) if (a - aw).abs() <= CENTRE_DISTANCE_TOLERANCE_MODULES * m => xs,
-                    _ => {
-                        return Err(FieldError::new(
-                            "x_sun",
-                            format!(
-                                "x_sun = {xs} does not give the ring mesh's centre distance \
-                                 {aw:.6e} m; the consistent value is {:.6}",
-                                x_sum_needed - xp
-                            ),
-                        ))
-                    }
+    }
+
+    /// Base radius r_b = m Z cos α / 2 (m).
+    fn rb(&self, z: usize) -> f64 {
+        self.m * z as f64 * self.alpha.cos() / 2.0
+    }
+
+    /// Reference pitch radius m Z / 2 (m).
+    fn rref(&self, z: usize) -> f64 {
+        self.m * z as f64 / 2.0
+    }
+}
+
+/// The operating mesh both planets' meshes share.
+#[derive(Debug, Clone, Copy)]
+struct OperatingMesh {
+    /// Ring-planet operating pressure angle α_wr (rad).
+    alpha_wr: f64,
+    /// Sun-planet operating pressure angle α_ws (rad).
+    alpha_ws: f64,
+    /// Shared operating centre distance a_w (m).
+    aw: f64,
+    /// Sun profile shift (solved or given).
+    x_sun: f64,
+    /// Tip shortening coefficient k_y = (x_s + x_p) − y.
+    k_y: f64,
+}
+
+/// Profile shift: the ring mesh fixes the centre distance a_w (from
+/// `inv α_w = inv α + 2 tan α Σx / ΣZ` of the internal mesh), and the sun's shift is the one
+/// whose external mesh shares it (solved, or a given `x_sun` checked against it); with the
+/// tip shortening k_y that keeps the root clearances at c* m.
+fn operating_mesh(b: &Basics, p: &GearParams) -> Result<OperatingMesh, FieldError> {
+    let Basics {
+        m,
+        alpha,
+        zs,
+        zp,
+        zr,
+        xp,
+        xr,
+        ..
+    } = *b;
+    // Ring mesh fixes the centre distance.
+    let alpha_wr = internal_operating_pressure_angle(zr, zp, xr - xp, alpha).ok_or_else(|| {
+        FieldError::new(
+            "x_ring",
+            format!(
+                "x_ring − x_planet = {} leaves no operating pressure angle",
+                xr - xp
+            ),
+        )
+    })?;
+    let aw = operating_centre_distance(m, zr - zp, alpha, alpha_wr);
+
+    // The sun mesh must share it.
+    let cos_ws = m * (zs + zp) as f64 * alpha.cos() / (2.0 * aw);
+    if cos_ws.is_nan() || cos_ws >= 1.0 {
+        return Err(FieldError::new(
+            "x_ring",
+            format!(
+                "the ring-planet centre distance {aw:.6e} m is below the sun-planet base \
+                 radius sum; the two meshes cannot share it"
+            ),
+        ));
+    }
+    let alpha_ws = cos_ws.acos();
+    let x_sum_needed =
+        (involute(alpha_ws) - involute(alpha)) * (zs + zp) as f64 / (2.0 * alpha.tan());
+    let x_sun = match p.x_sun {
+        None => x_sum_needed - xp,
+        Some(xs) => {
+            let a_given = external_operating_pressure_angle(zs, zp, xs + xp, alpha)
+                .map(|aw_s| operating_centre_distance(m, zs + zp, alpha, aw_s));
+            match a_given {
+                Some(a) if (a - aw).abs() <= CENTRE_DISTANCE_TOLERANCE_MODULES * m => xs,
+                _ => {
+                    return Err(FieldError::new(
+                        "x_sun",
+                        format!(
+                            "x_sun = {xs} does not give the ring mesh's centre distance \
+                             {aw:.6e} m; the consistent value is {:.6}",
+                            x_sum_needed - xp
+                        ),
+                    ))
                 }
             }
-        };
-        let x_sum = x_sun + xp;
-        let y = aw / m - (zs + zp) as f64 / 2.0;
-        let k_y = (x_sum - y).max(0.0);
+        }
+    };
+    let x_sum = x_sun + xp;
+    let y = aw / m - (zs + zp) as f64 / 2.0;
+    let k_y = (x_sum - y).max(0.0);
+    Ok(OperatingMesh {
+        alpha_wr,
+        alpha_ws,
+        aw,
+        x_sun,
+        k_y,
+    })
+}
 
-        // Undercut: the rack's straight flank must reach the base circle.
-        let sun_form_roll = rack_form_roll(m, zs, x_sun, alpha, ha);
-        if sun_form_roll < -tol {
-            return Err(FieldError::new(
-                "x_sun",
-                format!(
-                    "the sun is undercut: x_sun = {x_sun:.4} < {:.4}",
-                    ha - zs as f64 * alpha.sin().powi(2) / 2.0
-                ),
-            ));
-        }
-        let planet_form_roll = rack_form_roll(m, zp, xp, alpha, ha);
-        if planet_form_roll < -tol {
-            return Err(FieldError::new(
-                "x_planet",
-                format!(
-                    "the planet is undercut: x_planet = {xp} < {:.4}",
-                    ha - zp as f64 * alpha.sin().powi(2) / 2.0
-                ),
-            ));
-        }
-        let (sun_form_roll, planet_form_roll) = (sun_form_roll.max(0.0), planet_form_roll.max(0.0));
+/// Undercut check: the rack's straight flank must reach the base circle of sun and planet.
+/// Returns their form roll lengths (sun, planet), clamped at 0 (m).
+fn form_rolls(b: &Basics, x_sun: f64) -> Result<(f64, f64), FieldError> {
+    let Basics {
+        m,
+        alpha,
+        zs,
+        zp,
+        ha,
+        xp,
+        tol,
+        ..
+    } = *b;
+    let sun_form_roll = rack_form_roll(m, zs, x_sun, alpha, ha);
+    if sun_form_roll < -tol {
+        return Err(FieldError::new(
+            "x_sun",
+            format!(
+                "the sun is undercut: x_sun = {x_sun:.4} < {:.4}",
+                ha - zs as f64 * alpha.sin().powi(2) / 2.0
+            ),
+        ));
+    }
+    let planet_form_roll = rack_form_roll(m, zp, xp, alpha, ha);
+    if planet_form_roll < -tol {
+        return Err(FieldError::new(
+            "x_planet",
+            format!(
+                "the planet is undercut: x_planet = {xp} < {:.4}",
+                ha - zp as f64 * alpha.sin().powi(2) / 2.0
+            ),
+        ));
+    }
+    Ok((sun_form_roll.max(0.0), planet_form_roll.max(0.0)))
+}
 
-        let rb = |z: usize| m * z as f64 * alpha.cos() / 2.0;
-        let rref = |z: usize| m * z as f64 / 2.0;
-        let (rbs, rbp, rbr) = (rb(zs), rb(zp), rb(zr));
-        let rfs = m * (zs as f64 / 2.0 - ha - cc + x_sun);
-        let rfp = m * (zp as f64 / 2.0 - ha - cc + xp);
-        let rfr = m * (zr as f64 / 2.0 + ha + cc + xr);
-        let ras = m * (zs as f64 / 2.0 + ha + x_sun - k_y);
+/// Base, root and (sun) tip radii of the three gears (m).
+#[derive(Debug, Clone, Copy)]
+struct Radii {
+    rbs: f64,
+    rbp: f64,
+    rbr: f64,
+    rfs: f64,
+    rfp: f64,
+    rfr: f64,
+    /// Sun tip radius m (Z_s/2 + h_a* + x_s − k_y).
+    ras: f64,
+}
 
-        if p.sun_bore_radius_m >= rfs {
-            return Err(FieldError::new(
-                "sun_bore_radius_m",
-                format!(
-                    "{} m is not below the sun root radius {rfs:.6e} m",
-                    p.sun_bore_radius_m
-                ),
-            ));
-        }
-        if p.planet_bore_radius_m >= rfp {
-            return Err(FieldError::new(
-                "planet_bore_radius_m",
-                format!(
-                    "{} m is not below the planet root radius {rfp:.6e} m",
-                    p.planet_bore_radius_m
-                ),
-            ));
-        }
-        if p.ring_outer_radius_m <= rfr {
-            return Err(FieldError::new(
-                "ring_outer_radius_m",
-                format!(
-                    "{} m is not above the ring root radius {rfr:.6e} m",
-                    p.ring_outer_radius_m
-                ),
-            ));
-        }
+/// Base radii, root radii r_f = m (Z/2 ∓ h_a* ∓ c* + x) and the k_y-shortened sun tip, with
+/// the check that the bores lie below the roots and the ring's outer radius above its root.
+fn radii(b: &Basics, p: &GearParams, x_sun: f64, k_y: f64) -> Result<Radii, FieldError> {
+    let Basics {
+        m,
+        zs,
+        zp,
+        zr,
+        ha,
+        cc,
+        xp,
+        xr,
+        ..
+    } = *b;
+    let (rbs, rbp, rbr) = (b.rb(zs), b.rb(zp), b.rb(zr));
+    let rfs = m * (zs as f64 / 2.0 - ha - cc + x_sun);
+    let rfp = m * (zp as f64 / 2.0 - ha - cc + xp);
+    let rfr = m * (zr as f64 / 2.0 + ha + cc + xr);
+    let ras = m * (zs as f64 / 2.0 + ha + x_sun - k_y);
 
-        // Planet angles and the planet tip limit from the adjacent planets.
-        let planet_angles_rad = resolve_planet_angles(p)?;
-        let angles_field = if p.planet_angles_deg.is_some() {
-            "planet_angles_deg"
-        } else {
-            "n_planets"
-        };
-        let gap = min_angular_gap(&planet_angles_rad);
-        if let Some(g) = gap {
-            if g <= 1e-9 {
+    if p.sun_bore_radius_m >= rfs {
+        return Err(FieldError::new(
+            "sun_bore_radius_m",
+            format!(
+                "{} m is not below the sun root radius {rfs:.6e} m",
+                p.sun_bore_radius_m
+            ),
+        ));
+    }
+    if p.planet_bore_radius_m >= rfp {
+        return Err(FieldError::new(
+            "planet_bore_radius_m",
+            format!(
+                "{} m is not below the planet root radius {rfp:.6e} m",
+                p.planet_bore_radius_m
+            ),
+        ));
+    }
+    if p.ring_outer_radius_m <= rfr {
+        return Err(FieldError::new(
+            "ring_outer_radius_m",
+            format!(
+                "{} m is not above the ring root radius {rfr:.6e} m",
+                p.ring_outer_radius_m
+            ),
+        ));
+    }
+    Ok(Radii {
+        rbs,
+        rbp,
+        rbr,
+        rfs,
+        rfp,
+        rfr,
+        ras,
+    })
+}
+
+/// The planets' places and the planet tip they leave room for.
+#[derive(Debug, Clone)]
+struct PlanetLayout {
+    /// Planet angles ψ_n (rad).
+    angles_rad: Vec<f64>,
+    /// Planet tip radius after both tip corrections (m).
+    rap: f64,
+    /// Reduction of the planet tip below its k_y-shortened value (m).
+    tip_reduction_m: f64,
+    /// Smallest clearance between adjacent planets' tip circles (m).
+    min_tip_gap_m: Option<f64>,
+}
+
+/// Planet layout and the planet tip correction: the planet angles (given, or the assemblable
+/// set nearest to equal spacing), and the k_y-shortened planet tip m (Z_p/2 + h_a* + x_p − k_y)
+/// further shortened when adjacent planets' tip circles would come closer than
+/// `planet_gap_coefficient · m` (centre spacing 2 a_w sin(gap/2)).
+fn planet_layout(
+    b: &Basics,
+    p: &GearParams,
+    aw: f64,
+    k_y: f64,
+) -> Result<PlanetLayout, FieldError> {
+    let Basics { m, zp, ha, xp, .. } = *b;
+    let planet_angles_rad = resolve_planet_angles(p)?;
+    let angles_field = if p.planet_angles_deg.is_some() {
+        "planet_angles_deg"
+    } else {
+        "n_planets"
+    };
+    let gap = min_angular_gap(&planet_angles_rad);
+    if let Some(g) = gap {
+        if g <= 1e-9 {
+            return Err(FieldError::new(
+                angles_field,
+                "two planets share the same angle",
+            ));
+        }
+    }
+    let rap_nominal = m * (zp as f64 / 2.0 + ha + xp - k_y);
+    let rap_limit = gap.map(|g| aw * (g / 2.0).sin() - 0.5 * p.planet_gap_coefficient * m);
+    let rap = match rap_limit {
+        Some(limit) if limit < rap_nominal => {
+            if limit <= b.rref(zp) {
                 return Err(FieldError::new(
                     angles_field,
-                    "two planets share the same angle",
-                ));
-            }
-        }
-        let rap_nominal = m * (zp as f64 / 2.0 + ha + xp - k_y);
-        let rap_limit = gap.map(|g| aw * (g / 2.0).sin() - 0.5 * p.planet_gap_coefficient * m);
-        let rap = match rap_limit {
-            Some(limit) if limit < rap_nominal => {
-                if limit <= rref(zp) {
-                    return Err(FieldError::new(
-                        angles_field,
-                        format!(
-                            "adjacent planets' tip circles overlap (centre spacing {:.6e} m, tip \
-                             diameter {:.6e} m); shortening the tips to clear them would remove \
-                             the planet addendum",
-                            2.0 * aw * (gap.unwrap_or(0.0) / 2.0).sin(),
-                            2.0 * rap_nominal
-                        ),
-                    ));
-                }
-                limit
-            }
-            _ => rap_nominal,
-        };
-        let planet_tip_reduction_m = rap_nominal - rap;
-        let min_planet_tip_gap_m = gap.map(|g| 2.0 * aw * (g / 2.0).sin() - 2.0 * rap);
-
-        // Ring tip: nominal, enlarged so its first contact is on the planet's involute.
-        let rar_nominal = m * (zr as f64 / 2.0 - ha + xr);
-        if rar_nominal <= rbr {
-            return Err(FieldError::new(
-                "x_ring",
-                format!(
-                    "the ring tip circle {rar_nominal:.6e} m lies inside its base circle {rbr:.6e} m"
-                ),
-            ));
-        }
-        let g_r = aw * alpha_wr.sin();
-        let rar_needed = (rbr * rbr + (g_r + planet_form_roll).powi(2)).sqrt();
-        let rar = rar_nominal.max(rar_needed);
-        let ring_tip_enlargement_m = rar - rar_nominal;
-
-        // Pointed tips.
-        let alpha2_s = external_half_tooth_angle_base(zs, x_sun, alpha);
-        let alpha2_p = external_half_tooth_angle_base(zp, xp, alpha);
-        let cr = internal_half_tooth_angle_base(zr, xr, alpha);
-        let sas = 2.0 * ras * (alpha2_s - involute(pressure_angle_at(ras, rbs)));
-        let sap = 2.0 * rap * (alpha2_p - involute(pressure_angle_at(rap, rbp)));
-        let sar = 2.0 * rar * (cr + involute(pressure_angle_at(rar, rbr)));
-        let min_s = MIN_TIP_THICKNESS_MODULES * m;
-        if sas < min_s {
-            return Err(FieldError::new(
-                "x_sun",
-                format!(
-                    "pointed sun tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
-                    sas / m
-                ),
-            ));
-        }
-        if sap < min_s {
-            return Err(FieldError::new(
-                "x_planet",
-                format!(
-                    "pointed planet tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
-                    sap / m
-                ),
-            ));
-        }
-        if sar < min_s {
-            return Err(FieldError::new(
-                "x_ring",
-                format!(
-                    "pointed ring tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
-                    sar / m
-                ),
-            ));
-        }
-
-        // Sun mesh path of contact: from the planet's tip to the sun's tip.
-        let g_s = aw * alpha_ws.sin();
-        let t_pa = roll_length(rap, rbp);
-        let t_sa = roll_length(ras, rbs);
-        let sp_start = t_pa;
-        let sp_end = g_s - t_sa;
-        if sp_end < planet_form_roll - tol {
-            return Err(FieldError::new(
-                "x_sun",
-                "the sun tip reaches below the planet's form circle (fillet interference)",
-            ));
-        }
-        if g_s - sp_start < sun_form_roll - tol {
-            return Err(FieldError::new(
-                "x_sun",
-                "the planet tip reaches below the sun's form circle (fillet interference)",
-            ));
-        }
-        let p_b = PI * m * alpha.cos();
-        let sun_planet = MeshGeometry {
-            operating_pressure_angle_rad: alpha_ws,
-            planet_operating_radius_m: aw * zp as f64 / (zs + zp) as f64,
-            mate_operating_radius_m: aw * zs as f64 / (zs + zp) as f64,
-            line_of_action_m: g_s,
-            start_planet_roll_m: sp_start,
-            end_planet_roll_m: sp_end,
-            path_length_m: sp_start - sp_end,
-            pitch_point_planet_roll_m: rbp * alpha_ws.tan(),
-            contact_ratio: (sp_start - sp_end) / p_b,
-        };
-
-        // Ring mesh path of contact: from the ring's tip to the planet's tip.
-        let rp_start = roll_length(rar, rbr) - g_r;
-        let rp_end = t_pa;
-        let ring_form_radius = rfr - cc * m;
-        let ring_contact_radius = (rbr * rbr + (g_r + rp_end).powi(2)).sqrt();
-        if ring_contact_radius > ring_form_radius + tol {
-            return Err(FieldError::new(
-                "x_ring",
-                format!(
-                    "the planet tip contacts the ring at radius {ring_contact_radius:.6e} m, \
-                     beyond the ring's form radius {ring_form_radius:.6e} m"
-                ),
-            ));
-        }
-        let ring_planet = MeshGeometry {
-            operating_pressure_angle_rad: alpha_wr,
-            planet_operating_radius_m: aw * zp as f64 / (zr - zp) as f64,
-            mate_operating_radius_m: aw * zr as f64 / (zr - zp) as f64,
-            line_of_action_m: g_r,
-            start_planet_roll_m: rp_start,
-            end_planet_roll_m: rp_end,
-            path_length_m: rp_end - rp_start,
-            pitch_point_planet_roll_m: rbp * alpha_wr.tan(),
-            contact_ratio: (rp_end - rp_start) / p_b,
-        };
-        for (name, mesh) in [("sun-planet", &sun_planet), ("ring-planet", &ring_planet)] {
-            if mesh.contact_ratio.is_nan() || mesh.contact_ratio < 1.0 {
-                let why = if planet_tip_reduction_m > 0.0 {
                     format!(
-                        " (the planet tips were shortened by {planet_tip_reduction_m:.3e} m to \
-                         clear the adjacent planets)"
-                    )
-                } else {
-                    String::new()
-                };
-                return Err(FieldError::new(
-                    "addendum_coefficient",
-                    format!(
-                        "the {name} contact ratio {:.4} is below 1{why}",
-                        mesh.contact_ratio
+                        "adjacent planets' tip circles overlap (centre spacing {:.6e} m, tip \
+                         diameter {:.6e} m); shortening the tips to clear them would remove \
+                         the planet addendum",
+                        2.0 * aw * (gap.unwrap_or(0.0) / 2.0).sin(),
+                        2.0 * rap_nominal
                     ),
                 ));
             }
+            limit
         }
+        _ => rap_nominal,
+    };
+    Ok(PlanetLayout {
+        angles_rad: planet_angles_rad,
+        rap,
+        tip_reduction_m: rap_nominal - rap,
+        min_tip_gap_m: gap.map(|g| 2.0 * aw * (g / 2.0).sin() - 2.0 * rap),
+    })
+}
 
-        let penetration = ring_trochoid_penetration(&TrochoidInput {
-            zp,
-            zr,
-            aw,
-            rbp,
-            rbr,
-            rap,
-            rar,
-            rfr,
-            rfp,
-            planet_form_radius: (rbp * rbp + planet_form_roll * planet_form_roll).sqrt(),
-            alpha2_p,
-            cr,
-        });
-        if penetration > tol.max(1e-6 * m) {
-            return Err(FieldError::new(
-                "ring_teeth",
+/// Ring tip correction: the nominal ring tip m (Z_r/2 − h_a* + x_r), enlarged so that the
+/// ring's first contact is on the planet's involute (not below its form circle). Returns the
+/// ring tip radius and its enlargement (m).
+fn ring_tip(
+    b: &Basics,
+    mesh: &OperatingMesh,
+    rbr: f64,
+    planet_form_roll: f64,
+) -> Result<(f64, f64), FieldError> {
+    let rar_nominal = b.m * (b.zr as f64 / 2.0 - b.ha + b.xr);
+    if rar_nominal <= rbr {
+        return Err(FieldError::new(
+            "x_ring",
+            format!(
+                "the ring tip circle {rar_nominal:.6e} m lies inside its base circle {rbr:.6e} m"
+            ),
+        ));
+    }
+    let g_r = mesh.aw * mesh.alpha_wr.sin();
+    let rar_needed = (rbr * rbr + (g_r + planet_form_roll).powi(2)).sqrt();
+    let rar = rar_nominal.max(rar_needed);
+    Ok((rar, rar - rar_nominal))
+}
+
+/// Half tooth angles at the base circle and tooth thicknesses at the tip circles.
+#[derive(Debug, Clone, Copy)]
+struct Tips {
+    alpha2_s: f64,
+    alpha2_p: f64,
+    /// The ring's C_r.
+    cr: f64,
+    sas: f64,
+    sap: f64,
+    sar: f64,
+}
+
+/// Pointed-tip check: the tip thickness s_a = 2 r_a (α₂ − inv α_a) of sun and planet and
+/// 2 r_a (C_r + inv α_a) of the ring must be at least [`MIN_TIP_THICKNESS_MODULES`] modules.
+fn tips(b: &Basics, x_sun: f64, r: &Radii, rap: f64, rar: f64) -> Result<Tips, FieldError> {
+    let Basics {
+        m,
+        alpha,
+        zs,
+        zp,
+        zr,
+        xp,
+        xr,
+        ..
+    } = *b;
+    let alpha2_s = external_half_tooth_angle_base(zs, x_sun, alpha);
+    let alpha2_p = external_half_tooth_angle_base(zp, xp, alpha);
+    let cr = internal_half_tooth_angle_base(zr, xr, alpha);
+    let sas = 2.0 * r.ras * (alpha2_s - involute(pressure_angle_at(r.ras, r.rbs)));
+    let sap = 2.0 * rap * (alpha2_p - involute(pressure_angle_at(rap, r.rbp)));
+    let sar = 2.0 * rar * (cr + involute(pressure_angle_at(rar, r.rbr)));
+    let min_s = MIN_TIP_THICKNESS_MODULES * m;
+    if sas < min_s {
+        return Err(FieldError::new(
+            "x_sun",
+            format!(
+                "pointed sun tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
+                sas / m
+            ),
+        ));
+    }
+    if sap < min_s {
+        return Err(FieldError::new(
+            "x_planet",
+            format!(
+                "pointed planet tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
+                sap / m
+            ),
+        ));
+    }
+    if sar < min_s {
+        return Err(FieldError::new(
+            "x_ring",
+            format!(
+                "pointed ring tip: thickness {:.3} m (modules) < {MIN_TIP_THICKNESS_MODULES}",
+                sar / m
+            ),
+        ));
+    }
+    Ok(Tips {
+        alpha2_s,
+        alpha2_p,
+        cr,
+        sas,
+        sap,
+        sar,
+    })
+}
+
+/// Base pitch p_b = π m cos α (m).
+fn base_pitch(b: &Basics) -> f64 {
+    PI * b.m * b.alpha.cos()
+}
+
+/// Sun mesh path of contact, from the planet's tip to the sun's tip along the line of action
+/// a_w sin α_ws, with its contact ratio (path / p_b) and the check that neither tip reaches
+/// below the mate's form circle (fillet interference).
+fn sun_planet_path(
+    b: &Basics,
+    mesh: &OperatingMesh,
+    r: &Radii,
+    rap: f64,
+    (sun_form_roll, planet_form_roll): (f64, f64),
+) -> Result<MeshGeometry, FieldError> {
+    let (aw, alpha_ws, zs, zp, tol) = (mesh.aw, mesh.alpha_ws, b.zs, b.zp, b.tol);
+    let g_s = aw * alpha_ws.sin();
+    let t_pa = roll_length(rap, r.rbp);
+    let t_sa = roll_length(r.ras, r.rbs);
+    let sp_start = t_pa;
+    let sp_end = g_s - t_sa;
+    if sp_end < planet_form_roll - tol {
+        return Err(FieldError::new(
+            "x_sun",
+            "the sun tip reaches below the planet's form circle (fillet interference)",
+        ));
+    }
+    if g_s - sp_start < sun_form_roll - tol {
+        return Err(FieldError::new(
+            "x_sun",
+            "the planet tip reaches below the sun's form circle (fillet interference)",
+        ));
+    }
+    let p_b = base_pitch(b);
+    Ok(MeshGeometry {
+        operating_pressure_angle_rad: alpha_ws,
+        planet_operating_radius_m: aw * zp as f64 / (zs + zp) as f64,
+        mate_operating_radius_m: aw * zs as f64 / (zs + zp) as f64,
+        line_of_action_m: g_s,
+        start_planet_roll_m: sp_start,
+        end_planet_roll_m: sp_end,
+        path_length_m: sp_start - sp_end,
+        pitch_point_planet_roll_m: r.rbp * alpha_ws.tan(),
+        contact_ratio: (sp_start - sp_end) / p_b,
+    })
+}
+
+/// The ring's form radius, its root end approximated as r_f − c* m (m).
+fn ring_form_radius(b: &Basics, r: &Radii) -> f64 {
+    r.rfr - b.cc * b.m
+}
+
+/// Ring mesh path of contact, from the ring's tip to the planet's tip along the line of
+/// action a_w sin α_wr, with its contact ratio (path / p_b) and the check that the planet tip
+/// meets the ring within the ring's form radius.
+fn ring_planet_path(
+    b: &Basics,
+    mesh: &OperatingMesh,
+    r: &Radii,
+    rap: f64,
+    rar: f64,
+) -> Result<MeshGeometry, FieldError> {
+    let (aw, alpha_wr, zp, zr, tol) = (mesh.aw, mesh.alpha_wr, b.zp, b.zr, b.tol);
+    let g_r = aw * alpha_wr.sin();
+    let t_pa = roll_length(rap, r.rbp);
+    let rp_start = roll_length(rar, r.rbr) - g_r;
+    let rp_end = t_pa;
+    let ring_form_radius = ring_form_radius(b, r);
+    let ring_contact_radius = (r.rbr * r.rbr + (g_r + rp_end).powi(2)).sqrt();
+    if ring_contact_radius > ring_form_radius + tol {
+        return Err(FieldError::new(
+            "x_ring",
+            format!(
+                "the planet tip contacts the ring at radius {ring_contact_radius:.6e} m, \
+                 beyond the ring's form radius {ring_form_radius:.6e} m"
+            ),
+        ));
+    }
+    let p_b = base_pitch(b);
+    Ok(MeshGeometry {
+        operating_pressure_angle_rad: alpha_wr,
+        planet_operating_radius_m: aw * zp as f64 / (zr - zp) as f64,
+        mate_operating_radius_m: aw * zr as f64 / (zr - zp) as f64,
+        line_of_action_m: g_r,
+        start_planet_roll_m: rp_start,
+        end_planet_roll_m: rp_end,
+        path_length_m: rp_end - rp_start,
+        pitch_point_planet_roll_m: r.rbp * alpha_wr.tan(),
+        contact_ratio: (rp_end - rp_start) / p_b,
+    })
+}
+
+/// Both meshes must have a contact ratio of at least 1; the error mentions the planet tip
+/// reduction when there was one.
+fn check_contact_ratios(
+    sun_planet: &MeshGeometry,
+    ring_planet: &MeshGeometry,
+    planet_tip_reduction_m: f64,
+) -> Result<(), FieldError> {
+    for (name, mesh) in [("sun-planet", sun_planet), ("ring-planet", ring_planet)] {
+        if mesh.contact_ratio.is_nan() || mesh.contact_ratio < 1.0 {
+            let why = if planet_tip_reduction_m > 0.0 {
                 format!(
-                    "tip (trochoid) interference at the internal mesh: the teeth overlap by \
-                     {penetration:.3e} m during engagement"
+                    " (the planet tips were shortened by {planet_tip_reduction_m:.3e} m to \
+                     clear the adjacent planets)"
+                )
+            } else {
+                String::new()
+            };
+            return Err(FieldError::new(
+                "addendum_coefficient",
+                format!(
+                    "the {name} contact ratio {:.4} is below 1{why}",
+                    mesh.contact_ratio
                 ),
             ));
         }
+    }
+    Ok(())
+}
 
-        // Phases and assembly (notes §1.6).
-        let psi0 = planet_angles_rad[0];
-        let cycles = |z: f64, psi: f64| z * (psi - psi0) / TAU;
-        let sun_mesh_phase: Vec<f64> = planet_angles_rad
-            .iter()
-            .map(|&psi| frac(cycles(zs as f64, psi)))
-            .collect();
-        let ring_mesh_phase: Vec<f64> = planet_angles_rad
-            .iter()
-            .map(|&psi| frac(-cycles(zr as f64, psi)))
-            .collect();
-        let assemblable = planet_angles_rad.iter().all(|&psi| {
-            let c = cycles((zs + zr) as f64, psi);
-            (c - c.round()).abs() < 1e-6
-        });
+/// Tip (trochoid) interference check of the internal mesh by
+/// [`ring_trochoid_penetration`].
+fn check_trochoid(
+    b: &Basics,
+    aw: f64,
+    r: &Radii,
+    (rap, rar): (f64, f64),
+    planet_form_roll: f64,
+    t: &Tips,
+) -> Result<(), FieldError> {
+    let rbp = r.rbp;
+    let penetration = ring_trochoid_penetration(&TrochoidInput {
+        zp: b.zp,
+        zr: b.zr,
+        aw,
+        rbp,
+        rbr: r.rbr,
+        rap,
+        rar,
+        rfr: r.rfr,
+        rfp: r.rfp,
+        planet_form_radius: (rbp * rbp + planet_form_roll * planet_form_roll).sqrt(),
+        alpha2_p: t.alpha2_p,
+        cr: t.cr,
+    });
+    if penetration > b.tol.max(1e-6 * b.m) {
+        return Err(FieldError::new(
+            "ring_teeth",
+            format!(
+                "tip (trochoid) interference at the internal mesh: the teeth overlap by \
+                 {penetration:.3e} m during engagement"
+            ),
+        ));
+    }
+    Ok(())
+}
 
-        let rho = p.density_kg_per_m3;
-        let b = p.face_width_m;
-        let theta = |z, x| Some(fillet_half_angle(z, x, alpha, ha, cc));
-        let gear = |z: usize,
-                    x: f64,
-                    ra: f64,
-                    rf: f64,
-                    form: f64,
-                    a2: f64,
-                    tip: f64,
-                    fillet: Option<f64>,
-                    inner: f64,
-                    outer: f64| {
-            let (mass_kg, polar_inertia_kg_m2) = annulus(inner, outer, b, rho);
-            GearGeometry {
-                teeth: z,
-                profile_shift: x,
-                base_radius_m: rb(z),
-                reference_radius_m: rref(z),
-                tip_radius_m: ra,
-                root_radius_m: rf,
-                form_radius_m: form,
-                half_tooth_angle_base_rad: a2,
-                tip_thickness_m: tip,
-                fillet_half_angle_rad: fillet,
-                blank_inner_radius_m: inner,
-                blank_outer_radius_m: outer,
-                mass_kg,
-                polar_inertia_kg_m2,
-            }
-        };
-        let sun = gear(
-            zs,
-            x_sun,
-            ras,
-            rfs,
-            (rbs * rbs + sun_form_roll * sun_form_roll).sqrt(),
-            alpha2_s,
-            sas,
-            theta(zs, x_sun),
-            p.sun_bore_radius_m,
-            rref(zs),
-        );
-        let planet = gear(
-            zp,
-            xp,
-            rap,
-            rfp,
-            (rbp * rbp + planet_form_roll * planet_form_roll).sqrt(),
-            alpha2_p,
-            sap,
-            theta(zp, xp),
-            p.planet_bore_radius_m,
-            rref(zp),
-        );
-        let ring = gear(
-            zr,
-            xr,
-            rar,
-            rfr,
-            ring_form_radius,
-            cr,
-            sar,
-            None,
-            rref(zr),
-            p.ring_outer_radius_m,
+/// Mesh phases and assembly: γ_sn = frac(Z_s (ψ_n − ψ_0)/2π), γ_rn = frac(−Z_r (ψ_n − ψ_0)/2π)
+/// in mesh cycles, and whether (Z_s + Z_r)(ψ_n − ψ_0)/2π is an integer for every planet.
+fn mesh_phases(angles: &[f64], zs: usize, zr: usize) -> (Vec<f64>, Vec<f64>, bool) {
+    let psi0 = angles[0];
+    let cycles = |z: f64, psi: f64| z * (psi - psi0) / TAU;
+    let sun_mesh_phase: Vec<f64> = angles
+        .iter()
+        .map(|&psi| frac(cycles(zs as f64, psi)))
+        .collect();
+    let ring_mesh_phase: Vec<f64> = angles
+        .iter()
+        .map(|&psi| frac(-cycles(zr as f64, psi)))
+        .collect();
+    let assemblable = angles.iter().all(|&psi| {
+        let c = cycles((zs + zr) as f64, psi);
+        (c - c.round()).abs() < 1e-6
+    });
+    (sun_mesh_phase, ring_mesh_phase, assemblable)
+}
+
+/// Everything [`gear_bodies`] needs of the earlier steps.
+struct BodyInputs<'a> {
+    x_sun: f64,
+    radii: &'a Radii,
+    rap: f64,
+    rar: f64,
+    form_rolls: (f64, f64),
+    tips: &'a Tips,
+}
+
+/// Sun, planet and ring: their radii, tooth angles, Sainsot's fillet angle θ_f (sun and
+/// planet), and the mass and polar inertia of the equivalent annular blank of face width b.
+fn gear_bodies(b: &Basics, p: &GearParams, i: &BodyInputs) -> [GearGeometry; 3] {
+    let Basics {
+        alpha,
+        zs,
+        zp,
+        zr,
+        ha,
+        cc,
+        xp,
+        xr,
+        ..
+    } = *b;
+    let (x_sun, r, t) = (i.x_sun, i.radii, i.tips);
+    let (sun_form_roll, planet_form_roll) = i.form_rolls;
+    let (rbs, rbp) = (r.rbs, r.rbp);
+    let rho = p.density_kg_per_m3;
+    let width = p.face_width_m;
+    let theta = |z, x| Some(fillet_half_angle(z, x, alpha, ha, cc));
+    let gear = |z: usize,
+                x: f64,
+                ra: f64,
+                rf: f64,
+                form: f64,
+                a2: f64,
+                tip: f64,
+                fillet: Option<f64>,
+                inner: f64,
+                outer: f64| {
+        let (mass_kg, polar_inertia_kg_m2) = annulus(inner, outer, width, rho);
+        GearGeometry {
+            teeth: z,
+            profile_shift: x,
+            base_radius_m: b.rb(z),
+            reference_radius_m: b.rref(z),
+            tip_radius_m: ra,
+            root_radius_m: rf,
+            form_radius_m: form,
+            half_tooth_angle_base_rad: a2,
+            tip_thickness_m: tip,
+            fillet_half_angle_rad: fillet,
+            blank_inner_radius_m: inner,
+            blank_outer_radius_m: outer,
+            mass_kg,
+            polar_inertia_kg_m2,
+        }
+    };
+    let sun = gear(
+        zs,
+        x_sun,
+        r.ras,
+        r.rfs,
+        (rbs * rbs + sun_form_roll * sun_form_roll).sqrt(),
+        t.alpha2_s,
+        t.sas,
+        theta(zs, x_sun),
+        p.sun_bore_radius_m,
+        b.rref(zs),
+    );
+    let planet = gear(
+        zp,
+        xp,
+        i.rap,
+        r.rfp,
+        (rbp * rbp + planet_form_roll * planet_form_roll).sqrt(),
+        t.alpha2_p,
+        t.sap,
+        theta(zp, xp),
+        p.planet_bore_radius_m,
+        b.rref(zp),
+    );
+    let ring = gear(
+        zr,
+        xr,
+        i.rar,
+        r.rfr,
+        ring_form_radius(b, r),
+        t.cr,
+        t.sar,
+        None,
+        b.rref(zr),
+        p.ring_outer_radius_m,
+    );
+    [sun, planet, ring]
+}
+
+impl StageGeometry {
+    /// Derives and validates the stage geometry. Every rejection names the field to change.
+    /// The steps, in the order their checks run: the operating mesh and the sun's profile
+    /// shift, undercut, radii and bores, planet layout and planet tip, ring tip, pointed tips,
+    /// the two paths of contact and their contact ratios, trochoid interference, mesh phases,
+    /// and the gear bodies.
+    pub fn new(p: &GearParams) -> Result<StageGeometry, FieldError> {
+        validate_scalars(p)?;
+        let b = Basics::of(p);
+        let mesh = operating_mesh(&b, p)?;
+        let (x_sun, aw) = (mesh.x_sun, mesh.aw);
+        let form = form_rolls(&b, x_sun)?;
+        let radii = radii(&b, p, x_sun, mesh.k_y)?;
+        let layout = planet_layout(&b, p, aw, mesh.k_y)?;
+        let rap = layout.rap;
+        let (rar, ring_tip_enlargement_m) = ring_tip(&b, &mesh, radii.rbr, form.1)?;
+        let tips = tips(&b, x_sun, &radii, rap, rar)?;
+        let sun_planet = sun_planet_path(&b, &mesh, &radii, rap, form)?;
+        let ring_planet = ring_planet_path(&b, &mesh, &radii, rap, rar)?;
+        check_contact_ratios(&sun_planet, &ring_planet, layout.tip_reduction_m)?;
+        check_trochoid(&b, aw, &radii, (rap, rar), form.1, &tips)?;
+        let (sun_mesh_phase, ring_mesh_phase, assemblable) =
+            mesh_phases(&layout.angles_rad, b.zs, b.zr);
+        let [sun, planet, ring] = gear_bodies(
+            &b,
+            p,
+            &BodyInputs {
+                x_sun,
+                radii: &radii,
+                rap,
+                rar,
+                form_rolls: form,
+                tips: &tips,
+            },
         );
 
         Ok(StageGeometry {
             params: p.clone(),
-            module_m: m,
-            pressure_angle_rad: alpha,
-            face_width_m: b,
+            module_m: b.m,
+            pressure_angle_rad: b.alpha,
+            face_width_m: p.face_width_m,
             youngs_modulus_pa: p.youngs_modulus_pa,
             poisson_ratio: p.poisson_ratio,
             x_sun,
             centre_distance_m: aw,
-            tip_shortening_coefficient: k_y,
-            planet_tip_reduction_m,
+            tip_shortening_coefficient: mesh.k_y,
+            planet_tip_reduction_m: layout.tip_reduction_m,
             ring_tip_enlargement_m,
-            base_pitch_m: p_b,
+            base_pitch_m: base_pitch(&b),
             sun,
             planet,
             ring,
             sun_planet,
             ring_planet,
             n_planets: p.n_planets,
-            planet_angles_rad,
+            planet_angles_rad: layout.angles_rad,
             assemblable,
             sun_mesh_phase,
             ring_mesh_phase,
-            min_planet_tip_gap_m,
+            min_planet_tip_gap_m: layout.min_tip_gap_m,
         })
     }
 
