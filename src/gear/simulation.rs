@@ -357,32 +357,29 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
     let input_dof = model.input_dof();
     let h_out = 1.0 / settings.sample_rate_hz;
 
-    // With the anti-alias filter, at least `FILTER_WARM_UP_SAMPLES` are simulated before the
-    // record starts, so its first row is already filtered (the filter starts from rest at the
-    // first state and needs a few group delays to follow the angle ramps).
-    let mut settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
-    if settings.anti_alias {
-        settle_samples = settle_samples.max(FILTER_WARM_UP_SAMPLES);
-    }
-    let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
-    let total_samples = settle_samples + record_samples;
-
-    let mut a1 = vec![0.0; n];
-    let mut a2 = vec![0.0; n];
-    let mut a3 = vec![0.0; n];
-    let mut a4 = vec![0.0; n];
-    let mut qt = vec![0.0; n];
-    let mut vt = vec![0.0; n];
-    let mut v2 = vec![0.0; n];
-    let mut v3 = vec![0.0; n];
-    let mut meshes = vec![MeshState::default(); nm];
-    let mut scratch = vec![MeshState::default(); nm];
-    let report_every = (total_samples / 200).max(1);
+    let SampleCounts {
+        settle_samples,
+        record_samples,
+        total_samples,
+        report_every,
+    } = sample_counts(settings);
+    let Stages {
+        mut a1,
+        mut a2,
+        mut a3,
+        mut a4,
+        mut qt,
+        mut vt,
+        mut v2,
+        mut v3,
+        mut meshes,
+        mut scratch,
+    } = Stages::new(n, nm);
 
     // The recorded signals pass the anti-alias filter at the internal rate (every
     // sub-interval boundary); the stiffnesses are instantaneous values and are not filtered.
     let np = model.planets();
-    let channels = 4 + np + 2 * nm + 3;
+    let channels = record_channels(np, nm);
     let internal_rate = settings.sample_rate_hz * choice.substeps as f64;
     let mut filter = settings.anti_alias.then(|| {
         super::anti_alias::AntiAlias::new(
@@ -395,23 +392,7 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
     let mut qf = q.clone();
     let mut vf = v.clone();
     let mut mf = meshes.clone();
-    let gather = |record: &mut [f64], q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions| {
-        record[0] = q[dof::SUN + 2];
-        record[1] = q[dof::CARRIER + 2];
-        record[2] = v[dof::SUN + 2];
-        record[3] = v[dof::CARRIER + 2];
-        for p in 0..np {
-            record[4 + p] = v[dof::PLANETS + 3 * p + 2];
-        }
-        for (i, mesh) in m.iter().enumerate() {
-            record[4 + np + 2 * i] = mesh.force_n;
-            record[4 + np + 2 * i + 1] = mesh.deflection_m;
-        }
-        let k = 4 + np + 2 * m.len();
-        record[k] = r.ring_acceleration_m_s2[0];
-        record[k + 1] = r.ring_acceleration_m_s2[1];
-        record[k + 2] = r.sun_torque_n_m;
-    };
+    let gather = record_gatherer(np);
     let sub_h = 1.0 / internal_rate;
 
     // With the anti-alias filter, each internal sub-interval contributes the *average* of
@@ -430,32 +411,13 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
         if sample >= settle_samples && sample - settle_samples < record_samples {
             let t = (sample - settle_samples) as f64 / settings.sample_rate_hz;
             let view = if filter.is_some() {
-                // Filtered copies of the recorded quantities.
-                qf.copy_from_slice(&q);
-                vf.copy_from_slice(&v);
-                mf.copy_from_slice(&meshes);
-                qf[dof::SUN + 2] = record[0];
-                qf[dof::CARRIER + 2] = record[1];
-                vf[dof::SUN + 2] = record[2];
-                vf[dof::CARRIER + 2] = record[3];
-                for p in 0..np {
-                    vf[dof::PLANETS + 3 * p + 2] = record[4 + p];
-                }
-                for (i, mesh) in mf.iter_mut().enumerate() {
-                    mesh.force_n = record[4 + np + 2 * i];
-                    mesh.deflection_m = record[4 + np + 2 * i + 1];
-                }
-                let k = 4 + np + 2 * nm;
-                SampleView {
-                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
-                    q: &qf,
-                    v: &vf,
-                    meshes: &mf,
-                    reactions: Reactions {
-                        ring_acceleration_m_s2: [record[k], record[k + 1]],
-                        sun_torque_n_m: record[k + 2],
-                    },
-                }
+                filtered_view(
+                    &record,
+                    np,
+                    (&q, &v, &meshes),
+                    (&mut qf, &mut vf, &mut mf),
+                    drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
+                )
             } else {
                 SampleView {
                     drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
@@ -471,15 +433,7 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
             break;
         }
         if sample % report_every == 0 {
-            if progress.cancelled() {
-                return Err(SimulationError::Cancelled);
-            }
-            let phase = if sample < settle_samples {
-                "settling"
-            } else {
-                "integrating"
-            };
-            progress.report(sample as f64 / total_samples as f64, phase);
+            report_progress(progress, sample, settle_samples, total_samples)?;
         }
         // Advance one output interval: `substeps` sub-intervals of the internal grid, each in
         // steps that end just short of every mesh stiffness jump (module docs).
@@ -561,6 +515,158 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
     }
     progress.report(1.0, "done");
     Ok(choice)
+}
+
+/// How many output samples a run simulates.
+#[derive(Debug, Clone, Copy)]
+struct SampleCounts {
+    /// Samples simulated before the record starts.
+    settle_samples: u64,
+    /// Samples recorded.
+    record_samples: u64,
+    /// Both.
+    total_samples: u64,
+    /// Samples between progress reports (about 200 reports per run).
+    report_every: u64,
+}
+
+/// The settling and recorded sample counts of a run. With the anti-alias filter, at least
+/// [`FILTER_WARM_UP_SAMPLES`] are simulated before the record starts, so its first row is
+/// already filtered (the filter starts from rest at the first state and needs a few group
+/// delays to follow the angle ramps).
+fn sample_counts(settings: &RunSettings) -> SampleCounts {
+    let mut settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
+    if settings.anti_alias {
+        settle_samples = settle_samples.max(FILTER_WARM_UP_SAMPLES);
+    }
+    let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
+    let total_samples = settle_samples + record_samples;
+    SampleCounts {
+        settle_samples,
+        record_samples,
+        total_samples,
+        report_every: (total_samples / 200).max(1),
+    }
+}
+
+/// The Runge-Kutta stages' work vectors (accelerations, intermediate states) and the mesh
+/// states, allocated once per run for `n` degrees of freedom and `nm` meshes.
+struct Stages {
+    a1: Vec<f64>,
+    a2: Vec<f64>,
+    a3: Vec<f64>,
+    a4: Vec<f64>,
+    qt: Vec<f64>,
+    vt: Vec<f64>,
+    v2: Vec<f64>,
+    v3: Vec<f64>,
+    meshes: Vec<MeshState>,
+    scratch: Vec<MeshState>,
+}
+
+impl Stages {
+    fn new(n: usize, nm: usize) -> Stages {
+        Stages {
+            a1: vec![0.0; n],
+            a2: vec![0.0; n],
+            a3: vec![0.0; n],
+            a4: vec![0.0; n],
+            qt: vec![0.0; n],
+            vt: vec![0.0; n],
+            v2: vec![0.0; n],
+            v3: vec![0.0; n],
+            meshes: vec![MeshState::default(); nm],
+            scratch: vec![MeshState::default(); nm],
+        }
+    }
+}
+
+/// Length of a record vector: sun and carrier angle and speed, each planet's spin speed,
+/// force and deflection of each of the `nm` meshes, the housing acceleration (x, y) and the
+/// sun torque.
+fn record_channels(np: usize, nm: usize) -> usize {
+    4 + np + 2 * nm + 3
+}
+
+/// The function that writes the recorded quantities of a state into a record vector, in the
+/// order of [`record_channels`], for `np` planets.
+fn record_gatherer(
+    np: usize,
+) -> impl Fn(&mut [f64], &[f64], &[f64], &[MeshState], &Reactions) + Copy {
+    move |record: &mut [f64], q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions| {
+        record[0] = q[dof::SUN + 2];
+        record[1] = q[dof::CARRIER + 2];
+        record[2] = v[dof::SUN + 2];
+        record[3] = v[dof::CARRIER + 2];
+        for p in 0..np {
+            record[4 + p] = v[dof::PLANETS + 3 * p + 2];
+        }
+        for (i, mesh) in m.iter().enumerate() {
+            record[4 + np + 2 * i] = mesh.force_n;
+            record[4 + np + 2 * i + 1] = mesh.deflection_m;
+        }
+        let k = 4 + np + 2 * m.len();
+        record[k] = r.ring_acceleration_m_s2[0];
+        record[k + 1] = r.ring_acceleration_m_s2[1];
+        record[k + 2] = r.sun_torque_n_m;
+    }
+}
+
+/// The sample a sink sees with the anti-alias filter: copies of the state (`q`, `v`, mesh
+/// states) in which every recorded quantity is replaced by its filtered value from `record`
+/// (laid out as [`record_gatherer`] writes it).
+fn filtered_view<'a>(
+    record: &[f64],
+    np: usize,
+    (q, v, meshes): (&[f64], &[f64], &[MeshState]),
+    (qf, vf, mf): (&'a mut [f64], &'a mut [f64], &'a mut [MeshState]),
+    drive: &'a [f64],
+) -> SampleView<'a> {
+    qf.copy_from_slice(q);
+    vf.copy_from_slice(v);
+    mf.copy_from_slice(meshes);
+    qf[dof::SUN + 2] = record[0];
+    qf[dof::CARRIER + 2] = record[1];
+    vf[dof::SUN + 2] = record[2];
+    vf[dof::CARRIER + 2] = record[3];
+    for p in 0..np {
+        vf[dof::PLANETS + 3 * p + 2] = record[4 + p];
+    }
+    for (i, mesh) in mf.iter_mut().enumerate() {
+        mesh.force_n = record[4 + np + 2 * i];
+        mesh.deflection_m = record[4 + np + 2 * i + 1];
+    }
+    let k = 4 + np + 2 * mf.len();
+    SampleView {
+        drive,
+        q: qf,
+        v: vf,
+        meshes: mf,
+        reactions: Reactions {
+            ring_acceleration_m_s2: [record[k], record[k + 1]],
+            sun_torque_n_m: record[k + 2],
+        },
+    }
+}
+
+/// Reports a run's progress at `sample` (settling, then integrating), or stops it when it
+/// was cancelled.
+fn report_progress(
+    progress: &dyn Progress,
+    sample: u64,
+    settle_samples: u64,
+    total_samples: u64,
+) -> Result<(), SimulationError> {
+    if progress.cancelled() {
+        return Err(SimulationError::Cancelled);
+    }
+    let phase = if sample < settle_samples {
+        "settling"
+    } else {
+        "integrating"
+    };
+    progress.report(sample as f64 / total_samples as f64, phase);
+    Ok(())
 }
 
 /// Writes the recorded quantities of a state into a record vector.
