@@ -19,7 +19,7 @@ use crate::diagnostics::mesh_period::{
 };
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
 use crate::diagnostics::period::{estimate_period, PeriodError, PeriodEstimate};
-use crate::diagnostics::residual::{decompose, is_integer_order, OrderFilter};
+use crate::diagnostics::residual::{decompose, is_integer_order, Decomposition, OrderFilter};
 use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
@@ -86,7 +86,16 @@ struct Angle {
     period: Option<PeriodEstimate>,
 }
 
-/// Analyses every signal channel of one file.
+/// The CSV reading options of an analysis.
+fn read_options(opts: &AnalysisOptions) -> ReadOptions {
+    ReadOptions {
+        delimiter: opts.delimiter as u8,
+        ..ReadOptions::default()
+    }
+}
+
+/// Analyses every signal channel of one file: reads the columns the options name, then
+/// [`analyze_table`].
 pub fn analyze_file(
     path: &Path,
     label: &str,
@@ -95,10 +104,7 @@ pub fn analyze_file(
     outputs: Outputs,
     progress: &dyn Progress,
 ) -> Result<Vec<ChannelResult>, AnalysisError> {
-    let read = ReadOptions {
-        delimiter: opts.delimiter as u8,
-        ..ReadOptions::default()
-    };
+    let read = read_options(opts);
     let mut select: Vec<&str> = opts.signal.iter().map(String::as_str).collect();
     if let Some(t) = &opts.time {
         select.push(t);
@@ -108,8 +114,25 @@ pub fn analyze_file(
     }
     progress.report(0.0, "reading CSV");
     let cancel = || progress.cancelled();
-    let mut table =
-        ingest::read_columns(path, label, &select, &read, &cancel).map_err(map_ingest)?;
+    let table = ingest::read_columns(path, label, &select, &read, &cancel).map_err(map_ingest)?;
+    analyze_table(table, opts, source, outputs, progress)
+}
+
+/// Analyses every signal channel of a record whose columns are already in memory (as
+/// [`analyze_file`] reads them from a file, or as a simulation holds them): the shaft angle,
+/// the angular-synchronous average over the target shaft, then [`analyze_channel`] per signal.
+/// `table.file` names the record in errors and reports.
+pub fn analyze_table(
+    mut table: ColumnTable,
+    opts: &AnalysisOptions,
+    source: &AngleSource,
+    outputs: Outputs,
+    progress: &dyn Progress,
+) -> Result<Vec<ChannelResult>, AnalysisError> {
+    let read = read_options(opts);
+    let cancel = || progress.cancelled();
+    let label = table.file.clone();
+    let label = label.as_str();
     let time_base = match &opts.time {
         Some(t) => Some(ingest::uniform_time(&table, t)?),
         None => opts.fs.map(|fs| TimeBase {
@@ -143,19 +166,30 @@ pub fn analyze_file(
             other => AnalysisError::data(label, None, other.to_string()),
         })?;
     progress.report(0.8, "indicators and spectra");
+    let record = RecordContext {
+        file: label,
+        avg: &avg,
+        angle: &angle,
+        opts,
+        fs,
+        time_base,
+        rows,
+        outputs,
+    };
     let mut results = Vec::with_capacity(channels.len());
     for (k, (name, raw)) in channels.iter().enumerate() {
         if progress.cancelled() {
             return Err(AnalysisError::Cancelled);
         }
-        results.push(analyze_channel(
-            label, name, raw, &avg, k, &angle, opts, fs, time_base, rows, outputs,
-        )?);
+        results.push(analyze_channel(&record, name, raw, k)?);
     }
     progress.report(1.0, "done");
     Ok(results)
 }
 
+/// The shaft angle of a record, by where it comes from: an encoder column of the record
+/// ([`angle_from_column`]), a separate encoder file ([`angle_from_file`]), or a period
+/// estimated from the signal around a nominal one ([`angle_from_period`]).
 fn build_angle(
     table: &mut ColumnTable,
     source: &AngleSource,
@@ -165,37 +199,10 @@ fn build_angle(
     read: &ReadOptions,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Result<Angle, AnalysisError> {
-    let rows = table.rows;
     let ppr = opts.ppr.unwrap_or(1);
     match source {
         AngleSource::Column { column, kind } => {
-            let values = table
-                .column(column)
-                .map(|c| c.values.as_slice())
-                .unwrap_or(&[]);
-            let input = match kind {
-                EncoderKind::Pulses => EncoderInput::PulseWaveform {
-                    samples: values,
-                    ppr,
-                },
-                EncoderKind::Angle => EncoderInput::AngleSamples(values),
-                EncoderKind::Speed => EncoderInput::SpeedSamples {
-                    speed_hz: values,
-                    fs: time_base.map_or(0.0, |t| t.fs_hz()),
-                },
-                EncoderKind::PulseTimes => {
-                    return Err(AnalysisError::Options {
-                        field: "encoder_kind",
-                        message: "pulse-times needs an encoder_file".into(),
-                    })
-                }
-            };
-            let track = angle_track(input, rows).map_err(|e| encoder_error(e, table, column))?;
-            Ok(Angle {
-                track,
-                source: kind.name(),
-                period: None,
-            })
+            angle_from_column(table, column, *kind, ppr, time_base)
         }
         AngleSource::File {
             path,
@@ -203,154 +210,253 @@ fn build_angle(
             time,
             kind,
         } => {
-            let tb = time_base.ok_or_else(|| AnalysisError::Options {
-                field: "encoder_file",
-                message: "needs the signal's time column or fs".into(),
-            })?;
-            let mut select = vec![column.as_str()];
-            if let Some(t) = time {
-                select.push(t);
-            }
-            let enc = ingest::read_columns(Path::new(path), path, &select, read, cancel)
-                .map_err(map_ingest)?;
-            let to_samples = |t: f64| (t - tb.t0_s) / tb.dt_s;
-            let values = enc
-                .column(column)
-                .map(|c| c.values.as_slice())
-                .unwrap_or(&[]);
-            let times: Vec<f64> = match time {
-                Some(t) => enc
-                    .column(t)
-                    .map(|c| c.values.iter().map(|&v| to_samples(v)).collect())
-                    .unwrap_or_default(),
-                None => values.iter().map(|&v| to_samples(v)).collect(),
+            let file = EncoderFile {
+                path,
+                column,
+                time: time.as_deref(),
+                kind: *kind,
             };
-            let time_column = time.as_deref().unwrap_or(column);
-            let track = match kind {
-                EncoderKind::PulseTimes => {
-                    angle_track(EncoderInput::PulseTimes { times: &times, ppr }, rows)
-                        .map_err(|e| encoder_error(e, &enc, column))?
-                }
-                EncoderKind::Angle => angle_track(
-                    EncoderInput::AngleKnots {
-                        times: &times,
-                        angle: values,
-                    },
-                    rows,
-                )
-                .map_err(|e| encoder_error(e, &enc, time_column))?,
-                EncoderKind::Speed => {
-                    let mut angle = Vec::with_capacity(values.len());
-                    let mut acc = 0.0;
-                    for i in 0..values.len() {
-                        if values[i].is_nan() || values[i] < 0.0 {
-                            return Err(encoder_error(
-                                EncoderError::NegativeSpeed {
-                                    index: i,
-                                    value: values[i],
-                                },
-                                &enc,
-                                column,
-                            ));
-                        }
-                        if i > 0 {
-                            acc += std::f64::consts::TAU
-                                * 0.5
-                                * (values[i - 1] + values[i])
-                                * (times[i] - times[i - 1])
-                                * tb.dt_s;
-                        }
-                        angle.push(acc);
-                    }
-                    angle_track(
-                        EncoderInput::AngleKnots {
-                            times: &times,
-                            angle: &angle,
-                        },
-                        rows,
-                    )
-                    .map_err(|e| encoder_error(e, &enc, time_column))?
-                }
-                EncoderKind::Pulses => {
-                    let edges =
-                        detect_rising_edges(values).map_err(|e| encoder_error(e, &enc, column))?;
-                    if times.len() < 2 {
-                        let e = EncoderError::TooFewEdges {
-                            found: 0,
-                            needed: 4,
-                        };
-                        return Err(encoder_error(e, &enc, column));
-                    }
-                    let pulse_times: Vec<f64> = edges
-                        .iter()
-                        .map(|&e| {
-                            let i = (e.floor() as usize).min(times.len().saturating_sub(2));
-                            let f = e - i as f64;
-                            times[i] + f * (times[i + 1] - times[i])
-                        })
-                        .collect();
-                    let mut t = angle_track(
-                        EncoderInput::PulseTimes {
-                            times: &pulse_times,
-                            ppr,
-                        },
-                        rows,
-                    )
-                    .map_err(|e| encoder_error(e, &enc, column))?;
-                    t.pulses = edges.len();
-                    t
-                }
-            };
-            Ok(Angle {
-                track,
-                source: kind.name(),
-                period: None,
-            })
+            angle_from_file(&file, table.rows, ppr, time_base, read, cancel)
         }
         AngleSource::Nominal {
             period_samples,
             shaft_hz,
-        } => {
-            let fs = time_base.map(|t| t.fs_hz());
-            let nominal = match (period_samples, shaft_hz, fs) {
-                (Some(p), _, _) => *p,
-                (None, Some(f), Some(fs)) => fs / f,
-                _ => {
-                    return Err(AnalysisError::Options {
-                        field: "shaft_hz",
-                        message: "needs a time column or fs".into(),
-                    })
-                }
-            };
-            if nominal < 8.0 {
-                let hint = match (shaft_hz, fs) {
-                    (Some(f), Some(fs)) => format!(
-                        " (shaft_hz {f} Hz at a sample rate of {fs} Hz; is the time column in seconds?)"
-                    ),
-                    _ => String::new(),
-                };
-                return Err(AnalysisError::Options {
-                    field: if shaft_hz.is_some() { "shaft_hz" } else { "period_samples" },
-                    message: format!(
-                        "one revolution would last {nominal:.2} samples, too few for an average{hint}"
-                    ),
-                });
-            }
-            let (est, warning) = nominal_period(channels, nominal, opts, &table.file)?;
-            let mut track = angle_track(EncoderInput::Period(est.period_samples), rows)
-                .map_err(|e| AnalysisError::data(&table.file, None, e.to_string()))?;
-            track.warnings.extend(warning);
-            Ok(Angle {
-                track,
-                source: if opts.period_tolerance > 0.0 {
-                    "period-estimated"
-                } else {
-                    "period-nominal"
-                },
-                period: Some(est),
+        } => angle_from_period(table, *period_samples, *shaft_hz, opts, time_base, channels),
+    }
+}
+
+/// The angle from an encoder column of the record itself: pulses, angle or speed samples.
+fn angle_from_column(
+    table: &ColumnTable,
+    column: &str,
+    kind: EncoderKind,
+    ppr: u32,
+    time_base: Option<TimeBase>,
+) -> Result<Angle, AnalysisError> {
+    let values = table
+        .column(column)
+        .map(|c| c.values.as_slice())
+        .unwrap_or(&[]);
+    let input = match kind {
+        EncoderKind::Pulses => EncoderInput::PulseWaveform {
+            samples: values,
+            ppr,
+        },
+        EncoderKind::Angle => EncoderInput::AngleSamples(values),
+        EncoderKind::Speed => EncoderInput::SpeedSamples {
+            speed_hz: values,
+            fs: time_base.map_or(0.0, |t| t.fs_hz()),
+        },
+        EncoderKind::PulseTimes => {
+            return Err(AnalysisError::Options {
+                field: "encoder_kind",
+                message: "pulse-times needs an encoder_file".into(),
             })
         }
+    };
+    let track = angle_track(input, table.rows).map_err(|e| encoder_error(e, table, column))?;
+    Ok(Angle {
+        track,
+        source: kind.name(),
+        period: None,
+    })
+}
+
+/// A separate encoder file: its path, its value column, its optional time column.
+struct EncoderFile<'a> {
+    path: &'a str,
+    column: &'a str,
+    time: Option<&'a str>,
+    kind: EncoderKind,
+}
+
+/// The angle from a separate encoder file, its times mapped onto the record's sample index
+/// by the record's time base: pulse times, angle knots, speed knots (integrated by the
+/// trapezoidal rule) or a pulse waveform (its rising edges interpolated in time).
+fn angle_from_file(
+    file: &EncoderFile,
+    rows: usize,
+    ppr: u32,
+    time_base: Option<TimeBase>,
+    read: &ReadOptions,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Result<Angle, AnalysisError> {
+    let EncoderFile {
+        path,
+        column,
+        time,
+        kind,
+    } = *file;
+    let tb = time_base.ok_or_else(|| AnalysisError::Options {
+        field: "encoder_file",
+        message: "needs the signal's time column or fs".into(),
+    })?;
+    let mut select = vec![column];
+    if let Some(t) = time {
+        select.push(t);
     }
+    let enc =
+        ingest::read_columns(Path::new(path), path, &select, read, cancel).map_err(map_ingest)?;
+    let to_samples = |t: f64| (t - tb.t0_s) / tb.dt_s;
+    let values = enc
+        .column(column)
+        .map(|c| c.values.as_slice())
+        .unwrap_or(&[]);
+    let times: Vec<f64> = match time {
+        Some(t) => enc
+            .column(t)
+            .map(|c| c.values.iter().map(|&v| to_samples(v)).collect())
+            .unwrap_or_default(),
+        None => values.iter().map(|&v| to_samples(v)).collect(),
+    };
+    let time_column = time.unwrap_or(column);
+    let track = match kind {
+        EncoderKind::PulseTimes => {
+            angle_track(EncoderInput::PulseTimes { times: &times, ppr }, rows)
+                .map_err(|e| encoder_error(e, &enc, column))?
+        }
+        EncoderKind::Angle => angle_track(
+            EncoderInput::AngleKnots {
+                times: &times,
+                angle: values,
+            },
+            rows,
+        )
+        .map_err(|e| encoder_error(e, &enc, time_column))?,
+        EncoderKind::Speed => {
+            let angle = integrated_speed(values, &times, tb.dt_s)
+                .map_err(|e| encoder_error(e, &enc, column))?;
+            angle_track(
+                EncoderInput::AngleKnots {
+                    times: &times,
+                    angle: &angle,
+                },
+                rows,
+            )
+            .map_err(|e| encoder_error(e, &enc, time_column))?
+        }
+        EncoderKind::Pulses => pulse_waveform_track(values, &times, ppr, rows)
+            .map_err(|e| encoder_error(e, &enc, column))?,
+    };
+    Ok(Angle {
+        track,
+        source: kind.name(),
+        period: None,
+    })
+}
+
+/// The angle (rad) at each knot of a speed signal (Hz) given at `times` (in record samples
+/// of `dt_s` seconds): 2π times the trapezoidal integral of the speed, 0 at the first knot.
+/// A negative or NaN speed is an error at its index.
+fn integrated_speed(values: &[f64], times: &[f64], dt_s: f64) -> Result<Vec<f64>, EncoderError> {
+    let mut angle = Vec::with_capacity(values.len());
+    let mut acc = 0.0;
+    for i in 0..values.len() {
+        if values[i].is_nan() || values[i] < 0.0 {
+            return Err(EncoderError::NegativeSpeed {
+                index: i,
+                value: values[i],
+            });
+        }
+        if i > 0 {
+            acc += std::f64::consts::TAU
+                * 0.5
+                * (values[i - 1] + values[i])
+                * (times[i] - times[i - 1])
+                * dt_s;
+        }
+        angle.push(acc);
+    }
+    Ok(angle)
+}
+
+/// The angle track of a pulse waveform sampled at `times` (record samples): its rising edges,
+/// each placed at the time interpolated between its two neighbouring samples.
+fn pulse_waveform_track(
+    values: &[f64],
+    times: &[f64],
+    ppr: u32,
+    rows: usize,
+) -> Result<AngleTrack, EncoderError> {
+    let edges = detect_rising_edges(values)?;
+    if times.len() < 2 {
+        return Err(EncoderError::TooFewEdges {
+            found: 0,
+            needed: 4,
+        });
+    }
+    let pulse_times: Vec<f64> = edges
+        .iter()
+        .map(|&e| {
+            let i = (e.floor() as usize).min(times.len().saturating_sub(2));
+            let f = e - i as f64;
+            times[i] + f * (times[i + 1] - times[i])
+        })
+        .collect();
+    let mut t = angle_track(
+        EncoderInput::PulseTimes {
+            times: &pulse_times,
+            ppr,
+        },
+        rows,
+    )?;
+    t.pulses = edges.len();
+    Ok(t)
+}
+
+/// The angle of a record without an encoder: a constant period, the nominal one (given in
+/// samples, or from `shaft_hz` and the sample rate) refined on the signal by
+/// [`nominal_period`] unless the tolerance is 0.
+fn angle_from_period(
+    table: &ColumnTable,
+    period_samples: Option<f64>,
+    shaft_hz: Option<f64>,
+    opts: &AnalysisOptions,
+    time_base: Option<TimeBase>,
+    channels: &[&[f64]],
+) -> Result<Angle, AnalysisError> {
+    let fs = time_base.map(|t| t.fs_hz());
+    let nominal = match (period_samples, shaft_hz, fs) {
+        (Some(p), _, _) => p,
+        (None, Some(f), Some(fs)) => fs / f,
+        _ => {
+            return Err(AnalysisError::Options {
+                field: "shaft_hz",
+                message: "needs a time column or fs".into(),
+            })
+        }
+    };
+    if nominal < 8.0 {
+        let hint = match (shaft_hz, fs) {
+            (Some(f), Some(fs)) => format!(
+                " (shaft_hz {f} Hz at a sample rate of {fs} Hz; is the time column in seconds?)"
+            ),
+            _ => String::new(),
+        };
+        return Err(AnalysisError::Options {
+            field: if shaft_hz.is_some() {
+                "shaft_hz"
+            } else {
+                "period_samples"
+            },
+            message: format!(
+                "one revolution would last {nominal:.2} samples, too few for an average{hint}"
+            ),
+        });
+    }
+    let (est, warning) = nominal_period(channels, nominal, opts, &table.file)?;
+    let mut track = angle_track(EncoderInput::Period(est.period_samples), table.rows)
+        .map_err(|e| AnalysisError::data(&table.file, None, e.to_string()))?;
+    track.warnings.extend(warning);
+    Ok(Angle {
+        track,
+        source: if opts.period_tolerance > 0.0 {
+            "period-estimated"
+        } else {
+            "period-nominal"
+        },
+        period: Some(est),
+    })
 }
 
 /// The encoder-shaft period of a record without an encoder, by `opts.period_method`, and a
@@ -442,20 +548,31 @@ fn speed_drift_warning(channels: &[&[f64]], mesh: f64, sideband_spacing: f64) ->
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn analyze_channel(
-    file: &str,
-    name: &str,
-    raw: &[f64],
-    avg: &SynchronousAverage,
-    k: usize,
-    angle: &Angle,
-    opts: &AnalysisOptions,
+/// What every channel of one record shares: its name, the synchronous average of all its
+/// channels, the angle it was formed on, the options, the time base and the outputs asked for.
+struct RecordContext<'a> {
+    file: &'a str,
+    avg: &'a SynchronousAverage,
+    angle: &'a Angle,
+    opts: &'a AnalysisOptions,
     fs: Option<f64>,
     time_base: Option<TimeBase>,
     rows: usize,
     outputs: Outputs,
+}
+
+/// One channel's report: the average split into regular, residual and difference signals,
+/// the indicators (eq 13 and the others of `record_indicators`), warnings, labelled peaks of
+/// the amplitude and order spectra, and the optional spectra and waveforms. The average is
+/// also "resampled in time domain with the mean value of the motor speed" (the waveforms'
+/// `time_s` axis, k/(N f_target)).
+fn analyze_channel(
+    c: &RecordContext,
+    name: &str,
+    raw: &[f64],
+    k: usize,
 ) -> Result<ChannelResult, AnalysisError> {
+    let (file, avg, opts) = (c.file, c.avg, c.opts);
     let average = &avg.averages[k];
     let mesh_order = opts.mesh_order_value();
     let filter = OrderFilter {
@@ -467,21 +584,9 @@ fn analyze_channel(
     let dec = decompose(average, &filter)
         .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
     let (indicators, residual) = record_indicators(raw, average, &dec);
-    let mut warnings = angle.track.warnings.clone();
-    if !dec.mesh_order_is_integer {
-        warnings.push(format!(
-            "the mesh order {mesh_order:.4} is not an integer order of the {} shaft: the mesh is not synchronous with it and its leakage was removed from the neighbouring orders; average over the carrier or a planet for a synchronous mesh",
-            opts.target_shaft()
-        ));
-    }
-    warnings.extend(opts.machine_warning());
-    for key in INDICATOR_KEYS.iter().filter(|k| **k != "na4") {
-        if indicators.get(key).is_none() {
-            warnings.push(format!("{key} is undefined for this record: its denominator is zero (no variance or no mesh content)"));
-        }
-    }
+    let warnings = channel_warnings(c, &dec, &indicators, mesh_order);
     let ratio = opts.ratio();
-    let target_hz = fs.map(|fs| fs / avg.mean_period_samples);
+    let target_hz = c.fs.map(|fs| fs / avg.mean_period_samples);
     let encoder_hz = target_hz.map(|f| f / ratio);
     let stage = opts.stage();
     let sun_hz = encoder_hz.map(|f| stage.sun_hz_from(opts.encoder_shaft.shaft(), f));
@@ -489,106 +594,17 @@ fn analyze_channel(
     // Spectra and peaks.
     let order_spec = order_spectrum(average)
         .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
-    let mut peaks = Vec::new();
-    let mut hz_spectra = None;
-    if let Some(fs) = fs {
-        let n = raw.len();
-        let amp = amplitude_spectrum(
-            raw,
-            fs,
-            opts.spectrum_segment
-                .unwrap_or(DEFAULT_SPECTRUM_SEGMENT)
-                .min(n),
-        )
-        .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
-        let mut found = find_peaks(
-            &amp,
-            PeakWindow::Hann,
-            opts.peaks,
-            3.0 * amp.bin_width,
-            PEAK_PROMINENCE_DB,
-        );
-        if let Some(sun) = sun_hz {
-            let gear = gear_frequencies(&stage, sun);
-            let motor = opts.supply_hz.and_then(|f1| {
-                motor_frequencies(
-                    &MotorSpec {
-                        supply_hz: f1,
-                        poles: opts.poles,
-                        rotor_bars: opts.rotor_bars,
-                    },
-                    sun,
-                )
-                .ok()
-            });
-            let candidates = label_candidates(&gear, motor.as_ref(), fs / 2.0);
-            label_peaks(&mut found, &candidates, 1.5 * amp.bin_width);
-        }
-        peaks.extend(found.iter().map(|p| {
-            peak_report(
-                "amplitude",
-                p,
-                Some(p.frequency),
-                target_hz.map(|t| p.frequency / t),
-            )
-        }));
-        if outputs.spectra {
-            let psd = welch_psd(
-                raw,
-                fs,
-                opts.welch_segment.unwrap_or(DEFAULT_WELCH_SEGMENT).min(n),
-            )
-            .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
-            hz_spectra = Some((amp, psd));
-        }
-    }
-    let mut order_peaks = find_peaks(
-        &order_spec,
-        PeakWindow::Rectangular,
-        opts.peaks,
-        0.5,
-        PEAK_PROMINENCE_DB,
-    );
-    label_peaks(
-        &mut order_peaks,
-        &order_candidates(mesh_order, avg.samples_per_rev / 2),
-        0.5,
-    );
-    peaks.extend(order_peaks.iter().map(|p| {
-        peak_report(
-            "order",
-            p,
-            target_hz.map(|t| p.frequency * t),
-            Some(p.frequency),
-        )
-    }));
-
-    let spectra = outputs.spectra.then(|| {
-        let fmax = opts.max_frequency_hz.unwrap_or(f64::INFINITY);
-        let crop = |s: &Spectrum| s.frequency.iter().take_while(|f| **f <= fmax).count();
-        SpectraReport {
-            amplitude: hz_spectra.as_ref().map(|(a, _)| HzSpectrum {
-                frequency_hz: a.frequency[..crop(a)].to_vec(),
-                amplitude: a.value[..crop(a)].to_vec(),
-                bin_width_hz: a.bin_width,
-                segment_len: a.segment_len,
-                segments: a.segments,
-            }),
-            psd: hz_spectra.as_ref().map(|(_, p)| PsdSpectrum {
-                frequency_hz: p.frequency[..crop(p)].to_vec(),
-                psd_per_hz: p.value[..crop(p)].to_vec(),
-                bin_width_hz: p.bin_width,
-                segment_len: p.segment_len,
-                segments: p.segments,
-            }),
-            order: OrderSpectrum {
-                order: order_spec.frequency.clone(),
-                amplitude: order_spec.value.clone(),
-            },
-        }
-    });
+    let (mut peaks, hz_spectra) = match c.fs {
+        Some(fs) => hz_peaks(c, name, raw, fs, target_hz, sun_hz)?,
+        None => (Vec::new(), None),
+    };
+    peaks.extend(order_peaks(c, &order_spec, mesh_order, target_hz));
+    let spectra = c
+        .outputs
+        .spectra
+        .then(|| spectra_report(opts, hz_spectra.as_ref(), &order_spec));
     let n = avg.samples_per_rev;
-    let waveforms = outputs.waveforms.then(|| Waveforms {
+    let waveforms = c.outputs.waveforms.then(|| Waveforms {
         angle_rad: (0..n)
             .map(|i| std::f64::consts::TAU * i as f64 / n as f64)
             .collect(),
@@ -598,45 +614,14 @@ fn analyze_channel(
         residual: dec.residual.clone(),
         regular: dec.regular.clone(),
     });
-    let t_of = |s: f64| time_base.map(|t| t.t0_s + s * t.dt_s);
     let report = RecordReport {
         file: file.to_string(),
         channel: name.to_string(),
         baseline: false,
-        samples: rows,
-        fs_hz: fs,
-        duration_s: fs.map(|f| rows as f64 / f),
-        asa: AsaReport {
-            target: opts.target_shaft().name().to_string(),
-            encoder_shaft: opts.encoder_shaft.shaft().name().to_string(),
-            source: angle.source.to_string(),
-            ratio,
-            revolutions: avg.revolutions,
-            samples_per_rev: avg.samples_per_rev,
-            mean_speed_hz: target_hz,
-            min_speed_hz: fs.map(|f| f / avg.max_period_samples),
-            max_speed_hz: fs.map(|f| f / avg.min_period_samples),
-            encoder_mean_speed_hz: encoder_hz,
-            mean_period_target_samples: avg.mean_period_samples,
-            period_samples: angle.period.as_ref().map(|p| p.period_samples),
-            period_nominal_samples: angle.period.as_ref().map(|p| p.nominal_samples),
-            period_correlation: angle.period.as_ref().map(|p| p.correlation),
-            period_method: angle
-                .period
-                .as_ref()
-                .filter(|_| angle.source == "period-estimated")
-                .map(|p| match p.mesh_period_samples {
-                    Some(_) => PeriodMethod::Mesh.name().to_string(),
-                    None => PeriodMethod::Autocorrelation.name().to_string(),
-                }),
-            period_mesh_samples: angle.period.as_ref().and_then(|p| p.mesh_period_samples),
-            pulses: (angle.track.pulses > 0).then_some(angle.track.pulses),
-            mesh_order,
-            mesh_order_is_integer: dec.mesh_order_is_integer,
-            regular_orders: dec.regular_orders.len(),
-            start_s: t_of(avg.start_sample),
-            end_s: t_of(avg.end_sample),
-        },
+        samples: c.rows,
+        fs_hz: c.fs,
+        duration_s: c.fs.map(|f| c.rows as f64 / f),
+        asa: asa_report(c, &dec, mesh_order, target_hz, encoder_hz),
         indicators: Indicators { ..indicators },
         iratio_percent: Keyed::default(),
         iratio_undefined: Keyed::default(),
@@ -646,6 +631,207 @@ fn analyze_channel(
         waveforms,
     };
     Ok(ChannelResult { report, residual })
+}
+
+/// A channel's warnings: the angle's, a mesh that is not synchronous with the target shaft,
+/// the machine left at the paper's values, and every indicator left undefined.
+fn channel_warnings(
+    c: &RecordContext,
+    dec: &Decomposition,
+    indicators: &Indicators,
+    mesh_order: f64,
+) -> Vec<String> {
+    let mut warnings = c.angle.track.warnings.clone();
+    if !dec.mesh_order_is_integer {
+        warnings.push(format!(
+            "the mesh order {mesh_order:.4} is not an integer order of the {} shaft: the mesh is not synchronous with it and its leakage was removed from the neighbouring orders; average over the carrier or a planet for a synchronous mesh",
+            c.opts.target_shaft()
+        ));
+    }
+    warnings.extend(c.opts.machine_warning());
+    for key in INDICATOR_KEYS.iter().filter(|k| **k != "na4") {
+        if indicators.get(key).is_none() {
+            warnings.push(format!("{key} is undefined for this record: its denominator is zero (no variance or no mesh content)"));
+        }
+    }
+    warnings
+}
+
+/// The amplitude spectrum's peaks of a raw channel sampled at `fs`, labelled with the
+/// stage's (eqs 8-9) and the motor's (eqs 10-12) characteristic frequencies when the sun's
+/// speed is known, and the amplitude spectrum and Welch PSD when spectra are asked for.
+fn hz_peaks(
+    c: &RecordContext,
+    name: &str,
+    raw: &[f64],
+    fs: f64,
+    target_hz: Option<f64>,
+    sun_hz: Option<f64>,
+) -> Result<(Vec<PeakReport>, Option<(Spectrum, Spectrum)>), AnalysisError> {
+    let (file, opts) = (c.file, c.opts);
+    let n = raw.len();
+    let amp = amplitude_spectrum(
+        raw,
+        fs,
+        opts.spectrum_segment
+            .unwrap_or(DEFAULT_SPECTRUM_SEGMENT)
+            .min(n),
+    )
+    .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
+    let mut found = find_peaks(
+        &amp,
+        PeakWindow::Hann,
+        opts.peaks,
+        3.0 * amp.bin_width,
+        PEAK_PROMINENCE_DB,
+    );
+    if let Some(sun) = sun_hz {
+        let gear = gear_frequencies(&opts.stage(), sun);
+        let motor = opts.supply_hz.and_then(|f1| {
+            motor_frequencies(
+                &MotorSpec {
+                    supply_hz: f1,
+                    poles: opts.poles,
+                    rotor_bars: opts.rotor_bars,
+                },
+                sun,
+            )
+            .ok()
+        });
+        let candidates = label_candidates(&gear, motor.as_ref(), fs / 2.0);
+        label_peaks(&mut found, &candidates, 1.5 * amp.bin_width);
+    }
+    let peaks = found
+        .iter()
+        .map(|p| {
+            peak_report(
+                "amplitude",
+                p,
+                Some(p.frequency),
+                target_hz.map(|t| p.frequency / t),
+            )
+        })
+        .collect();
+    let mut hz_spectra = None;
+    if c.outputs.spectra {
+        let psd = welch_psd(
+            raw,
+            fs,
+            opts.welch_segment.unwrap_or(DEFAULT_WELCH_SEGMENT).min(n),
+        )
+        .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
+        hz_spectra = Some((amp, psd));
+    }
+    Ok((peaks, hz_spectra))
+}
+
+/// The order spectrum's peaks, labelled with the mesh harmonics, shaft orders and sidebands
+/// of [`order_candidates`] up to the average's Nyquist order.
+fn order_peaks(
+    c: &RecordContext,
+    order_spec: &Spectrum,
+    mesh_order: f64,
+    target_hz: Option<f64>,
+) -> Vec<PeakReport> {
+    let samples_per_rev = c.avg.samples_per_rev;
+    let mut order_peaks = find_peaks(
+        order_spec,
+        PeakWindow::Rectangular,
+        c.opts.peaks,
+        0.5,
+        PEAK_PROMINENCE_DB,
+    );
+    label_peaks(
+        &mut order_peaks,
+        &order_candidates(mesh_order, samples_per_rev / 2),
+        0.5,
+    );
+    order_peaks
+        .iter()
+        .map(|p| {
+            peak_report(
+                "order",
+                p,
+                target_hz.map(|t| p.frequency * t),
+                Some(p.frequency),
+            )
+        })
+        .collect()
+}
+
+/// The spectra of a channel's report, cropped at `max_frequency_hz`: amplitude spectrum and
+/// Welch PSD (with a sample rate) and the average's order spectrum.
+fn spectra_report(
+    opts: &AnalysisOptions,
+    hz_spectra: Option<&(Spectrum, Spectrum)>,
+    order_spec: &Spectrum,
+) -> SpectraReport {
+    let fmax = opts.max_frequency_hz.unwrap_or(f64::INFINITY);
+    let crop = |s: &Spectrum| s.frequency.iter().take_while(|f| **f <= fmax).count();
+    SpectraReport {
+        amplitude: hz_spectra.map(|(a, _)| HzSpectrum {
+            frequency_hz: a.frequency[..crop(a)].to_vec(),
+            amplitude: a.value[..crop(a)].to_vec(),
+            bin_width_hz: a.bin_width,
+            segment_len: a.segment_len,
+            segments: a.segments,
+        }),
+        psd: hz_spectra.map(|(_, p)| PsdSpectrum {
+            frequency_hz: p.frequency[..crop(p)].to_vec(),
+            psd_per_hz: p.value[..crop(p)].to_vec(),
+            bin_width_hz: p.bin_width,
+            segment_len: p.segment_len,
+            segments: p.segments,
+        }),
+        order: OrderSpectrum {
+            order: order_spec.frequency.clone(),
+            amplitude: order_spec.value.clone(),
+        },
+    }
+}
+
+/// How the channel's synchronous average was formed: target and encoder shafts, the angle's
+/// source and period, revolutions, speeds, the mesh order and the record span averaged.
+fn asa_report(
+    c: &RecordContext,
+    dec: &Decomposition,
+    mesh_order: f64,
+    target_hz: Option<f64>,
+    encoder_hz: Option<f64>,
+) -> AsaReport {
+    let (avg, angle, opts, fs) = (c.avg, c.angle, c.opts, c.fs);
+    let t_of = |s: f64| c.time_base.map(|t| t.t0_s + s * t.dt_s);
+    AsaReport {
+        target: opts.target_shaft().name().to_string(),
+        encoder_shaft: opts.encoder_shaft.shaft().name().to_string(),
+        source: angle.source.to_string(),
+        ratio: opts.ratio(),
+        revolutions: avg.revolutions,
+        samples_per_rev: avg.samples_per_rev,
+        mean_speed_hz: target_hz,
+        min_speed_hz: fs.map(|f| f / avg.max_period_samples),
+        max_speed_hz: fs.map(|f| f / avg.min_period_samples),
+        encoder_mean_speed_hz: encoder_hz,
+        mean_period_target_samples: avg.mean_period_samples,
+        period_samples: angle.period.as_ref().map(|p| p.period_samples),
+        period_nominal_samples: angle.period.as_ref().map(|p| p.nominal_samples),
+        period_correlation: angle.period.as_ref().map(|p| p.correlation),
+        period_method: angle
+            .period
+            .as_ref()
+            .filter(|_| angle.source == "period-estimated")
+            .map(|p| match p.mesh_period_samples {
+                Some(_) => PeriodMethod::Mesh.name().to_string(),
+                None => PeriodMethod::Autocorrelation.name().to_string(),
+            }),
+        period_mesh_samples: angle.period.as_ref().and_then(|p| p.mesh_period_samples),
+        pulses: (angle.track.pulses > 0).then_some(angle.track.pulses),
+        mesh_order,
+        mesh_order_is_integer: dec.mesh_order_is_integer,
+        regular_orders: dec.regular_orders.len(),
+        start_s: t_of(avg.start_sample),
+        end_s: t_of(avg.end_sample),
+    }
 }
 
 fn peak_report(

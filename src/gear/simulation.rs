@@ -357,37 +357,19 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
     let input_dof = model.input_dof();
     let h_out = 1.0 / settings.sample_rate_hz;
 
-    let SampleCounts {
-        settle_samples,
-        record_samples,
-        total_samples,
-        report_every,
-    } = sample_counts(settings);
-    let Stages {
-        mut a1,
-        mut a2,
-        mut a3,
-        mut a4,
-        mut qt,
-        mut vt,
-        mut v2,
-        mut v3,
-        mut meshes,
-        mut scratch,
-    } = Stages::new(n, nm);
+    let counts = sample_counts(settings);
+    let (settle_samples, total_samples) = (counts.settle_samples, counts.total_samples);
+    let mut a1 = vec![0.0; n];
+    let mut stages = Stages::new(n);
+    let mut meshes = vec![MeshState::default(); nm];
+    let mut scratch = vec![MeshState::default(); nm];
 
     // The recorded signals pass the anti-alias filter at the internal rate (every
     // sub-interval boundary); the stiffnesses are instantaneous values and are not filtered.
     let np = model.planets();
     let channels = record_channels(np, nm);
     let internal_rate = settings.sample_rate_hz * choice.substeps as f64;
-    let mut filter = settings.anti_alias.then(|| {
-        super::anti_alias::AntiAlias::new(
-            super::anti_alias::CUTOFF_FRACTION * settings.sample_rate_hz,
-            internal_rate,
-            channels,
-        )
-    });
+    let mut filter = anti_alias_filter(settings, internal_rate, channels);
     let mut record = vec![0.0; channels];
     let mut qf = q.clone();
     let mut vf = v.clone();
@@ -408,31 +390,20 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
         }
         let reactions = model.evaluate(&q, &v, input, &mut a1, &mut meshes);
         gather(&mut rec1, &q, &v, &meshes, &reactions);
-        if sample >= settle_samples && sample - settle_samples < record_samples {
+        if sample >= settle_samples && sample - settle_samples < counts.record_samples {
             let t = (sample - settle_samples) as f64 / settings.sample_rate_hz;
-            let view = if filter.is_some() {
-                filtered_view(
-                    &record,
-                    np,
-                    (&q, &v, &meshes),
-                    (&mut qf, &mut vf, &mut mf),
-                    drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
-                )
-            } else {
-                SampleView {
-                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
-                    q: &q,
-                    v: &v,
-                    meshes: &meshes,
-                    reactions,
-                }
+            let drive_channels = drive.as_deref().map(|d| d.channels()).unwrap_or(&[]);
+            let state = (&q[..], &v[..], &meshes[..], reactions);
+            let view = match filter {
+                Some(_) => filtered_view(&record, np, state, (&mut qf, &mut vf, &mut mf)),
+                None => SampleView::of(state),
             };
-            sink.sample(t, &view);
+            sink.sample(t, &view.with_drive(drive_channels));
         }
         if sample == total_samples {
             break;
         }
-        if sample % report_every == 0 {
+        if sample % counts.report_every == 0 {
             report_progress(progress, sample, settle_samples, total_samples)?;
         }
         // Advance one output interval: `substeps` sub-intervals of the internal grid, each in
@@ -477,16 +448,9 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
                     model,
                     input,
                     dt,
-                    &mut q,
-                    &mut v,
+                    (&mut q, &mut v),
                     &a1,
-                    &mut qt,
-                    &mut vt,
-                    &mut v2,
-                    &mut v3,
-                    &mut a2,
-                    &mut a3,
-                    &mut a4,
+                    &mut stages,
                     &mut scratch,
                     quad,
                 );
@@ -507,14 +471,31 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
                 (q[input_dof], v[input_dof]),
             )?;
         }
-        if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
-            return Err(SimulationError::Diverged {
-                time_s: (sample + 1) as f64 / settings.sample_rate_hz - settings.settle_s,
-            });
-        }
+        check_finite(&q, &v, sample, settings)?;
     }
     progress.report(1.0, "done");
     Ok(choice)
+}
+
+/// A state as evaluated: positions, velocities, mesh states and reactions.
+type State<'a> = (&'a [f64], &'a [f64], &'a [MeshState], Reactions);
+
+impl<'a> SampleView<'a> {
+    /// The sample of an evaluated state as it is (without the drive's channels).
+    fn of((q, v, meshes, reactions): State<'a>) -> SampleView<'a> {
+        SampleView {
+            drive: &[],
+            q,
+            v,
+            meshes,
+            reactions,
+        }
+    }
+
+    /// The same sample with the drive's channels.
+    fn with_drive(self, drive: &'a [f64]) -> SampleView<'a> {
+        SampleView { drive, ..self }
+    }
 }
 
 /// How many output samples a run simulates.
@@ -549,10 +530,9 @@ fn sample_counts(settings: &RunSettings) -> SampleCounts {
     }
 }
 
-/// The Runge-Kutta stages' work vectors (accelerations, intermediate states) and the mesh
-/// states, allocated once per run for `n` degrees of freedom and `nm` meshes.
+/// The work vectors of [`rk4_step`]'s later stages (accelerations a₂..a₄, the intermediate
+/// state and the stage velocities), allocated once per run for `n` degrees of freedom.
 struct Stages {
-    a1: Vec<f64>,
     a2: Vec<f64>,
     a3: Vec<f64>,
     a4: Vec<f64>,
@@ -560,14 +540,11 @@ struct Stages {
     vt: Vec<f64>,
     v2: Vec<f64>,
     v3: Vec<f64>,
-    meshes: Vec<MeshState>,
-    scratch: Vec<MeshState>,
 }
 
 impl Stages {
-    fn new(n: usize, nm: usize) -> Stages {
+    fn new(n: usize) -> Stages {
         Stages {
-            a1: vec![0.0; n],
             a2: vec![0.0; n],
             a3: vec![0.0; n],
             a4: vec![0.0; n],
@@ -575,10 +552,39 @@ impl Stages {
             vt: vec![0.0; n],
             v2: vec![0.0; n],
             v3: vec![0.0; n],
-            meshes: vec![MeshState::default(); nm],
-            scratch: vec![MeshState::default(); nm],
         }
     }
+}
+
+/// The anti-alias filter of the recorded `channels` at the internal rate, when the settings
+/// ask for it.
+fn anti_alias_filter(
+    settings: &RunSettings,
+    internal_rate: f64,
+    channels: usize,
+) -> Option<super::anti_alias::AntiAlias> {
+    settings.anti_alias.then(|| {
+        super::anti_alias::AntiAlias::new(
+            super::anti_alias::CUTOFF_FRACTION * settings.sample_rate_hz,
+            internal_rate,
+            channels,
+        )
+    })
+}
+
+/// Stops a run whose state is no longer finite after output interval `sample`.
+fn check_finite(
+    q: &[f64],
+    v: &[f64],
+    sample: u64,
+    settings: &RunSettings,
+) -> Result<(), SimulationError> {
+    if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
+        return Err(SimulationError::Diverged {
+            time_s: (sample + 1) as f64 / settings.sample_rate_hz - settings.settle_s,
+        });
+    }
+    Ok(())
 }
 
 /// Length of a record vector: sun and carrier angle and speed, each planet's spin speed,
@@ -618,9 +624,8 @@ fn record_gatherer(
 fn filtered_view<'a>(
     record: &[f64],
     np: usize,
-    (q, v, meshes): (&[f64], &[f64], &[MeshState]),
+    (q, v, meshes, _): State,
     (qf, vf, mf): (&'a mut [f64], &'a mut [f64], &'a mut [MeshState]),
-    drive: &'a [f64],
 ) -> SampleView<'a> {
     qf.copy_from_slice(q);
     vf.copy_from_slice(v);
@@ -638,7 +643,7 @@ fn filtered_view<'a>(
     }
     let k = 4 + np + 2 * mf.len();
     SampleView {
-        drive,
+        drive: &[],
         q: qf,
         v: vf,
         meshes: mf,
@@ -699,19 +704,23 @@ fn rk4_step<M: MeshStiffnessModel>(
     model: &PreparedModel<M>,
     input: SunInput,
     dt: f64,
-    q: &mut [f64],
-    v: &mut [f64],
+    (q, v): (&mut [f64], &mut [f64]),
     a1: &[f64],
-    qt: &mut [f64],
-    vt: &mut [f64],
-    v2: &mut [f64],
-    v3: &mut [f64],
-    a2: &mut [f64],
-    a3: &mut [f64],
-    a4: &mut [f64],
+    stages: &mut Stages,
     scratch: &mut [MeshState],
     mut quad: Option<Quadrature<'_>>,
 ) {
+    let Stages {
+        a2,
+        a3,
+        a4,
+        qt,
+        vt,
+        v2,
+        v3,
+    } = stages;
+    let (qt, vt, v2, v3) = (&mut qt[..], &mut vt[..], &mut v2[..], &mut v3[..]);
+    let (a2, a3, a4) = (&mut a2[..], &mut a3[..], &mut a4[..]);
     let n = q.len();
     if let Some(qd) = quad.as_mut() {
         for (s, x) in qd.sum.iter_mut().zip(qd.first.iter()) {
