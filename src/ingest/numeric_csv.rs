@@ -35,6 +35,30 @@ pub struct ColumnTable {
 }
 
 impl ColumnTable {
+    /// A table of columns already in memory, as [`read_columns`] returns the same columns
+    /// read from a file whose header lists exactly them in this order. `file` names the
+    /// record in error messages. `None` when the columns differ in length.
+    pub fn from_columns(file: &str, columns: Vec<(String, Vec<f64>)>) -> Option<ColumnTable> {
+        let rows = columns.first().map_or(0, |(_, v)| v.len());
+        if columns.iter().any(|(_, v)| v.len() != rows) {
+            return None;
+        }
+        Some(ColumnTable {
+            file: file.to_string(),
+            header: columns.iter().map(|(name, _)| name.clone()).collect(),
+            columns: columns
+                .into_iter()
+                .enumerate()
+                .map(|(i, (name, values))| Column {
+                    name,
+                    index: i + 1,
+                    values,
+                })
+                .collect(),
+            rows,
+        })
+    }
+
     /// The selected column called `name`, if any.
     pub fn column(&self, name: &str) -> Option<&Column> {
         self.columns.iter().find(|c| c.name == name)

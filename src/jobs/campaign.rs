@@ -1,6 +1,7 @@
 //! The `campaign` job: runs a [`CampaignSpec`] (its scenarios on the job's own threads) and
-//! returns the tables and details as the result document. The reduced series the pipeline
-//! reads are written under the data directory and removed when the job ends.
+//! returns the tables and details as the result document. The reduced series pass to the
+//! pipeline in memory; the job's scratch directory under the data directory is removed when
+//! the job ends.
 
 use serde::{Deserialize, Serialize};
 

@@ -25,11 +25,12 @@ use super::presets::preset;
 use super::record_analysis::analysis_options;
 use super::run::{faulty_planet, simulate, validate, SimulateError};
 use super::summary::SimulationSummary;
-use crate::analysis::record::{analyze_file, Outputs};
+use crate::analysis::record::{analyze_table, Outputs};
 use crate::analysis::AnalysisError;
 use crate::diagnostics::spectrum::amplitude_spectrum;
 use crate::field_error::{positive, FieldError, Within};
 use crate::gear::outputs::SimulationTable;
+use crate::ingest::ColumnTable;
 use crate::progress::{Progress, Scaled};
 
 /// The paper's nine scenarios: coupled b0g0, b1g0, b1g25, b1g75, b0g25, b0g75 (tables 3-4)
@@ -152,7 +153,7 @@ pub struct Line {
     pub order_of_rotor_speed: f64,
 }
 
-/// What the motor's signals show (physics notes §4).
+/// What the motor's signals show.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MotorSignature {
     /// Mean rotor speed f_r (Hz).
@@ -275,8 +276,9 @@ impl Progress for Slot<'_> {
     }
 }
 
-/// Runs a validated campaign, writing each scenario's reduced series (time, sun angle, the
-/// faulty planet's mesh force) as CSV under `work_dir` for the pipeline, and removing it.
+/// Runs a validated campaign, passing each scenario's reduced series (time, sun angle, the
+/// faulty planet's mesh force) to the pipeline in memory ([`analyze_table`]). `work_dir` is
+/// created as before and nothing is written to it; the caller removes it.
 pub fn run_campaign(
     spec: &CampaignSpec,
     work_dir: &Path,
@@ -311,9 +313,7 @@ pub fn run_campaign(
                     index: i,
                     name: scenario.name.clone(),
                 };
-                let path = work_dir.join(format!("scenario-{i}.csv"));
-                let out = run_one(scenario, &path, spec.spectrum_max_hz, &slot);
-                let _ = std::fs::remove_file(&path);
+                let out = run_one(scenario, spec.spectrum_max_hz, &slot);
                 let failed = out.is_err();
                 results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(out);
                 if failed {
@@ -404,22 +404,19 @@ fn with_iratios(rows: Vec<(CampaignRow, bool)>) -> Vec<CampaignRow> {
 
 fn run_one(
     scenario: &Scenario,
-    csv: &Path,
     max_hz: f64,
     progress: &dyn Progress,
 ) -> Result<Outcome, SimulateError> {
     let sim = simulate(scenario, &Scaled::new(progress, 0.0, 0.85))?;
     let planet = faulty_planet(scenario);
     let force_col = format!("f_sp{planet}");
-    write_reduced(csv, &sim.table, &force_col)
-        .map_err(|e| SimulateError::Failed(format!("writing {}: {e}", csv.display())))?;
+    let table = reduced_table(&scenario.name, &sim.table, &force_col)?;
     let opts = analysis_options(scenario, vec![force_col.clone()]);
     let source = opts
         .validate()
         .map_err(|e| SimulateError::Failed(e.to_string()))?;
-    let results = analyze_file(
-        csv,
-        &scenario.name,
+    let results = analyze_table(
+        table,
         &opts,
         &source,
         Outputs {
@@ -511,20 +508,26 @@ fn run_one(
     })
 }
 
-fn write_reduced(path: &Path, table: &SimulationTable, force: &str) -> std::io::Result<()> {
-    use std::io::Write;
-    let missing = |c: &str| std::io::Error::other(format!("column {c} missing"));
-    let t = table.column("time").ok_or_else(|| missing("time"))?;
-    let a = table
-        .column("sun_angle")
-        .ok_or_else(|| missing("sun_angle"))?;
-    let f = table.column(force).ok_or_else(|| missing(force))?;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "time,sun_angle,{force}")?;
-    for i in 0..t.len() {
-        writeln!(w, "{},{},{}", t[i], a[i], f[i])?;
-    }
-    w.flush()
+/// The reduced record the campaign analyses, named `name`: time, the sun angle (the
+/// encoder) and the faulty planet's sun-planet mesh force, taken from the simulation's table.
+fn reduced_table(
+    name: &str,
+    table: &SimulationTable,
+    force: &str,
+) -> Result<ColumnTable, SimulateError> {
+    let column = |c: &str| {
+        table
+            .column(c)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| SimulateError::Failed(format!("column {c} missing")))
+    };
+    let columns = vec![
+        ("time".to_string(), column("time")?),
+        ("sun_angle".to_string(), column("sun_angle")?),
+        (force.to_string(), column(force)?),
+    ];
+    ColumnTable::from_columns(name, columns)
+        .ok_or_else(|| SimulateError::Failed("the simulated columns differ in length".into()))
 }
 
 /// Amplitude of the strongest bin within ±`half` Hz of `f`.
