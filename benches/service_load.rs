@@ -1,4 +1,4 @@
-//! Service benchmark (issue 3 targets), against a real `motorgear serve` process (release
+//! Service benchmark against a real `motorgear serve` process (release
 //! build) on loopback with synchronous=FULL:
 //! 1. throughput: small analysis jobs submitted by 16 concurrent clients, from the first
 //!    submission to the last job succeeded (submit, claim, run, store), jobs/s;

@@ -1,4 +1,4 @@
-//! Soak benchmark (issue 11): `SOAK_MINUTES` (default 30) of mixed traffic against a real
+//! Soak benchmark: `SOAK_MINUTES` (default 30) of mixed traffic against a real
 //! `motorgear serve` (release build) on loopback, with a `kill -9` and a restart half-way,
 //! sampling every 10 s the data directory's size, the server's open file descriptors and
 //! its resident memory. Traffic, per second on average:

@@ -1,4 +1,4 @@
-//! The service under hostile or unlucky conditions (issue 11): poison records, results that
+//! The service under hostile or unlucky conditions: poison records, results that
 //! cannot be stored, slow clients, oversize multipart parts, deletes during analysis,
 //! `kill -9` leftovers, full queues and disks, long jobs that would starve analyses. Each
 //! test runs a real `motorgear serve` process on loopback with its own data directory.

@@ -1,4 +1,4 @@
-//! Validation of the induction motor's permeance-network model (issue 5): steady state
+//! Validation of the induction motor's permeance-network model: steady state
 //! against the equivalent circuit of the same geometry, the rated point of table 2, no-load
 //! speed, the slot harmonic of eq 11, the broken-bar sidebands and speed ripple, the energy
 //! balance, and robustness to bar faults.

@@ -280,7 +280,7 @@ mod tests {
     #[test]
     fn paper_gear_frequencies_at_14_911_hz() {
         let g = gear_frequencies(&PlanetaryStage::PAPER, 14.911);
-        // Paper section 3: mesh ≈ 160.2 Hz; physics notes: 160.2435, 2.58457, 6.6768.
+        // Paper section 3: mesh ≈ 160.2 Hz; eqs 8-9 give 160.2435, 2.58457 and 6.6768 Hz.
         assert!(close(g.mesh_hz, 160.2435, 5e-4), "{}", g.mesh_hz);
         assert!(close(g.carrier_hz, 2.58457, 5e-5), "{}", g.carrier_hz);
         assert!(
@@ -303,7 +303,7 @@ mod tests {
         let m = motor_frequencies(&MotorSpec::PAPER, 14.911).unwrap();
         assert!(close(m.slip, 0.0059333, 1e-6), "{}", m.slip);
         assert!(close(m.pole_pass_hz, 0.3560, 1e-4));
-        // Eq 11, k = 1: lower principal slot harmonic 566.44 Hz (physics notes 4.2).
+        // Eq 11, k = 1: lower principal slot harmonic 566.44 Hz.
         assert!(close(m.slot_harmonics_hz[0].lower_hz, 566.44, 0.01));
         assert!(close(m.slot_harmonics_hz[0].upper_hz, 626.44, 0.01));
         assert!(close(m.saturation_harmonics_hz[0].lower_hz, 506.44, 0.01));

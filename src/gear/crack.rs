@@ -8,7 +8,7 @@
 //!   cantilever at angle ν to the tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) for
 //!   z < W_c = level · L and none beyond; q₀ = `depth_ratio` · q_max with
 //!   q_max = h_root / sin ν (the crack tip reaching the centre-line).
-//! - Section (Tian 2004 / Wu 2008, notes §2.5): a section of healthy half-thickness h ≥ h_q keeps
+//! - Section (Tian 2004 / Wu 2008): a section of healthy half-thickness h ≥ h_q keeps
 //!   h_q = h_root − q sin ν on its cracked side: A = (h + h_q) dz, I = (h + h_q)³ dz/12
 //!   ([`CrackedSection`]); applied from the root, root-to-base segment included.
 //! - Width (slice method, Chen, Zhai et al. 2016): the face width is cut into slices; slice i is

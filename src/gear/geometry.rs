@@ -14,7 +14,7 @@
 //! - "Roll length" of a gear is the distance along a line of action from that gear's
 //!   base-circle tangency point; it equals `r_b tan α` at a point of pressure angle α.
 //!
-//! Sources: standard involute relations (notes §1.6, §2.1); profile-shift equations
+//! Sources: standard involute relations; profile-shift equations
 //! `inv α_w = inv α + 2 tan α Σx / ΣZ`; Sainsot, Velex & Duverger 2004 for the fillet angle
 //! θ_f used by the fillet-foundation term.
 
@@ -252,7 +252,7 @@ pub struct StageGeometry {
     /// Whether the planet angles satisfy the assembly condition (Z_s + Z_r)(ψ_n − ψ_0)/2π ∈ ℤ.
     /// Explicit non-assemblable angles are accepted (an idealisation) but flagged here.
     pub assemblable: bool,
-    /// Sun-planet mesh phases γ_sn = frac(Z_s (ψ_n − ψ_0)/2π), in mesh cycles (notes §1.6):
+    /// Sun-planet mesh phases γ_sn = frac(Z_s (ψ_n − ψ_0)/2π), in mesh cycles:
     /// planet n's sun mesh lags planet 0's by γ_sn cycles.
     pub sun_mesh_phase: Vec<f64>,
     /// Ring-planet mesh phases γ_rn = frac(−Z_r (ψ_n − ψ_0)/2π), in mesh cycles. Equal to
@@ -341,7 +341,7 @@ pub fn operating_centre_distance(
 }
 
 /// Half tooth angle of an external gear at its base circle,
-/// α₂ = π/(2Z) + 2x tan α/Z + inv α (notes §2.1).
+/// α₂ = π/(2Z) + 2x tan α/Z + inv α.
 pub fn external_half_tooth_angle_base(teeth: usize, shift: f64, pressure_angle_rad: f64) -> f64 {
     let z = teeth as f64;
     PI / (2.0 * z) + 2.0 * shift * pressure_angle_rad.tan() / z + involute(pressure_angle_rad)
@@ -1543,7 +1543,7 @@ mod tests {
         for (s, w) in g.sun_mesh_phase.iter().zip(want) {
             assert!((s - w).abs() < 1e-4, "{:?}", g.sun_mesh_phase);
         }
-        // Idealised equal spacing: accepted, flagged, inconsistent phases (notes §1.6).
+        // Idealised equal spacing: accepted, flagged, inconsistent phases.
         let p = GearParams {
             planet_angles_deg: Some(vec![0.0, 90.0, 180.0, 270.0]),
             ..GearParams::default()
@@ -1566,7 +1566,7 @@ mod tests {
     #[test]
     fn masses_and_inertias() {
         let g = default_geometry();
-        // Planet d = 60 mm, bore 20 mm: ≈ 0.49 kg, 2.5e-4 kg m² (notes §6.1).
+        // Planet d = 60 mm, bore 20 mm: ≈ 0.49 kg, 2.5e-4 kg m².
         assert!(
             (g.planet.mass_kg - 0.4932).abs() < 1e-3,
             "{}",

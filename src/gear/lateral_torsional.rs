@@ -32,8 +32,8 @@
 //! Ω̇ is found first and the planets' Euler terms use it: no implicit coupling. Rotations obey
 //! I θ̈ = torque (eq 5); a planet's absolute angular acceleration is Ω̇ + φ̈_n.
 //!
-//! Mesh deflections along the lines of action (Lin & Parker's spring directions, physics notes
-//! §1.2, with rotations relative to the carrier because the frame follows it):
+//! Mesh deflections along the lines of action (Lin & Parker's spring directions,
+//! with rotations relative to the carrier because the frame follows it):
 //!
 //! δ_sn = −x_s sin ψ_sn + y_s cos ψ_sn − ζ_n sin α_s − η_n cos α_s + r_bs(θ_s − θ_c) + r_bp φ_n
 //!

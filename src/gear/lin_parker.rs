@@ -592,7 +592,7 @@ impl LinearModel {
         k
     }
 
-    /// Assembles `M`, `G`, `K_Ω`, `K_b`, `K_m` (LP99, §1.2 of the physics notes).
+    /// Assembles `M`, `G`, `K_Ω`, `K_b`, `K_m` (LP99).
     pub fn matrices(&self) -> Result<SystemMatrices, FieldError> {
         self.validate()?;
         let nd = self.n_dof();
@@ -753,7 +753,7 @@ mod tests {
         m
     }
 
-    /// LP99 blocks written out explicitly (physics notes §1.2), not as outer products.
+    /// LP99 blocks written out explicitly, not as outer products.
     #[test]
     fn rank1_assembly_equals_lp99_blocks() {
         let model = odd_model(&[37.0]);

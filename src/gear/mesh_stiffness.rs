@@ -36,7 +36,7 @@
 //!   tooth pitch of roll, 2π/Z_p.
 //!
 //! The sun-ring phase of a planet therefore follows from the tooth geometry (α₂, α_w, α_w′,
-//! the two paths of contact) and is not assumed (notes §1.6). Both flanks being involutes, the
+//! the two paths of contact) and is not assumed. Both flanks being involutes, the
 //! contact points computed this way lie exactly on the flanks (checked in the tests).
 
 use std::f64::consts::{PI, TAU};
@@ -786,7 +786,7 @@ impl Iterator for Contacts<'_> {
 
 /// Roll of planet `n` when the sun angle (relative to the carrier) is 0 and planet 0 has roll
 /// 0, such that the sun teeth interlock with every planet: ρ_n0 = −(2π/Z_p) γ_sn with
-/// γ_sn = frac(Z_s (ψ_n − ψ_0)/2π) (notes §1.6): planet n lags planet 0 by γ_sn mesh cycles.
+/// γ_sn = frac(Z_s (ψ_n − ψ_0)/2π): planet n lags planet 0 by γ_sn mesh cycles.
 ///
 /// Reference: at sun angle 0 a sun tooth space is centred on the line to planet 0 (which
 /// holds tooth 0 of planet 0 pointing at the sun). With rigid kinematics
@@ -997,7 +997,7 @@ mod tests {
     }
 
     /// A plain external spur pair (gear 1 in the planet's role), for the regression values of
-    /// notes §2.6: standard rack cut, h_a* 1, c* 0.25, 20°, bore r_f/4, path of contact cut
+    /// an independent computation: standard rack cut, h_a* 1, c* 0.25, 20°, bore r_f/4, path of contact cut
     /// at the base circles (involute interference of undercut gears excluded).
     fn spur_pair(z1: usize, z2: usize, m: f64, width: f64, e: f64) -> PairModel {
         let a = 20f64.to_radians();
@@ -1066,10 +1066,10 @@ mod tests {
     fn regression_13_24_standard_pair_notes_2_6() {
         let m = spur_mesh(spur_pair(13, 24, 2.5e-3, 0.025, 206e9), None);
         let s = m.summary();
-        // The notes' ε = 1.52 is the tip-to-tip formula; the 24-tooth tip reaches 0.047 base
+        // The reference ε = 1.52 is the tip-to-tip formula; the 24-tooth tip reaches 0.047 base
         // pitches below the undercut 13-tooth gear's base circle (involute interference), a part
         // of the path without involute contact, which this model refuses: ε = 1.474 here. The
-        // stiffness values below differ from the notes' by that missing segment (≤ 4 %).
+        // stiffness values below differ from the reference values by that missing segment (≤ 4 %).
         let a = 20f64.to_radians();
         let roll = |z: f64| ((z / 2.0 + 1.0).powi(2) - (z / 2.0 * a.cos()).powi(2)).sqrt();
         let tip_to_tip = (roll(13.0) + roll(24.0) - 18.5 * a.sin()) / (PI * a.cos());
@@ -1103,8 +1103,8 @@ mod tests {
         let m = spur_mesh(spur_pair(19, 48, 3.2e-3, 0.016, 206.8e9), None);
         let s = m.summary();
         // The 48-tooth root circle lies above its base circle; its cantilever starts at the
-        // root circle here (the notes' computation started it at the base circle), which makes
-        // this pair 2.6-4.2 % stiffer than the notes' values.
+        // root circle here (the reference computation started it at the base circle), which makes
+        // this pair 2.6-4.2 % stiffer than the reference values.
         close(s.contact_ratio, 1.646, 0.005, "contact ratio");
         close(s.single_pair.min_n_per_m, 1.16e8, 0.05, "single pair min");
         close(s.single_pair.max_n_per_m, 1.60e8, 0.05, "single pair max");

@@ -701,7 +701,7 @@ mod tests {
         assert!(rel(groups[1].frequency_hz, 727.3) < 0.02);
     }
 
-    /// Gyroscopic regression (physics notes §1.4, own computation): N = 4 at 1000 and 5000 rpm.
+    /// Gyroscopic regression (own computation): N = 4 at 1000 and 5000 rpm.
     #[test]
     fn gyroscopic_regression() {
         let cases = [

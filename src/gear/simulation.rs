@@ -767,7 +767,7 @@ mod tests {
     };
     use std::f64::consts::PI;
 
-    /// Lin & Parker (1999) example system (physics notes §1.5) in this model's terms, with
+    /// Lin & Parker (1999) example system in this model's terms, with
     /// one change: LP99 treat the carrier radius and the ring's base radius as free
     /// parameters (their r_c cos α = 80.4 mm differs from r_bs + r_bp = 88.9 mm), while this
     /// model's kinematics require a real gear geometry, so r_c and r_br follow from the sun

@@ -5,9 +5,9 @@
 //!   Wu, Zuo & Parey 2008 and Chen & Shao 2011), load-independent Hertz term
 //!   1/k_h = 4(1 − ν²)/(π E L), counted once per pair.
 //! - Root circle below the base circle (Z = 13 and Z = 24 here): a constant-section segment of
-//!   half-thickness h_b = r_b sin α₂ from the root to the base circle (notes §2.2). Its shear and
+//!   half-thickness h_b = r_b sin α₂ from the root to the base circle. Its shear and
 //!   axial terms carry the 1/r_b factor that the van Eyk code omits (dimensional bug there).
-//! - Fillet foundation: Sainsot, Velex & Duverger 2004 (coefficient table, notes §2.3). Their
+//! - Fillet foundation: Sainsot, Velex & Duverger 2004 (coefficient table). Their
 //!   fit covers h_fi = r_f/r_int ∈ [1.4, 7] and θ_f ∈ [0.01, 0.12] rad; the 13-tooth sun
 //!   (θ_f ≈ 0.24 rad with its profile shift) and, marginally, the 24-tooth planet (0.121) are
 //!   extrapolations. See [`ExternalTooth::sainsot_in_range`].
@@ -111,7 +111,7 @@ pub fn hertz_compliance_m_per_n(material: &Material, width_m: f64) -> f64 {
 }
 
 /// A root crack's effect on the sections of a tooth (Tian 2004 / Wu 2008 / Chen & Shao 2011
-/// straight-crack model, notes §2.5): every section whose healthy half-thickness h is at
+/// straight-crack model): every section whose healthy half-thickness h is at
 /// least h_q keeps only h_q on its cracked side, so A = (h + h_q) L and I = (h + h_q)³ L/12;
 /// thinner sections are healthy (see `cracked_side` for the bulge just above the base
 /// circle). The crack starts at the root of the cantilever, so it also applies to the
@@ -352,7 +352,7 @@ fn cracked_side(h: f64, h_root: f64, h_q: f64) -> f64 {
 }
 
 /// Sainsot's coefficients X* = A/θ_f² + B h_fi² + C h_fi/θ_f + D/θ_f + E h_fi + F for
-/// L*, M*, P*, Q* (Sainsot, Velex & Duverger 2004; notes §2.3).
+/// L*, M*, P*, Q* (Sainsot, Velex & Duverger 2004).
 fn sainsot_coefficients(h_fi: f64, theta_f: f64) -> [f64; 4] {
     const TABLE: [[f64; 6]; 4] = [
         [-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045],
@@ -449,7 +449,7 @@ impl ExternalTooth {
         Some(c)
     }
 
-    /// Bending, shear and axial compliances in Tian's closed form (notes §2.2), integrated over
+    /// Bending, shear and axial compliances in Tian's closed form, integrated over
     /// α ∈ [−α₁, α₂ − τ_start], plus the constant root segment when r_f < r_b. Fillet = 0.
     pub fn beam_compliance_closed_form(
         &self,
@@ -830,7 +830,7 @@ mod tests {
         poisson_ratio: 0.3,
     };
 
-    /// A standard rack-cut tooth (h_a* 1, c* 0.25, 20°), bore r_f/4 as in notes §2.6.
+    /// A standard rack-cut tooth (h_a* 1, c* 0.25, 20°), bore r_f/4.
     fn standard_tooth(z: usize, m: f64, x: f64) -> ExternalTooth {
         let a = 20f64.to_radians();
         let rf = m * (z as f64 / 2.0 - 1.25 + x);

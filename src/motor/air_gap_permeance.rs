@@ -4,14 +4,14 @@
 //! overlap area. The overlap of two tooth tips of arcs θ_st and θ_rt (rad at the gap radius
 //! r) is a trapezoid in their relative angle φ: flat at the narrower tip while one covers the
 //! other (|φ| ≤ φ₁ = |θ_st − θ_rt|/2), falling to zero at (θ_st + θ_rt)/2. Two changes make it
-//! usable for torque, which is ∂W'/∂θ (physics notes §3.1):
+//! usable for torque, which is ∂W'/∂θ:
 //!
 //! - the corners are replaced by a raised cosine, so P is C¹ in φ and the torque has no
 //!   spikes; it falls from P_max at φ₁ to zero at φ₂ = (θ_st + θ_rt)/2 + φ_f;
 //! - φ_f carries the fringing flux through the slot openings. It is set so that the mean
 //!   permeance a stator tooth sees, P_max (φ₁ + φ₂)/τ_r, equals that of the smooth gap
 //!   stretched by Carter's coefficient, μ₀ L r τ_s/(k_C g), k_C = k_Cs k_Cr with
-//!   k_C = τ/(τ − γ g), γ = (4/π)[(b/2g) atan(b/2g) − ln √(1 + (b/2g)²)] (notes §3.2).
+//!   k_C = τ/(τ − γ g), γ = (4/π)[(b/2g) atan(b/2g) − ln √(1 + (b/2g)²)].
 //!   The slot harmonics then come from the shape, the mean from the classical result.
 
 use super::design::{MotorDesign, MU_0};

@@ -5,7 +5,7 @@
 //! The paper's motor parameters are not available (they are in its ref [3], whose tables are
 //! not public), so the default is a consistent design of the rig's motor class (table 2):
 //! 11 kW, 415 V, 50 Hz, 4 poles, 48 stator slots, 40 rotor bars, delta connected, IEC frame
-//! 160M proportions. It is sized by the usual design rules (physics notes §6.2):
+//! 160M proportions. It is sized by the usual design rules:
 //!
 //! - bore 165 mm, stack 150 mm, air gap 0.5 mm; an air-gap flux density of about 0.8 T at
 //!   415 V/50 Hz needs 192 series turns per phase: 24 conductors per slot in a double-layer

@@ -1,5 +1,5 @@
 //! The per-phase T equivalent circuit derived from the same geometry as the permeance
-//! network, by the classical design formulas (physics notes §3.2). It validates the network
+//! network, by the classical design formulas. It validates the network
 //! (the torque-speed curves must agree where slotting and space harmonics matter little)
 //! and gives the start-up slip of coupled runs.
 //!

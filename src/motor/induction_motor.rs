@@ -16,7 +16,7 @@
 //!
 //! # Torque
 //! With linear iron the co-energy is W' = ½ iᵀ L(θ) i, so T_e = ∂W'/∂θ|_i = ½ iᵀ L' i =
-//! −½ λᵀ Γ' λ. Only the air-gap permeances depend on θ, so this equals the physics notes'
+//! −½ λᵀ Γ' λ. Only the air-gap permeances depend on θ, so this equals
 //! Σ ½ F_ag² ∂P_ag/∂θ over the air-gap branches (a test checks it against the network).
 //!
 //! # Integration

@@ -1,5 +1,5 @@
 //! The steady-state torque-speed curve of the permeance network against the equivalent
-//! circuit of the same geometry (physics notes §3.2 test 2).
+//! circuit of the same geometry.
 //!
 //! Each point runs the network at a prescribed speed from an unmagnetised start, lets the
 //! electrical transient decay (0.4 s: the stator-connected transients decay at 50-100 s⁻¹),

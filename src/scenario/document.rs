@@ -3,7 +3,7 @@
 //!
 //! # Operating point of the paper
 //! The rig runs the motor from a 30 Hz supply at 35 % load (section 4); the motor, and in
-//! the decoupled cases the sun, turns at f_s = 14.911 Hz (physics notes §4, §5: slip
+//! the decoupled cases the sun, turns at f_s = 14.911 Hz (slip
 //! 0.0059). The load is 35 % of the rated output torque: the 11 kW motor's rated torque
 //! 11 000 W / (1465 rpm · 2π/60) = 71.7 N m times the stage ratio 1 + 62/13 = 5.769 gives
 //! 413.7 N m at the carrier, of which 35 % is 144.8 N m.

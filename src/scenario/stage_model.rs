@@ -20,7 +20,7 @@ use crate::gear::mesh_stiffness::{
 
 /// Masses, supports and damping of the stage (the tooth geometry is in `GearParams`).
 ///
-/// Defaults (physics notes §6.1): carrier 2 kg and 5e-3 kg m²; the sun's blank plus a
+/// Defaults: carrier 2 kg and 5e-3 kg m²; the sun's blank plus a
 /// 0.3 kg, 3e-5 kg m² share of its shaft; bearings and supports 1e8 N/m and a ring
 /// torsional restraint of 1e9 N/m in translational units (Lin & Parker 1999's values);
 /// mesh damping ratio 0.05 and support damping ratio 0.02 (common practice).
