@@ -657,6 +657,9 @@ fn channel_warnings(
     warnings
 }
 
+/// A channel's amplitude spectrum and Welch PSD.
+type HzSpectra = (Spectrum, Spectrum);
+
 /// The amplitude spectrum's peaks of a raw channel sampled at `fs`, labelled with the
 /// stage's (eqs 8-9) and the motor's (eqs 10-12) characteristic frequencies when the sun's
 /// speed is known, and the amplitude spectrum and Welch PSD when spectra are asked for.
@@ -667,7 +670,7 @@ fn hz_peaks(
     fs: f64,
     target_hz: Option<f64>,
     sun_hz: Option<f64>,
-) -> Result<(Vec<PeakReport>, Option<(Spectrum, Spectrum)>), AnalysisError> {
+) -> Result<(Vec<PeakReport>, Option<HzSpectra>), AnalysisError> {
     let (file, opts) = (c.file, c.opts);
     let n = raw.len();
     let amp = amplitude_spectrum(

@@ -1298,6 +1298,7 @@ impl StageGeometry {
 
     /// Sun-planet operating centre distance recomputed from x_s + x_p (m): equals
     /// [`StageGeometry::centre_distance_m`] for a consistent stage.
+    #[cfg(test)]
     pub fn sun_planet_centre_distance_m(&self) -> f64 {
         let (zs, zp) = (self.sun.teeth, self.planet.teeth);
         external_operating_pressure_angle(

@@ -375,6 +375,7 @@ impl LinearModel {
     /// diameters 77.4 (sun base), 275.0 (ring base), 176.8 (carrier), 100.3 (planet base) mm;
     /// k_sp = k_rp = 5e8, k_s = k_r = k_c = k_p = 1e8, k_ru = 1e9, k_su = k_cu = 0 N/m;
     /// α_s = α_r = 24.6°; Ω_c = 0.
+    #[cfg(test)]
     pub fn lin_parker_1999(n_planets: usize) -> Self {
         let alpha = 24.6_f64.to_radians();
         LinearModel {
@@ -420,6 +421,7 @@ impl LinearModel {
     /// 8.09 (ring), 6.80 (carrier), 1.25 (planet) kg; diameters 55.75 (sun), 109.7 (ring),
     /// 88.6 (carrier), 27.0 (planet) mm; k_sp = k_rp = 1e8, k_s = 2e7, k_r = 1e8, k_c = 5e7,
     /// k_p = 1e7, k_su = 2e7, k_ru = k_cu = 1e8 N/m; α = 20°; Ω_c = 0.
+    #[cfg(test)]
     pub fn cooley_parker_2012(n_planets: usize) -> Self {
         let alpha = 20.0_f64.to_radians();
         LinearModel {
@@ -526,12 +528,14 @@ impl LinearModel {
     }
 
     /// Diagonal of the mass matrix `M` (kg), in DOF order. `M` is diagonal in this model.
+    #[cfg(test)]
     pub fn mass_diagonal_kg(&self) -> Result<Vec<f64>, FieldError> {
         self.validate()?;
         Ok(self.mass_diagonal())
     }
 
     /// The local spring directions of planet `n` (0-based): `(v_sn, v_rn, w_xn, w_yn)`.
+    #[cfg(test)]
     pub fn local_directions(&self, n: usize) -> Result<[LocalDirection; 4], FieldError> {
         self.validate()?;
         let psi = *self.planet_angles_rad.get(n).ok_or_else(|| {
@@ -553,6 +557,7 @@ impl LinearModel {
     }
 
     /// The full-length spring-direction vectors `v_sn`, `v_rn`, `w_xn`, `w_yn` of every planet.
+    #[cfg(test)]
     pub fn spring_directions(&self) -> Result<SpringDirections, FieldError> {
         self.validate()?;
         Ok(self.spring_directions_unchecked())
@@ -698,12 +703,14 @@ impl LinearModel {
     }
 
     /// Total damping `C_m + C_b` (N s/m).
+    #[cfg(test)]
     pub fn damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         Ok(self.mesh_damping_matrix(damping)? + self.bearing_damping_matrix(damping)?)
     }
 
     /// Load vector `T = [0, 0, T_c/r_c, 0, 0, T_r/r_r, 0, 0, T_s/r_s, 0, …]` (N) from external
     /// torques on carrier, ring and sun (N m).
+    #[cfg(test)]
     pub fn load_vector(
         &self,
         carrier_torque_n_m: f64,

@@ -610,6 +610,7 @@ impl MeshStiffness {
     /// Total mesh stiffness (N/m) with the actual line-of-action force `force_n` in eq 7.
     /// A non-positive force (teeth separated) gives the plain sum.
     #[inline]
+    #[cfg(test)]
     pub fn stiffness_at_load(&self, roll_rad: f64, force_n: f64) -> f64 {
         self.total(roll_rad, force_n, true)
     }
@@ -807,6 +808,7 @@ pub fn planet_initial_roll_rad(geometry: &StageGeometry, n: usize) -> Result<f64
 
 /// Rigid-kinematics roll of planet `n` for a sun rotation `sun_relative_angle_rad` relative to
 /// the carrier (forward positive): (Z_s/Z_p) θ_sc + ρ_n0.
+#[cfg(test)]
 pub fn kinematic_planet_roll_rad(
     geometry: &StageGeometry,
     n: usize,

@@ -12,7 +12,9 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector, Schur, SymmetricEigen};
+#[cfg(test)]
+use nalgebra::Schur;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
 use super::lin_parker::{LinearModel, SystemMatrices};
@@ -335,6 +337,7 @@ pub fn modal_summary(model: &LinearModel) -> Result<Vec<ModeGroup>, ModalError> 
 /// geometric stiffness of the centrifugal preload). More non-oscillatory modes than rigid-body
 /// modes at `Ω_c = 0`, or any oscillatory eigenvalue with a growing real part, is reported as
 /// [`ModalError::Unstable`].
+#[cfg(test)]
 pub fn gyroscopic_frequencies(model: &LinearModel) -> Result<Vec<f64>, ModalError> {
     let s = model.matrices()?;
     let n_rigid = static_eigen(&s)?

@@ -497,6 +497,7 @@ impl ExternalTooth {
     /// Bending, shear and axial compliances in the general section form (M²/EI, 1.2/GA, 1/EA
     /// over the real involute section), optionally with a cracked section. Fillet = 0.
     /// Without a crack this equals [`ExternalTooth::beam_compliance_closed_form`].
+    #[cfg(test)]
     pub fn beam_compliance_numerical(
         &self,
         material: &Material,
@@ -517,6 +518,7 @@ impl ExternalTooth {
     /// As [`ExternalTooth::beam_compliance_numerical`] with the crack prepared beforehand
     /// ([`ExternalTooth::prepare_crack`]): the healthy closed form plus
     /// [`ExternalTooth::crack_added_compliance`].
+    #[cfg(test)]
     pub fn beam_compliance_prepared(
         &self,
         material: &Material,
@@ -626,6 +628,7 @@ impl ExternalTooth {
         prepared
     }
 
+    #[cfg(test)]
     fn beam_compliance_numerical_panels(
         &self,
         material: &Material,

@@ -24,6 +24,7 @@ impl TimeBase {
     }
 
     /// The time of sample `n`, in seconds.
+    #[cfg(test)]
     pub fn time_of(&self, n: usize) -> f64 {
         self.t0_s + n as f64 * self.dt_s
     }

@@ -316,6 +316,7 @@ impl PermeanceNetwork {
     /// Co-energy torque at rotor angle θ for tooth sources F (A-turns): Σ ½ F_ag² ∂P/∂θ over
     /// the air-gap branches, F_ag the MMF drop across each.
     /// Used to check the tabulated inductance derivative.
+    #[cfg(test)]
     pub fn air_gap_torque(&self, theta: f64, sources: &[f64]) -> f64 {
         let ns = self.stator_teeth;
         let n_port = ns + self.rotor_teeth;
