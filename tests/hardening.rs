@@ -1,4 +1,4 @@
-//! The service under hostile or unlucky conditions (issue 11): poison records, results that
+//! The service under hostile or unlucky conditions: poison records, results that
 //! cannot be stored, slow clients, oversize multipart parts, deletes during analysis,
 //! `kill -9` leftovers, full queues and disks, long jobs that would starve analyses. Each
 //! test runs a real `motorgear serve` process on loopback with its own data directory.
@@ -640,13 +640,14 @@ async fn failed_records_lose_their_upload_after_the_retention_period() {
         bad["record_id"].as_str().unwrap(),
         good["record_id"].as_str().unwrap(),
     );
+    // The sweep marks the record purged, then removes the file (a crash in between leaves
+    // an orphan for the next sweep, never a record pointing at nothing): wait for both.
+    let uploads = dir.path().join("uploads");
     eventually("the failed record's upload is removed", async || {
         let r = get_json(&c, &s.url(&format!("/v1/assets/rig/records/{bad_id}"))).await;
-        r["upload_purged_at"].is_string()
+        r["upload_purged_at"].is_string() && !uploads.join(format!("{bad_id}.csv")).exists()
     })
     .await;
-    let uploads = dir.path().join("uploads");
-    assert!(!uploads.join(format!("{bad_id}.csv")).exists());
     assert!(uploads.join(format!("{good_id}.csv")).exists());
     let r = get_json(&c, &s.url(&format!("/v1/assets/rig/records/{good_id}"))).await;
     assert!(r["upload_purged_at"].is_null());

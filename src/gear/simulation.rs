@@ -357,61 +357,24 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
     let input_dof = model.input_dof();
     let h_out = 1.0 / settings.sample_rate_hz;
 
-    // With the anti-alias filter, at least `FILTER_WARM_UP_SAMPLES` are simulated before the
-    // record starts, so its first row is already filtered (the filter starts from rest at the
-    // first state and needs a few group delays to follow the angle ramps).
-    let mut settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
-    if settings.anti_alias {
-        settle_samples = settle_samples.max(FILTER_WARM_UP_SAMPLES);
-    }
-    let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
-    let total_samples = settle_samples + record_samples;
-
+    let counts = sample_counts(settings);
+    let (settle_samples, total_samples) = (counts.settle_samples, counts.total_samples);
     let mut a1 = vec![0.0; n];
-    let mut a2 = vec![0.0; n];
-    let mut a3 = vec![0.0; n];
-    let mut a4 = vec![0.0; n];
-    let mut qt = vec![0.0; n];
-    let mut vt = vec![0.0; n];
-    let mut v2 = vec![0.0; n];
-    let mut v3 = vec![0.0; n];
+    let mut stages = Stages::new(n);
     let mut meshes = vec![MeshState::default(); nm];
     let mut scratch = vec![MeshState::default(); nm];
-    let report_every = (total_samples / 200).max(1);
 
     // The recorded signals pass the anti-alias filter at the internal rate (every
     // sub-interval boundary); the stiffnesses are instantaneous values and are not filtered.
     let np = model.planets();
-    let channels = 4 + np + 2 * nm + 3;
+    let channels = record_channels(np, nm);
     let internal_rate = settings.sample_rate_hz * choice.substeps as f64;
-    let mut filter = settings.anti_alias.then(|| {
-        super::anti_alias::AntiAlias::new(
-            super::anti_alias::CUTOFF_FRACTION * settings.sample_rate_hz,
-            internal_rate,
-            channels,
-        )
-    });
+    let mut filter = anti_alias_filter(settings, internal_rate, channels);
     let mut record = vec![0.0; channels];
     let mut qf = q.clone();
     let mut vf = v.clone();
     let mut mf = meshes.clone();
-    let gather = |record: &mut [f64], q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions| {
-        record[0] = q[dof::SUN + 2];
-        record[1] = q[dof::CARRIER + 2];
-        record[2] = v[dof::SUN + 2];
-        record[3] = v[dof::CARRIER + 2];
-        for p in 0..np {
-            record[4 + p] = v[dof::PLANETS + 3 * p + 2];
-        }
-        for (i, mesh) in m.iter().enumerate() {
-            record[4 + np + 2 * i] = mesh.force_n;
-            record[4 + np + 2 * i + 1] = mesh.deflection_m;
-        }
-        let k = 4 + np + 2 * m.len();
-        record[k] = r.ring_acceleration_m_s2[0];
-        record[k + 1] = r.ring_acceleration_m_s2[1];
-        record[k + 2] = r.sun_torque_n_m;
-    };
+    let gather = record_gatherer(np);
     let sub_h = 1.0 / internal_rate;
 
     // With the anti-alias filter, each internal sub-interval contributes the *average* of
@@ -427,59 +390,21 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
         }
         let reactions = model.evaluate(&q, &v, input, &mut a1, &mut meshes);
         gather(&mut rec1, &q, &v, &meshes, &reactions);
-        if sample >= settle_samples && sample - settle_samples < record_samples {
+        if sample >= settle_samples && sample - settle_samples < counts.record_samples {
             let t = (sample - settle_samples) as f64 / settings.sample_rate_hz;
-            let view = if filter.is_some() {
-                // Filtered copies of the recorded quantities.
-                qf.copy_from_slice(&q);
-                vf.copy_from_slice(&v);
-                mf.copy_from_slice(&meshes);
-                qf[dof::SUN + 2] = record[0];
-                qf[dof::CARRIER + 2] = record[1];
-                vf[dof::SUN + 2] = record[2];
-                vf[dof::CARRIER + 2] = record[3];
-                for p in 0..np {
-                    vf[dof::PLANETS + 3 * p + 2] = record[4 + p];
-                }
-                for (i, mesh) in mf.iter_mut().enumerate() {
-                    mesh.force_n = record[4 + np + 2 * i];
-                    mesh.deflection_m = record[4 + np + 2 * i + 1];
-                }
-                let k = 4 + np + 2 * nm;
-                SampleView {
-                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
-                    q: &qf,
-                    v: &vf,
-                    meshes: &mf,
-                    reactions: Reactions {
-                        ring_acceleration_m_s2: [record[k], record[k + 1]],
-                        sun_torque_n_m: record[k + 2],
-                    },
-                }
-            } else {
-                SampleView {
-                    drive: drive.as_deref().map(|d| d.channels()).unwrap_or(&[]),
-                    q: &q,
-                    v: &v,
-                    meshes: &meshes,
-                    reactions,
-                }
+            let drive_channels = drive.as_deref().map(|d| d.channels()).unwrap_or(&[]);
+            let state = (&q[..], &v[..], &meshes[..], reactions);
+            let view = match filter {
+                Some(_) => filtered_view(&record, np, state, (&mut qf, &mut vf, &mut mf)),
+                None => SampleView::of(state),
             };
-            sink.sample(t, &view);
+            sink.sample(t, &view.with_drive(drive_channels));
         }
         if sample == total_samples {
             break;
         }
-        if sample % report_every == 0 {
-            if progress.cancelled() {
-                return Err(SimulationError::Cancelled);
-            }
-            let phase = if sample < settle_samples {
-                "settling"
-            } else {
-                "integrating"
-            };
-            progress.report(sample as f64 / total_samples as f64, phase);
+        if sample % counts.report_every == 0 {
+            report_progress(progress, sample, settle_samples, total_samples)?;
         }
         // Advance one output interval: `substeps` sub-intervals of the internal grid, each in
         // steps that end just short of every mesh stiffness jump (module docs).
@@ -523,16 +448,9 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
                     model,
                     input,
                     dt,
-                    &mut q,
-                    &mut v,
+                    (&mut q, &mut v),
                     &a1,
-                    &mut qt,
-                    &mut vt,
-                    &mut v2,
-                    &mut v3,
-                    &mut a2,
-                    &mut a3,
-                    &mut a4,
+                    &mut stages,
                     &mut scratch,
                     quad,
                 );
@@ -553,14 +471,207 @@ pub fn run_with_drive<M: MeshStiffnessModel>(
                 (q[input_dof], v[input_dof]),
             )?;
         }
-        if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
-            return Err(SimulationError::Diverged {
-                time_s: (sample + 1) as f64 / settings.sample_rate_hz - settings.settle_s,
-            });
-        }
+        check_finite(&q, &v, sample, settings)?;
     }
     progress.report(1.0, "done");
     Ok(choice)
+}
+
+/// A state as evaluated: positions, velocities, mesh states and reactions.
+type State<'a> = (&'a [f64], &'a [f64], &'a [MeshState], Reactions);
+
+impl<'a> SampleView<'a> {
+    /// The sample of an evaluated state as it is (without the drive's channels).
+    fn of((q, v, meshes, reactions): State<'a>) -> SampleView<'a> {
+        SampleView {
+            drive: &[],
+            q,
+            v,
+            meshes,
+            reactions,
+        }
+    }
+
+    /// The same sample with the drive's channels.
+    fn with_drive(self, drive: &'a [f64]) -> SampleView<'a> {
+        SampleView { drive, ..self }
+    }
+}
+
+/// How many output samples a run simulates.
+#[derive(Debug, Clone, Copy)]
+struct SampleCounts {
+    /// Samples simulated before the record starts.
+    settle_samples: u64,
+    /// Samples recorded.
+    record_samples: u64,
+    /// Both.
+    total_samples: u64,
+    /// Samples between progress reports (about 200 reports per run).
+    report_every: u64,
+}
+
+/// The settling and recorded sample counts of a run. With the anti-alias filter, at least
+/// [`FILTER_WARM_UP_SAMPLES`] are simulated before the record starts, so its first row is
+/// already filtered (the filter starts from rest at the first state and needs a few group
+/// delays to follow the angle ramps).
+fn sample_counts(settings: &RunSettings) -> SampleCounts {
+    let mut settle_samples = (settings.settle_s * settings.sample_rate_hz).round() as u64;
+    if settings.anti_alias {
+        settle_samples = settle_samples.max(FILTER_WARM_UP_SAMPLES);
+    }
+    let record_samples = (settings.duration_s * settings.sample_rate_hz).round() as u64;
+    let total_samples = settle_samples + record_samples;
+    SampleCounts {
+        settle_samples,
+        record_samples,
+        total_samples,
+        report_every: (total_samples / 200).max(1),
+    }
+}
+
+/// The work vectors of [`rk4_step`]'s later stages (accelerations a₂..a₄, the intermediate
+/// state and the stage velocities), allocated once per run for `n` degrees of freedom.
+struct Stages {
+    a2: Vec<f64>,
+    a3: Vec<f64>,
+    a4: Vec<f64>,
+    qt: Vec<f64>,
+    vt: Vec<f64>,
+    v2: Vec<f64>,
+    v3: Vec<f64>,
+}
+
+impl Stages {
+    fn new(n: usize) -> Stages {
+        Stages {
+            a2: vec![0.0; n],
+            a3: vec![0.0; n],
+            a4: vec![0.0; n],
+            qt: vec![0.0; n],
+            vt: vec![0.0; n],
+            v2: vec![0.0; n],
+            v3: vec![0.0; n],
+        }
+    }
+}
+
+/// The anti-alias filter of the recorded `channels` at the internal rate, when the settings
+/// ask for it.
+fn anti_alias_filter(
+    settings: &RunSettings,
+    internal_rate: f64,
+    channels: usize,
+) -> Option<super::anti_alias::AntiAlias> {
+    settings.anti_alias.then(|| {
+        super::anti_alias::AntiAlias::new(
+            super::anti_alias::CUTOFF_FRACTION * settings.sample_rate_hz,
+            internal_rate,
+            channels,
+        )
+    })
+}
+
+/// Stops a run whose state is no longer finite after output interval `sample`.
+fn check_finite(
+    q: &[f64],
+    v: &[f64],
+    sample: u64,
+    settings: &RunSettings,
+) -> Result<(), SimulationError> {
+    if !q.iter().chain(v.iter()).all(|x| x.is_finite()) {
+        return Err(SimulationError::Diverged {
+            time_s: (sample + 1) as f64 / settings.sample_rate_hz - settings.settle_s,
+        });
+    }
+    Ok(())
+}
+
+/// Length of a record vector: sun and carrier angle and speed, each planet's spin speed,
+/// force and deflection of each of the `nm` meshes, the housing acceleration (x, y) and the
+/// sun torque.
+fn record_channels(np: usize, nm: usize) -> usize {
+    4 + np + 2 * nm + 3
+}
+
+/// The function that writes the recorded quantities of a state into a record vector, in the
+/// order of [`record_channels`], for `np` planets.
+fn record_gatherer(
+    np: usize,
+) -> impl Fn(&mut [f64], &[f64], &[f64], &[MeshState], &Reactions) + Copy {
+    move |record: &mut [f64], q: &[f64], v: &[f64], m: &[MeshState], r: &Reactions| {
+        record[0] = q[dof::SUN + 2];
+        record[1] = q[dof::CARRIER + 2];
+        record[2] = v[dof::SUN + 2];
+        record[3] = v[dof::CARRIER + 2];
+        for p in 0..np {
+            record[4 + p] = v[dof::PLANETS + 3 * p + 2];
+        }
+        for (i, mesh) in m.iter().enumerate() {
+            record[4 + np + 2 * i] = mesh.force_n;
+            record[4 + np + 2 * i + 1] = mesh.deflection_m;
+        }
+        let k = 4 + np + 2 * m.len();
+        record[k] = r.ring_acceleration_m_s2[0];
+        record[k + 1] = r.ring_acceleration_m_s2[1];
+        record[k + 2] = r.sun_torque_n_m;
+    }
+}
+
+/// The sample a sink sees with the anti-alias filter: copies of the state (`q`, `v`, mesh
+/// states) in which every recorded quantity is replaced by its filtered value from `record`
+/// (laid out as [`record_gatherer`] writes it).
+fn filtered_view<'a>(
+    record: &[f64],
+    np: usize,
+    (q, v, meshes, _): State,
+    (qf, vf, mf): (&'a mut [f64], &'a mut [f64], &'a mut [MeshState]),
+) -> SampleView<'a> {
+    qf.copy_from_slice(q);
+    vf.copy_from_slice(v);
+    mf.copy_from_slice(meshes);
+    qf[dof::SUN + 2] = record[0];
+    qf[dof::CARRIER + 2] = record[1];
+    vf[dof::SUN + 2] = record[2];
+    vf[dof::CARRIER + 2] = record[3];
+    for p in 0..np {
+        vf[dof::PLANETS + 3 * p + 2] = record[4 + p];
+    }
+    for (i, mesh) in mf.iter_mut().enumerate() {
+        mesh.force_n = record[4 + np + 2 * i];
+        mesh.deflection_m = record[4 + np + 2 * i + 1];
+    }
+    let k = 4 + np + 2 * mf.len();
+    SampleView {
+        drive: &[],
+        q: qf,
+        v: vf,
+        meshes: mf,
+        reactions: Reactions {
+            ring_acceleration_m_s2: [record[k], record[k + 1]],
+            sun_torque_n_m: record[k + 2],
+        },
+    }
+}
+
+/// Reports a run's progress at `sample` (settling, then integrating), or stops it when it
+/// was cancelled.
+fn report_progress(
+    progress: &dyn Progress,
+    sample: u64,
+    settle_samples: u64,
+    total_samples: u64,
+) -> Result<(), SimulationError> {
+    if progress.cancelled() {
+        return Err(SimulationError::Cancelled);
+    }
+    let phase = if sample < settle_samples {
+        "settling"
+    } else {
+        "integrating"
+    };
+    progress.report(sample as f64 / total_samples as f64, phase);
+    Ok(())
 }
 
 /// Writes the recorded quantities of a state into a record vector.
@@ -593,19 +704,23 @@ fn rk4_step<M: MeshStiffnessModel>(
     model: &PreparedModel<M>,
     input: SunInput,
     dt: f64,
-    q: &mut [f64],
-    v: &mut [f64],
+    (q, v): (&mut [f64], &mut [f64]),
     a1: &[f64],
-    qt: &mut [f64],
-    vt: &mut [f64],
-    v2: &mut [f64],
-    v3: &mut [f64],
-    a2: &mut [f64],
-    a3: &mut [f64],
-    a4: &mut [f64],
+    stages: &mut Stages,
     scratch: &mut [MeshState],
     mut quad: Option<Quadrature<'_>>,
 ) {
+    let Stages {
+        a2,
+        a3,
+        a4,
+        qt,
+        vt,
+        v2,
+        v3,
+    } = stages;
+    let (qt, vt, v2, v3) = (&mut qt[..], &mut vt[..], &mut v2[..], &mut v3[..]);
+    let (a2, a3, a4) = (&mut a2[..], &mut a3[..], &mut a4[..]);
     let n = q.len();
     if let Some(qd) = quad.as_mut() {
         for (s, x) in qd.sum.iter_mut().zip(qd.first.iter()) {
@@ -652,7 +767,7 @@ mod tests {
     };
     use std::f64::consts::PI;
 
-    /// Lin & Parker (1999) example system (physics notes §1.5) in this model's terms, with
+    /// Lin & Parker (1999) example system in this model's terms, with
     /// one change: LP99 treat the carrier radius and the ring's base radius as free
     /// parameters (their r_c cos α = 80.4 mm differs from r_bs + r_bp = 88.9 mm), while this
     /// model's kinematics require a real gear geometry, so r_c and r_br follow from the sun
