@@ -400,21 +400,7 @@ impl Store {
         .bind(channel)
         .fetch_all(&mut *self.read().await?)
         .await?;
-        rows.iter()
-            .map(|r| {
-                let ind: String = r.try_get("indicators")?;
-                Ok(HistoryPoint {
-                    record_id: r.try_get("id")?,
-                    measured_at: r.try_get("measured_at")?,
-                    label: r.try_get("label")?,
-                    baseline: r.try_get::<i64, _>("baseline")? != 0,
-                    indicators: serde_json::from_str(&ind)?,
-                    residual_m2: r.try_get("residual_m2")?,
-                    residual_m4: r.try_get("residual_m4")?,
-                    residual_n: r.try_get("residual_n")?,
-                })
-            })
-            .collect()
+        rows.iter().map(history_point).collect()
     }
 
     /// The latest analysed record of one channel of an asset (the last point of
@@ -431,20 +417,7 @@ impl Store {
         .bind(channel)
         .fetch_optional(&mut *self.read().await?)
         .await?;
-        row.map(|r| {
-            let ind: String = r.try_get("indicators")?;
-            Ok(HistoryPoint {
-                record_id: r.try_get("id")?,
-                measured_at: r.try_get("measured_at")?,
-                label: r.try_get("label")?,
-                baseline: r.try_get::<i64, _>("baseline")? != 0,
-                indicators: serde_json::from_str(&ind)?,
-                residual_m2: r.try_get("residual_m2")?,
-                residual_m4: r.try_get("residual_m4")?,
-                residual_n: r.try_get("residual_n")?,
-            })
-        })
-        .transpose()
+        row.as_ref().map(history_point).transpose()
     }
 
     /// Channels analysed for an asset, in first-seen order.
@@ -681,6 +654,21 @@ pub(crate) async fn complete_in(
         1 => Completion::Cancelled,
         // The update and the result row, plus the channels written.
         _ => Completion::Stored,
+    })
+}
+
+/// A history point from a row of [`Store::history`]'s or [`Store::latest_point`]'s query.
+fn history_point(r: &sqlx::sqlite::SqliteRow) -> Result<HistoryPoint, StoreError> {
+    let ind: String = r.try_get("indicators")?;
+    Ok(HistoryPoint {
+        record_id: r.try_get("id")?,
+        measured_at: r.try_get("measured_at")?,
+        label: r.try_get("label")?,
+        baseline: r.try_get::<i64, _>("baseline")? != 0,
+        indicators: serde_json::from_str(&ind)?,
+        residual_m2: r.try_get("residual_m2")?,
+        residual_m4: r.try_get("residual_m4")?,
+        residual_n: r.try_get("residual_n")?,
     })
 }
 
