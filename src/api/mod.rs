@@ -176,8 +176,9 @@ pub fn router(state: AppState) -> Router {
         // JSON, CSV and SVG answers compressed for clients that accept zstd, brotli or
         // gzip (zstd first when several are accepted alike, as browsers do), at the fastest
         // level: on the fly, for pages of up to a megabyte of JSON, brotli's level 1 takes
-        // half the time of its default (4) for 0.5 to 4 % more bytes, and zstd's level 1
-        // a fraction of brotli's (docs/bench-dashboard.md).
+        // half the time of its default (4) for 0.5 to 4 % more bytes; zstd's level 1 gives
+        // the asset trend 4 % fewer bytes than brotli's, in a time within the noise of it
+        // (docs/bench-dashboard.md).
         .layer(
             tower_http::compression::CompressionLayer::new()
                 .quality(tower_http::CompressionLevel::Precise(1)),
