@@ -27,6 +27,8 @@
 #[allow(dead_code)]
 mod browser;
 mod common;
+#[path = "../tests/common/short_records.rs"]
+mod short_records;
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -38,6 +40,7 @@ use serde_json::{json, Value};
 
 use browser::{browser, start_driver};
 use common::best_median;
+use short_records::{short_records, PERIOD, REVOLUTIONS};
 
 /// Records uploaded to the asset.
 const RECORDS: usize = 1000;
@@ -48,9 +51,6 @@ const CALLS: usize = 20;
 /// The requirement (ms).
 const TARGET_MS: f64 = 300.0;
 const ASSET: &str = "gearbox-bench";
-/// The rig's shaft period (samples), as in the dashboard tests.
-const PERIOD: usize = 2151;
-const REVOLUTIONS: usize = 4;
 const BASELINES: usize = 20;
 /// Rows of the records table's first page (app.js `RECORDS_PAGE`).
 const PAGE_ROWS: usize = 25;
@@ -92,32 +92,6 @@ impl Drop for Server {
     }
 }
 
-/// The records' CSVs: `REVOLUTIONS` shaft periods of the healthy record's `a1`, each from
-/// another offset.
-fn record_bodies() -> Vec<Vec<u8>> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gfd_healthy_30hz_load0.csv");
-    let text = std::fs::read_to_string(&path).expect("the healthy record");
-    let a1: Vec<&str> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').next().unwrap_or(""))
-        .collect();
-    let len = REVOLUTIONS * PERIOD;
-    let span = a1.len() - len;
-    (0..RECORDS)
-        .map(|i| {
-            let from = (i * 7919) % span;
-            let mut s = String::with_capacity(len * 10 + 3);
-            s.push_str("a1\n");
-            for v in &a1[from..from + len] {
-                s.push_str(v);
-                s.push('\n');
-            }
-            s.into_bytes()
-        })
-        .collect()
-}
-
 fn measured_at(i: usize) -> String {
     // One hour apart from 2026-01-01T00:00:00Z.
     let (d, h) = (i / 24, i % 24);
@@ -150,7 +124,7 @@ async fn metric(c: &reqwest::Client, base: &str, name: &str) -> i64 {
 /// Uploads the records (4 clients) and waits for their analyses; returns the (job id,
 /// record id) of each, in measurement order.
 async fn upload_all(c: &reqwest::Client, base: &str) -> Vec<(String, String)> {
-    let bodies = std::sync::Arc::new(record_bodies());
+    let bodies = std::sync::Arc::new(short_records(RECORDS));
     let clients = 4;
     let mut tasks = Vec::new();
     for k in 0..clients {

@@ -6,6 +6,7 @@
 pub mod browser;
 pub mod records;
 pub mod server;
+pub mod short_records;
 pub mod spec;
 
 use std::f64::consts::TAU;

@@ -5,6 +5,7 @@
 use serde_json::Value;
 
 use super::server::{data, upload, wait_job, Server};
+use super::short_records::short_records;
 
 /// The label of the broken-tooth record: it must show as these characters.
 pub const SCRIPT_LABEL: &str = "<script>alert(1)</script>";
@@ -61,30 +62,11 @@ pub async fn upload_three(c: &reqwest::Client, s: &Server, asset: &str) -> Vec<S
     ids
 }
 
-/// Uploads `n` short records to `asset` (4 shaft periods each of the healthy record's `a1`,
-/// from other offsets, one hour apart from 2026-03-01, the first 5 as baseline), 4 at a
+/// Uploads `n` short records to `asset` ([`short_records`], one hour apart from 2026-03-01, the first 5 as baseline), 4 at a
 /// time, and waits until the last has been analysed; returns the record ids in
 /// measurement order.
 pub async fn upload_many(c: &reqwest::Client, s: &Server, asset: &str, n: usize) -> Vec<String> {
-    const PERIOD: usize = 2151;
-    let healthy = String::from_utf8(data("gfd_healthy_30hz_load0.csv")).unwrap();
-    let a1: Vec<&str> = healthy
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').next().unwrap())
-        .collect();
-    let len = 4 * PERIOD;
-    let bodies: Vec<Vec<u8>> = (0..n)
-        .map(|i| {
-            let from = (i * 7919) % (a1.len() - len);
-            let mut csv = String::from("a1\n");
-            for v in &a1[from..from + len] {
-                csv.push_str(v);
-                csv.push('\n');
-            }
-            csv.into_bytes()
-        })
-        .collect();
+    let bodies = short_records(n);
     let mut ids = vec![String::new(); n];
     let mut jobs = Vec::new();
     for chunk in (0..n).collect::<Vec<_>>().chunks(4) {
