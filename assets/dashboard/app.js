@@ -3,16 +3,15 @@
 'use strict';
 
 (() => {
-  const TOKEN_KEY = 'motorgear-token';
-  const ASSETS_KEY = 'motorgear-assets';
+  // Shared with boot.js, which runs first (the routes, the API paths, the tab's storage).
+  const {
+    INDICATORS, RECORDS_PAGE, getToken, setToken, knownAsset, rememberAssets, knownOpen,
+    setKnownOpen, authHeaders, parseRoute, assetView, assetTrendPath, assetRecordsPath,
+    jobsFilter, jobsPath, recordPath, recordChannel, recordTrendPath, recordPlotKinds,
+    recordPlotPath, start,
+  } = window.motorgearBoot;
   const SVGNS = 'http://www.w3.org/2000/svg';
 
-  // Indicator keys (openapi IndicatorKey), in the order an engineer reads them.
-  const INDICATORS = [
-    ['fm4', 'FM4'], ['m6a', 'M6A'], ['m8a', 'M8A'], ['kurtosis', 'Kurtosis'], ['na4', 'NA4'],
-    ['fm0', 'FM0'], ['energy_ratio', 'Energy ratio'], ['crest_factor', 'Crest factor'],
-    ['rms', 'RMS (ASA)'], ['rms_raw', 'RMS (raw)'],
-  ];
   const IND_NAME = Object.fromEntries(INDICATORS);
   const IND_HELP = {
     fm4: 'm4/m2² of the difference signal',
@@ -42,13 +41,13 @@
   const JOB_KINDS = ['analyze', 'simulate', 'campaign', 'test-sleep', 'test-panic'];
   const FINAL = new Set(['succeeded', 'failed', 'cancelled']);
   const ASSET_RE = /^[A-Za-z0-9_-][A-Za-z0-9._-]{0,127}$/;
-  // Rows of a page of the records table (the address's `rows` chooses another).
-  const RECORDS_PAGE = 25;
   const PAGE_SIZES = [25, 50, 100, 200];
   // Trend points drawn as circles (each focusable) up to this many; as paths beyond.
   const DENSE_POINTS = 300;
 
-  const app = { auth: null, thresholds: null, ctx: null, early: new Map() };
+  // early: the page's first requests (boot.js `start`), path → Response promise, each
+  // taken once by api(); earlyReady: settles once all of them have been started.
+  const app = { auth: null, thresholds: null, ctx: null, early: new Map(), earlyReady: Promise.resolve() };
 
   // ---------------------------------------------------------------- DOM helpers
 
@@ -180,33 +179,6 @@
 
   // ---------------------------------------------------------------- token and API
 
-  function getToken() {
-    try { return sessionStorage.getItem(TOKEN_KEY) || ''; } catch (_) { return ''; }
-  }
-  function setToken(t) {
-    try {
-      if (t) sessionStorage.setItem(TOKEN_KEY, t); else sessionStorage.removeItem(TOKEN_KEY);
-    } catch (_) { /* storage unavailable */ }
-  }
-  // Whether this tab learnt that the server needs no token (its last /v1/auth said so).
-  const OPEN_KEY = 'motorgear-open';
-  // The asset names of the tab's last assets listing.
-  function knownAsset(name) {
-    try { return (JSON.parse(sessionStorage.getItem(ASSETS_KEY) || '[]') || []).includes(name); } catch (_) { return false; }
-  }
-  function knownOpen() {
-    try { return sessionStorage.getItem(OPEN_KEY) === '1'; } catch (_) { return false; }
-  }
-  function setKnownOpen(open) {
-    try {
-      if (open) sessionStorage.setItem(OPEN_KEY, '1'); else sessionStorage.removeItem(OPEN_KEY);
-    } catch (_) { /* storage unavailable */ }
-  }
-  function authHeaders() {
-    const t = getToken();
-    return t ? { Authorization: `Bearer ${t}` } : {};
-  }
-
   class ApiError extends Error {
     constructor(status, problem) {
       super((problem && problem.detail) || `HTTP ${status}`);
@@ -239,11 +211,13 @@
   // fetch with the token; throws ApiError for non-2xx (a 401 also drops the token and
   // brings back the prompt). opts: method, json, body, signal, raw (return the Response).
   async function api(path, opts = {}) {
-    // The page's first request, started beside the token check (route): its answer, once.
+    // A request of the page's first ones (route): its answer, once. A 401 there (a token
+    // that has just become invalid) asks again, to be handled as any other.
     const early = app.early.get(path);
-    if (early && !opts.method && !opts.raw && opts.json === undefined && opts.body === undefined) {
+    if (early && !opts.method && opts.json === undefined && opts.body === undefined) {
       app.early.delete(path);
-      return early.catch((e) => { if (e && e.status === 401) return api(path, opts); throw e; });
+      return answer(early, Object.assign({}, opts, { noAuthRedirect: true }))
+        .catch((e) => { if (e && e.status === 401) return api(path, opts); throw e; });
     }
     const headers = Object.assign({}, authHeaders(), opts.headers || {});
     let body = opts.body;
@@ -251,9 +225,15 @@
       headers['Content-Type'] = 'application/json';
       body = JSON.stringify(opts.json);
     }
+    return answer(fetch(path, { method: opts.method || 'GET', headers, body, signal: opts.signal, credentials: 'omit' }), opts);
+  }
+
+  // A fetch's answer as api() gives it: the JSON (or the Response with opts.raw), an
+  // ApiError for a non-2xx or no answer.
+  async function answer(request, opts) {
     let resp;
     try {
-      resp = await fetch(path, { method: opts.method || 'GET', headers, body, signal: opts.signal, credentials: 'omit' });
+      resp = await request;
     } catch (e) {
       if (e && e.name === 'AbortError') throw e;
       throw new ApiError(0, { title: 'Network error', detail: `the server did not answer (${e && e.message})` });
@@ -416,25 +396,6 @@
 
   // ---------------------------------------------------------------- router
 
-  function parseRoute() {
-    let raw = location.hash.replace(/^#/, '');
-    if (!raw.startsWith('/')) raw = `/${raw}`;
-    const qi = raw.indexOf('?');
-    const path = qi >= 0 ? raw.slice(0, qi) : raw;
-    const query = new URLSearchParams(qi >= 0 ? raw.slice(qi + 1) : '');
-    let parts;
-    try { parts = path.split('/').filter(Boolean).map(decodeURIComponent); } catch (_) { return { page: 'notfound', query }; }
-    if (parts.length === 0) return { page: 'assets', query };
-    if (parts[0] === 'assets' && parts.length === 1) return { page: 'assets', query };
-    if (parts[0] === 'assets' && parts.length === 2) return { page: 'asset', asset: parts[1], query };
-    if (parts[0] === 'assets' && parts.length === 4 && parts[2] === 'records') {
-      return { page: 'record', asset: parts[1], id: parts[3], query };
-    }
-    if (parts[0] === 'jobs' && parts.length === 1) return { page: 'jobs', query };
-    if (parts[0] === 'jobs' && parts.length === 2) return { page: 'job', id: parts[1], query };
-    return { page: 'notfound', query };
-  }
-
   // Replaces the hash's query without a re-render (no hashchange for replaceState).
   function setQuery(params) {
     const r = location.hash.replace(/^#/, '');
@@ -443,22 +404,6 @@
     for (const [k, v] of Object.entries(params)) if (v !== null && v !== undefined && v !== '') q.set(k, v);
     const qs = q.toString();
     history.replaceState(null, '', `#${base}${qs ? `?${qs}` : ''}`);
-  }
-
-  // The first GETs a page makes (see route): an asset page's trend and first records page
-  // too, when the asset existed at the tab's last look at the assets (a new asset would
-  // answer them 404).
-  function firstRequests(r) {
-    if (r.page === 'assets') return ['/v1/assets'];
-    if (r.page === 'asset') {
-      if (!knownAsset(r.asset)) return ['/v1/assets'];
-      const v = assetView(r.query);
-      return ['/v1/assets', assetTrendPath(r.asset, v.indicator, v.channel), assetRecordsPath(r.asset, null, v.pageRows)];
-    }
-    if (r.page === 'record') return [`/v1/assets/${enc(r.asset)}/records/${enc(r.id)}`];
-    if (r.page === 'jobs') return [jobsPath(jobsFilter(r.query))];
-    if (r.page === 'job') return [`/v1/jobs/${enc(r.id)}`];
-    return [];
   }
 
   let routeSeq = 0;
@@ -472,20 +417,20 @@
     const r = parseRoute();
     setNav(r.page);
     app.early = new Map();
+    app.earlyReady = Promise.resolve();
+    // boot.js's requests, when this is the address it started them for.
+    const boot = window.motorgearBoot.started;
+    window.motorgearBoot.started = null;
     if (!app.auth) {
-      // The page's first request goes beside the token check instead of after it, when it
-      // cannot be refused for want of a token: the tab holds one (only a token that has
-      // just become invalid then gets a 401), or this server needs none.
-      if (getToken() || knownOpen()) {
-        for (const path of firstRequests(r)) {
-          const promise = api(path, { noAuthRedirect: true, signal: ctx.signal });
-          promise.catch(() => {});
-          app.early.set(path, promise);
-        }
-      }
+      // The token check, and beside it (instead of after it) the page's first requests,
+      // when they cannot be refused for want of a token: the tab holds one (only a token
+      // that has just become invalid then gets a 401), or this server needs none.
+      const started = boot && boot.hash === location.hash ? boot : start();
+      app.early = started.early;
+      app.earlyReady = started.ready;
       try {
         // /v1/auth is open: without a valid token it answers scope null (no 401 to log).
-        const who = await api('/v1/auth', { noAuthRedirect: true, signal: ctx.signal });
+        const who = await answer(started.auth, { noAuthRedirect: true });
         if (seq !== routeSeq) return;
         setKnownOpen(who.tokens_required === false);
         if (!who.scope) {
@@ -568,7 +513,7 @@
   async function fetchAssets(ctx) {
     const data = await api('/v1/assets', { signal: ctx.signal });
     app.thresholds = data.thresholds;
-    try { sessionStorage.setItem(ASSETS_KEY, JSON.stringify((data.assets || []).map((a) => a.name))); } catch (_) { /* storage full or off */ }
+    rememberAssets((data.assets || []).map((a) => a.name));
     return data;
   }
 
@@ -668,35 +613,6 @@
   }
 
   // ---------------------------------------------------------------- asset page
-
-  // What the asset page's address asks for: the indicator shown, the channel (null: the
-  // asset's first), rows per page (1 to 1000, else RECORDS_PAGE).
-  function assetView(query) {
-    const ind = query.get('indicator');
-    const rows = query.get('rows') || '';
-    return {
-      indicator: INDICATORS.some(([k]) => k === ind) ? ind : 'fm4',
-      channel: query.get('channel') || null,
-      pageRows: /^[0-9]{1,4}$/.test(rows) && +rows >= 1 && +rows <= 1000 ? +rows : RECORDS_PAGE,
-    };
-  }
-
-  // The trend the asset page draws: the indicator shown, and the two whose IRatio the
-  // records table shows.
-  function assetTrendPath(asset, indicator, channel, extra) {
-    const q = new URLSearchParams();
-    for (const k of [indicator, 'fm4', 'm6a'].filter((x, i, arr) => arr.indexOf(x) === i)) q.append('indicator', k);
-    if (channel) q.set('channel', channel);
-    for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
-    return `/v1/assets/${enc(asset)}/trend?${q}`;
-  }
-
-  // One page of the records table: newest first, continuing towards older records.
-  function assetRecordsPath(asset, cursor, rows) {
-    const q = new URLSearchParams({ limit: String(rows), order: 'desc' });
-    if (cursor) q.set('cursor', cursor);
-    return `/v1/assets/${enc(asset)}/records?${q}`;
-  }
 
   async function pageAsset(ctx, main, r) {
     const asset = r.asset;
@@ -1636,11 +1552,13 @@
 
   async function pageRecord(ctx, main, r) {
     const { asset, id } = r;
-    const base = `/v1/assets/${enc(asset)}/records/${enc(id)}`;
+    const base = recordPath(asset, id);
     const rec = await api(base, { signal: ctx.signal });
+    // On a first load boot.js asks for the rest as soon as the record arrives.
+    await app.earlyReady;
     if (!ctx.alive) return;
     const channels = (rec.channels || []).map((c) => c.channel);
-    const st = { channel: channels.includes(r.query.get('channel')) ? r.query.get('channel') : channels[0] || null, log: r.query.get('log') === 'true' };
+    const st = { channel: recordChannel(rec, r.query), log: r.query.get('log') === 'true' };
     const analysed = rec.job.state === 'succeeded' && channels.length > 0;
     // Everything else the page needs is asked for at once: the job, the thresholds, and
     // (once analysed) the channel's current IRatios and its plots.
@@ -1701,22 +1619,17 @@
 
     // A plot's SVG as a blob (the token cannot go in an image's URL).
     function plotBlob(channel, kind, log) {
-      const q = new URLSearchParams({ kind, channel });
-      if (log && kind !== 'waveforms') q.set('log', 'true');
-      return api(`${base}/plot.svg?${q}`, { raw: true, signal: ctx.signal }).then((resp) => resp.blob());
+      return api(recordPlotPath(asset, id, channel, kind, log), { raw: true, signal: ctx.signal }).then((resp) => resp.blob());
     }
 
-    // A channel's current IRatios (the trend point of this record alone: `from` and `to` at
-    // its measurement time, the server evaluating the whole history) and its plots, asked
-    // for together. Failures are handled where the results are used.
+    // A channel's current IRatios and its plots, asked for together (boot.js
+    // `recordRequests` asks for the same on a first load). Failures are handled where the
+    // results are used.
     function prefetchChannel(chan) {
-      const q = new URLSearchParams({ indicator: INDICATORS.map(([k]) => k).join(','), channel: chan.channel, from: rec.measured_at, to: rec.measured_at });
-      const trend = api(`/v1/assets/${enc(asset)}/trend?${q}`, { signal: ctx.signal });
+      const trend = api(recordTrendPath(asset, rec, chan.channel), { signal: ctx.signal });
       trend.catch(() => {});
-      const rep = chan.report || {};
       const plots = {};
-      for (const kind of ['waveforms', 'amplitude', 'order', 'psd']) {
-        if ((kind === 'amplitude' || kind === 'psd') && !rep.fs_hz) continue;
+      for (const kind of recordPlotKinds(chan.report)) {
         plots[kind] = plotBlob(chan.channel, kind, st.log);
         plots[kind].catch(() => {});
       }
@@ -1867,17 +1780,6 @@
   }
 
   // ---------------------------------------------------------------- jobs page
-
-  function jobsFilter(query) {
-    return { state: query.get('state') || '', kind: query.get('kind') || '', limit: Number(query.get('limit')) || 25 };
-  }
-
-  function jobsPath(st) {
-    const q = new URLSearchParams({ limit: String(st.limit) });
-    if (st.state) q.set('state', st.state);
-    if (st.kind) q.set('kind', st.kind);
-    return `/v1/jobs?${q}`;
-  }
 
   async function pageJobs(ctx, main, r) {
     document.title = 'Jobs · motorgear';

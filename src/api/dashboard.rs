@@ -9,6 +9,12 @@
 //! `MOTORGEAR_DASHBOARD_DIR=assets/dashboard` the files are read from that directory at each
 //! request instead, so they can be edited without rebuilding.
 //!
+//! The page's first script (`boot.js`: the routes, and the first API requests started while
+//! `app.js` is still on its way) is put inline into `index.html` where it says
+//! [`BOOT_MARKER`], so those requests leave as the document is parsed rather than a round
+//! trip later; the page's policy allows that one script by its SHA-256 (`'sha256-…'` in
+//! `script-src`), no other inline script.
+//!
 //! Each answer has an `ETag` (a hash of the file), so a browser revalidates its copy with
 //! `If-None-Match` and gets a `304` without the body: it then keeps the script's compiled code
 //! from one load of the page to the next, instead of downloading and compiling it again.
@@ -18,12 +24,19 @@ use std::sync::OnceLock;
 use axum::extract::Path;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
+use base64::Engine;
 use sha2::{Digest, Sha256};
 
 use super::problem::Problem;
 
 /// The page's policy.
 pub const CSP: &str = "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; connect-src 'self'; form-action 'self'; frame-ancestors 'none'; base-uri 'none'";
+
+/// Where `index.html` takes `boot.js` inline.
+pub const BOOT_MARKER: &str = "<!-- boot.js -->";
+
+/// The embedded `boot.js`.
+const BOOT: &str = include_str!("../../assets/dashboard/boot.js");
 
 /// The embedded files: name, content type, content.
 const FILES: [(&str, &str, &str); 3] = [
@@ -51,10 +64,47 @@ fn etag_of(body: &str) -> String {
     format!("\"{hex}\"")
 }
 
-/// The entity tags of the embedded files (computed once), in the order of [`FILES`].
-fn embedded_etags() -> &'static [String] {
-    static TAGS: OnceLock<Vec<String>> = OnceLock::new();
-    TAGS.get_or_init(|| FILES.iter().map(|(_, _, body)| etag_of(body)).collect())
+/// A file as it is served: its body, entity tag and policy.
+struct Served {
+    body: String,
+    etag: String,
+    csp: String,
+}
+
+impl Served {
+    fn of(name: &str, body: String, boot: &str) -> Served {
+        if name != "index.html" {
+            let etag = etag_of(&body);
+            return Served {
+                body,
+                etag,
+                csp: CSP.to_string(),
+            };
+        }
+        let body = body.replacen(BOOT_MARKER, &format!("<script>{boot}</script>"), 1);
+        let digest = base64::engine::general_purpose::STANDARD.encode(Sha256::digest(boot));
+        let csp = CSP.replacen(
+            "script-src 'self'",
+            &format!("script-src 'self' 'sha256-{digest}'"),
+            1,
+        );
+        Served {
+            etag: etag_of(&body),
+            body,
+            csp,
+        }
+    }
+}
+
+/// The embedded files as served (assembled once), in the order of [`FILES`].
+fn embedded() -> &'static [Served] {
+    static SERVED: OnceLock<Vec<Served>> = OnceLock::new();
+    SERVED.get_or_init(|| {
+        FILES
+            .iter()
+            .map(|(name, _, body)| Served::of(name, body.to_string(), BOOT))
+            .collect()
+    })
 }
 
 /// Whether `If-None-Match` names `etag` (or is `*`).
@@ -73,29 +123,31 @@ fn serve(name: &str, request: &HeaderMap) -> Result<Response, Problem> {
         .iter()
         .position(|(n, _, _)| *n == name)
         .ok_or_else(|| Problem::not_found(format!("no dashboard file {name:?}")))?;
-    let (_, content_type, embedded) = FILES[i];
-    let (body, etag): (String, String) = match std::env::var_os("MOTORGEAR_DASHBOARD_DIR") {
+    let content_type = FILES[i].1;
+    let from_dir;
+    let served = match std::env::var_os("MOTORGEAR_DASHBOARD_DIR") {
         Some(dir) => {
-            let body = std::fs::read_to_string(std::path::Path::new(&dir).join(name))
-                .map_err(Problem::internal)?;
-            let etag = etag_of(&body);
-            (body, etag)
+            let read = |n: &str| {
+                std::fs::read_to_string(std::path::Path::new(&dir).join(n))
+                    .map_err(Problem::internal)
+            };
+            from_dir = Served::of(name, read(name)?, &read("boot.js")?);
+            &from_dir
         }
-        None => (embedded.to_string(), embedded_etags()[i].clone()),
+        None => &embedded()[i],
     };
-    let mut resp = if not_modified(request, &etag) {
+    let mut resp = if not_modified(request, &served.etag) {
         StatusCode::NOT_MODIFIED.into_response()
     } else {
-        ([(header::CONTENT_TYPE, content_type)], body).into_response()
+        ([(header::CONTENT_TYPE, content_type)], served.body.clone()).into_response()
     };
     let h = resp.headers_mut();
-    if let Ok(v) = HeaderValue::from_str(&etag) {
+    if let Ok(v) = HeaderValue::from_str(&served.etag) {
         h.insert(header::ETAG, v);
     }
-    h.insert(
-        header::CONTENT_SECURITY_POLICY,
-        HeaderValue::from_static(CSP),
-    );
+    if let Ok(v) = HeaderValue::from_str(&served.csp) {
+        h.insert(header::CONTENT_SECURITY_POLICY, v);
+    }
     h.insert(
         header::X_CONTENT_TYPE_OPTIONS,
         HeaderValue::from_static("nosniff"),
@@ -146,5 +198,30 @@ mod tests {
         let r = serve("app.js", &h).unwrap();
         assert_eq!(r.status(), StatusCode::NOT_MODIFIED);
         assert_eq!(r.headers()[header::CONTENT_SECURITY_POLICY], CSP);
+    }
+
+    #[test]
+    fn the_first_script_is_inline_and_allowed_by_its_hash_alone() {
+        assert!(
+            !BOOT.contains("</script"),
+            "boot.js would end its inline element"
+        );
+        let page = &embedded()[0];
+        assert!(!page.body.contains(BOOT_MARKER));
+        let start = page.body.find("<script>").expect("the inline script") + "<script>".len();
+        let end = start + page.body[start..].find("</script>").unwrap();
+        assert_eq!(&page.body[start..end], BOOT);
+        let digest = base64::engine::general_purpose::STANDARD.encode(Sha256::digest(BOOT));
+        assert!(page
+            .csp
+            .contains(&format!("script-src 'self' 'sha256-{digest}';")));
+        assert_eq!(page.csp.replace(&format!(" 'sha256-{digest}'"), ""), CSP);
+        assert_eq!(
+            page.body.matches("<script").count(),
+            2,
+            "boot inline, app.js"
+        );
+        // The other files keep the policy without the hash.
+        assert_eq!(embedded()[1].csp, CSP);
     }
 }
