@@ -38,7 +38,9 @@
     ['b0g75', 'coupled', 'healthy cage, crack 75 %'],
   ];
   const JOB_STATES = ['queued', 'running', 'succeeded', 'failed', 'cancelled'];
-  const JOB_KINDS = ['analyze', 'simulate', 'campaign', 'test-sleep', 'test-panic'];
+  // The public job kinds (a server run for its own tests has others: the address's `kind`
+  // may name one, and the filter then offers it too).
+  const JOB_KINDS = ['analyze', 'simulate', 'campaign'];
   const FINAL = new Set(['succeeded', 'failed', 'cancelled']);
   const ASSET_RE = /^[A-Za-z0-9_-][A-Za-z0-9._-]{0,127}$/;
   const PAGE_SIZES = [25, 50, 100, 200];
@@ -1787,7 +1789,7 @@
     clear(main);
     const updated = h('span', { class: 'muted small', id: 'jobs-updated' });
     const stateSel = h('select', { id: 'job-state-filter', 'aria-label': 'State' }, h('option', { value: '' }, 'all states'), JOB_STATES.map((x) => h('option', { value: x, selected: x === st.state }, x)));
-    const kindSel = h('select', { id: 'job-kind-filter', 'aria-label': 'Kind' }, h('option', { value: '' }, 'all kinds'), JOB_KINDS.map((x) => h('option', { value: x, selected: x === st.kind }, x)));
+    const kindSel = h('select', { id: 'job-kind-filter', 'aria-label': 'Kind' }, h('option', { value: '' }, 'all kinds'), JOB_KINDS.concat(st.kind && !JOB_KINDS.includes(st.kind) ? [st.kind] : []).map((x) => h('option', { value: x, selected: x === st.kind }, x)));
     const limitSel = h('select', { id: 'job-limit', 'aria-label': 'Rows' }, [25, 50, 100, 200, 500].map((n) => h('option', { value: String(n), selected: n === st.limit }, `${n} rows`)));
     const tableBox = h('div', { class: 'table-wrap' });
     const more = h('div', { class: 'muted small' });
