@@ -21,7 +21,8 @@
 //!    scenarios with the paper's published values beside them ([`paper_values`]).
 //! 4. [`plot`]: SVG figures of reports, trends, mesh stiffness and series.
 //! 5. The service, async: [`jobs`] (each job kind as a function of its input, on
-//!    [`analysis`] and [`scenario`]), [`store`] (SQLite), [`queue`] (workers, leases),
+//!    [`analysis`] and [`scenario`]), [`store`] (the job queue and records behind one
+//!    backend trait, implemented on SQLite), [`queue`] (workers, leases),
 //!    [`data_dir`] (the files beside the store), [`metrics`], [`api`] (axum routes), and
 //!    [`serve`] (the `serve` command that assembles them). The other commands of the binary
 //!    call layers 2-4 directly.

@@ -328,10 +328,7 @@ mod tests {
         let trigger = format!(
             "CREATE TRIGGER refuse {refuse} BEGIN SELECT RAISE(ABORT, 'injected failure'); END"
         );
-        sqlx::query(sqlx::AssertSqlSafe(trigger))
-            .execute(store.writer())
-            .await
-            .unwrap();
+        store.sqlite().run_sql(&trigger).await.unwrap();
         (dir, store, row)
     }
 

@@ -1,10 +1,10 @@
-//! The store's error, in a module of its own so the store's parts (the read pool, the
-//! batching task, the tables) share it without depending on each other.
+//! The store's error, in a module of its own so the interface, the handle and every backend
+//! share it without depending on each other.
 
 /// Store errors.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
-    /// SQLite or pool error.
+    /// Database or pool error (sqlx's, whichever database it drives).
     #[error("database error: {0}")]
     Db(#[from] sqlx::Error),
     /// Migration error.

@@ -1,141 +1,44 @@
-//! The service's durable store: SQLite through sqlx, one writer connection and a pool of
-//! readers (WAL lets readers run beside the single writer), pragmas set in the connect
-//! options so every connection has them, migrations from `migrations/`.
+//! The service's durable store: the job queue and the asset records, behind one interface.
 //!
-//! Every multi-statement write runs in `BEGIN IMMEDIATE`, so it takes the write lock up front
-//! and cannot fail half-way with SQLITE_BUSY (a deferred transaction's read-to-write upgrade
-//! bypasses busy_timeout).
+//! - [`Backend`] (`backend.rs`) is every operation the rest of the program uses, as one
+//!   object-safe trait with boxed futures; a database backend implements it.
+//! - [`Store`] (`handle.rs`) is a cheap `Clone` handle over `Arc<dyn Backend>` that
+//!   dereferences to the trait. Callers keep writing `store.claim(..).await`, and each
+//!   operation's signature and documentation are written once, in the trait, instead of a
+//!   third time in forwarding methods on the handle. [`Store::open`] opens the SQLite
+//!   backend; [`Store::with_backend`] takes any other.
+//! - The types the operations take and return ([`jobs`], [`records`], [`files`]), the error
+//!   ([`StoreError`]), the clock ([`now_ms`]) and [`Durability`] are backend-neutral: no
+//!   module outside `store/` names a database type.
+//! - `sqlite/` is the SQLite backend: its pools, its group commit, and all its SQL.
+//!
+//! The modules import one another in one direction only: the neutral modules nothing of the
+//! store, the trait the neutral types, the SQLite backend the trait and the neutral types,
+//! the handle the trait and the SQLite backend; this file only re-exports.
 
-/// The job columns, as a literal for `concat!` (sqlx only takes static SQL strings).
-macro_rules! job_columns {
-    () => {
-        "id, kind, lane, state, priority, asset, input, attempts, max_attempts, run_at, lease_owner, lease_until, cancel_requested, progress, progress_message, error, created_at, started_at, finished_at, updated_at"
-    };
-}
-
-pub(crate) mod batch;
+mod backend;
+mod clock;
+mod durability;
 mod error;
 pub mod files;
+mod handle;
 pub mod jobs;
-mod planner_stability;
-mod read_pool;
 pub mod records;
-#[cfg(test)]
-mod tests;
+mod sqlite;
 
-use std::path::Path;
-use std::str::FromStr;
-use std::sync::Arc;
-use std::time::Duration;
-
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use sqlx::SqlitePool;
-
+pub use backend::{Backend, StoreFuture};
+pub use clock::now_ms;
+pub use durability::Durability;
 pub use error::StoreError;
+pub use handle::Store;
 pub use jobs::{
-    CancelOutcome, ClaimLanes, Completion, JobFilter, JobRow, JobState, NewJob, QueueDepth,
+    CancelOutcome, ClaimLanes, Completion, FailAction, Heartbeat, JobFilter, JobRow, JobState,
+    NewJob, QueueDepth,
 };
 pub use records::{
-    BaselineRow, ChannelPlacement, ChannelRow, HistoryPoint, IdempotencyKey, NewRecord, Placement,
-    RecordOrder, RecordRow, SubmitOutcome,
+    AssetRow, BaselineRow, ChannelPlacement, ChannelRow, HistoryPoint, IdempotencyKey, NewRecord,
+    Placement, RecordOrder, RecordRow, SubmitOutcome,
 };
 
-/// Durability of commits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Durability {
-    /// `synchronous=FULL`: a commit survives power loss (the default).
-    Full,
-    /// `synchronous=NORMAL`: the last commits may be lost on power loss (never on a crash
-    /// of the process).
-    Normal,
-}
-
-/// The store.
-#[derive(Clone)]
-pub struct Store {
-    write: SqlitePool,
-    read: Arc<read_pool::ReadPool>,
-    batcher: tokio::sync::mpsc::Sender<batch::Op>,
-}
-
-/// Milliseconds since the Unix epoch.
-pub fn now_ms() -> i64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as i64)
-}
-
-impl Store {
-    /// Opens (creating if needed) and migrates the database file.
-    pub async fn open(
-        path: &Path,
-        durability: Durability,
-        readers: u32,
-    ) -> Result<Store, StoreError> {
-        let url = format!("sqlite://{}", path.display());
-        let base = SqliteConnectOptions::from_str(&url)?
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(match durability {
-                Durability::Full => SqliteSynchronous::Full,
-                Durability::Normal => SqliteSynchronous::Normal,
-            })
-            .busy_timeout(Duration::from_secs(30))
-            .foreign_keys(true)
-            .pragma("journal_size_limit", "67108864")
-            .pragma("temp_store", "memory");
-        // No ping before each acquire (sqlx's default): an embedded database file cannot lose
-        // its connection, and with SQLite every statement, the ping included, is a round trip
-        // to the connection's thread.
-        let write = SqlitePoolOptions::new()
-            .max_connections(1)
-            .min_connections(1)
-            .test_before_acquire(false)
-            .after_connect(|conn, _| Box::pin(planner_stability::enable(conn)))
-            .acquire_timeout(Duration::from_secs(60))
-            .connect_with(base.clone())
-            .await?;
-        sqlx::migrate!("./migrations").run(&write).await?;
-        let read = Arc::new(read_pool::ReadPool::open(&base.read_only(true), readers).await?);
-        let batcher = batch::spawn(write.clone());
-        Ok(Store {
-            write,
-            read,
-            batcher,
-        })
-    }
-
-    /// Whether both pools answer.
-    pub async fn ping(&self) -> bool {
-        let read = match self.read().await {
-            Ok(mut c) => sqlx::query("SELECT 1").execute(&mut *c).await.is_ok(),
-            Err(_) => false,
-        };
-        read && sqlx::query("SELECT 1").execute(&self.write).await.is_ok()
-    }
-
-    /// Folds the WAL back into the database and truncates it (run periodically: long-lived
-    /// readers can starve SQLite's passive auto-checkpoint).
-    pub async fn checkpoint(&self) -> Result<(), StoreError> {
-        sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
-            .execute(&self.write)
-            .await?;
-        Ok(())
-    }
-
-    /// Closes both pools (after `PRAGMA optimize`).
-    pub async fn close(&self) {
-        let _ = sqlx::query("PRAGMA optimize").execute(&self.write).await;
-        self.read.close().await;
-        self.write.close().await;
-    }
-
-    pub(crate) fn writer(&self) -> &SqlitePool {
-        &self.write
-    }
-
-    /// A read-only connection (WAL: readers never wait for the writer).
-    pub(crate) async fn read(&self) -> Result<read_pool::ReadConn<'_>, StoreError> {
-        self.read.get().await
-    }
-}
+#[cfg(test)]
+mod tests;

@@ -1,6 +1,8 @@
-//! The store's write paths against a real SQLite file: the one-round-trip submission and
-//! completion (their conditional inserts and the fence) and the aggregated placement of a
-//! record in its history.
+//! The store's semantics through its interface ([`Store`], i.e. [`Backend`]): submission
+//! (its conditional inserts and the Idempotency-Key), the fence of every write of an
+//! attempt's outcome, completion, the aggregated placement of a record in its history and
+//! the records listing. Only [`open`] knows the backend (a SQLite file), so another backend
+//! runs the same bodies.
 
 use serde_json::json;
 
@@ -55,11 +57,30 @@ fn channel(record: &str, fm4: f64, m2: f64, m4: f64) -> ChannelRow {
     }
 }
 
-async fn count(store: &Store, sql: &'static str) -> i64 {
-    sqlx::query_scalar(sql)
-        .fetch_one(store.writer())
+/// Jobs in the store, of every state.
+async fn jobs(store: &Store) -> i64 {
+    let counts = store.count_by_state().await.unwrap();
+    counts.iter().map(|(_, n)| n).sum()
+}
+
+/// Records of the asset.
+async fn records(store: &Store, asset: &str) -> usize {
+    store
+        .list_records(asset, None, 1000, RecordOrder::Oldest)
         .await
         .unwrap()
+        .len()
+}
+
+/// Channels of the asset's records.
+async fn channels(store: &Store, asset: &str) -> usize {
+    store
+        .list_records(asset, None, 1000, RecordOrder::Oldest)
+        .await
+        .unwrap()
+        .iter()
+        .map(|r| r.channels.len())
+        .sum()
 }
 
 #[tokio::test]
@@ -87,7 +108,7 @@ async fn submission_writes_job_record_asset_and_key_in_one_statement_run() {
     assert_eq!(stored.measured_at, 5);
     assert!(stored.baseline);
     assert_eq!(stored.label.as_deref(), Some("label r1"));
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM assets").await, 1);
+    assert_eq!(store.list_assets().await.unwrap().len(), 1);
     // The same key and body replay the job; another body conflicts.
     match store
         .submit(
@@ -112,18 +133,38 @@ async fn submission_writes_job_record_asset_and_key_in_one_statement_run() {
             .unwrap(),
         SubmitOutcome::KeyConflict
     );
-    // A job without a record or key writes only the job.
+    // A job without a record or key writes only the job; the replay and the conflict wrote
+    // nothing.
     assert!(matches!(
         store.submit(&job("j4", None), None, None).await.unwrap(),
         SubmitOutcome::Created(_)
     ));
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM jobs").await, 2);
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM records").await, 1);
-    assert_eq!(
-        count(&store, "SELECT COUNT(*) FROM idempotency_keys").await,
-        1
-    );
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM assets").await, 1);
+    assert_eq!(jobs(&store).await, 2);
+    assert_eq!(records(&store, "rig").await, 1);
+    assert_eq!(store.list_assets().await.unwrap().len(), 1);
+    for id in ["j2", "j3"] {
+        assert_eq!(store.get_job(id).await.unwrap(), None);
+    }
+    // The key was stored once, for j1: it still replays j1, and only on its route.
+    match store
+        .submit(&job("j5", None), None, Some(&key))
+        .await
+        .unwrap()
+    {
+        SubmitOutcome::Replayed(j) => assert_eq!(j.id, "j1"),
+        other => panic!("{other:?}"),
+    }
+    let elsewhere = IdempotencyKey {
+        route: "POST /s".into(),
+        ..key.clone()
+    };
+    assert!(matches!(
+        store
+            .submit(&job("j6", None), None, Some(&elsewhere))
+            .await
+            .unwrap(),
+        SubmitOutcome::Created(_)
+    ));
 }
 
 #[tokio::test]
@@ -164,11 +205,8 @@ async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
         store.complete("j1", "w", 2, &result, &c1).await.unwrap(),
         Completion::LeaseLost
     );
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM job_results").await, 0);
-    assert_eq!(
-        count(&store, "SELECT COUNT(*) FROM record_channels").await,
-        0
-    );
+    assert_eq!(store.job_result("j1").await.unwrap(), None);
+    assert_eq!(channels(&store, "rig").await, 0);
     // The lease holder completes it, with the exact residual moments.
     let c = channel("r1", 3.0, 0.1 + 0.2, 1.0 / 3.0);
     assert_eq!(
@@ -195,14 +233,15 @@ async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
         store.complete("j1", "w", 1, &result, &[c]).await.unwrap(),
         Completion::LeaseLost
     );
-    assert_eq!(
-        count(&store, "SELECT COUNT(*) FROM record_channels").await,
-        1
-    );
+    assert_eq!(channels(&store, "rig").await, 1);
     // The record of j2 is deleted while it runs: the job ends cancelled, and neither its
     // result nor a channel is written.
     store.delete_record("rig", "r2").await.unwrap().unwrap();
-    let two = [channel("r2", 1.0, 1.0, 1.0), channel("r2", 2.0, 1.0, 1.0)];
+    // (Their spectra files would make a written channel visible.)
+    let two = [1.0, 2.0].map(|fm4| ChannelRow {
+        spectra_path: Some(format!("/nowhere/r2-{fm4}.json")),
+        ..channel("r2", fm4, 1.0, 1.0)
+    });
     assert_eq!(
         store.complete("j2", "w", 1, &result, &two).await.unwrap(),
         Completion::Cancelled
@@ -211,11 +250,60 @@ async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
         store.get_job("j2").await.unwrap().unwrap().state,
         JobState::Cancelled
     );
-    assert_eq!(
-        count(&store, "SELECT COUNT(*) FROM record_channels").await,
-        1
-    );
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM job_results").await, 1);
+    assert_eq!(channels(&store, "rig").await, 1);
+    let refs = store.file_references().await.unwrap();
+    assert!(refs.spectra_names.is_empty(), "{:?}", refs.spectra_names);
+    assert!(!store.spectra_is_live("r2", "r2-1.json").await.unwrap());
+    assert_eq!(store.job_result("j2").await.unwrap(), None);
+    assert!(store.job_result("j1").await.unwrap().is_some());
+}
+
+#[tokio::test]
+async fn every_fenced_write_needs_the_lease_owner_and_the_attempt() {
+    let (_dir, store) = open().await;
+    store.submit(&job("j1", None), None, None).await.unwrap();
+    let claimed = store
+        .claim("w", 60_000, ClaimLanes::Any)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!((claimed.attempts, claimed.state), (1, JobState::Running));
+    let error = json!({ "title": "boom" });
+    let retry = FailAction::Retry { run_at: 0 };
+    // Another owner, or the right owner with another attempt: each write is refused and
+    // the job stays exactly as claimed.
+    for (owner, attempt) in [("other", 1), ("w", 2), ("w", 0)] {
+        let beat = store
+            .heartbeat("j1", owner, attempt, 60_000, Some((0.5, "half")))
+            .await
+            .unwrap();
+        assert_eq!(beat, Heartbeat::Lost, "{owner} {attempt}");
+        for action in [retry.clone(), FailAction::Fail] {
+            let failed = store.fail("j1", owner, attempt, &error, action).await;
+            assert!(!failed.unwrap(), "{owner} {attempt}");
+        }
+        let cancelled = store.mark_cancelled("j1", owner, attempt).await.unwrap();
+        assert!(!cancelled, "{owner} {attempt}");
+        assert!(!store.release("j1", owner, attempt).await.unwrap());
+        let done = store
+            .complete("j1", owner, attempt, &json!({}), &[])
+            .await
+            .unwrap();
+        assert_eq!(done, Completion::LeaseLost, "{owner} {attempt}");
+        assert_eq!(store.get_job("j1").await.unwrap().as_ref(), Some(&claimed));
+    }
+    assert_eq!(store.job_result("j1").await.unwrap(), None);
+    // The lease holder's writes apply.
+    let beat = store
+        .heartbeat("j1", "w", 1, 60_000, Some((0.5, "half")))
+        .await
+        .unwrap();
+    assert_eq!(beat, Heartbeat::Alive { cancel: false });
+    assert!(store.release("j1", "w", 1).await.unwrap());
+    let released = store.get_job("j1").await.unwrap().unwrap();
+    assert_eq!((released.state, released.attempts), (JobState::Queued, 0));
+    // Released, the old lease fences nothing more.
+    assert!(!store.mark_cancelled("j1", "w", 1).await.unwrap());
 }
 
 #[tokio::test]
@@ -347,16 +435,6 @@ async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
     // Another channel has no stored history: nothing before, no baselines.
     let other = store.placement("rig", "r4", "acc").await.unwrap().unwrap();
     assert_eq!(other.channel, ChannelPlacement::default());
-}
-
-#[tokio::test]
-async fn every_connection_plans_without_looking_at_bound_values() {
-    let (_dir, store) = open().await;
-    let mut read = store.read().await.unwrap();
-    assert!(super::planner_stability::is_enabled(&mut read).await);
-    drop(read);
-    let mut write = store.writer().acquire().await.unwrap();
-    assert!(super::planner_stability::is_enabled(&mut write).await);
 }
 
 #[tokio::test]

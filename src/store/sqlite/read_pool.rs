@@ -14,7 +14,7 @@ use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, SqliteConnection};
 use tokio::sync::{Semaphore, SemaphorePermit};
 
-use super::StoreError;
+use crate::store::error::StoreError;
 
 /// A fixed set of read-only connections.
 pub(crate) struct ReadPool {

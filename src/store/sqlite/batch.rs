@@ -1,6 +1,6 @@
-//! Group commit of the queue's hot writes (submissions, claims, completions), and their
-//! entry points on [`Store`]; the statements they run live with their tables
-//! ([`super::jobs`], [`super::records`]).
+//! Group commit of the queue's hot writes (submissions, claims, completions): [`Batcher`],
+//! their entry point; the statements they run live in [`super::submission`],
+//! [`super::claim`] and [`super::completion`].
 //!
 //! With synchronous=FULL every commit waits for an fsync, and SQLite has one writer: doing
 //! each write in its own transaction caps the queue at a few hundred jobs per second on a
@@ -17,11 +17,12 @@ use std::time::{Duration, Instant};
 use sqlx::{Connection, SqliteConnection, SqlitePool};
 use tokio::sync::{mpsc, oneshot};
 
-use super::jobs::{claim_in, ClaimLanes, Completion, JobRow, NewJob};
-use super::records::{
-    complete_in, submit_in, ChannelRow, IdempotencyKey, NewRecord, SubmitOutcome,
-};
-use super::{Store, StoreError};
+use super::claim::claim_in;
+use super::completion::complete_in;
+use super::submission::submit_in;
+use crate::store::error::StoreError;
+use crate::store::jobs::{ClaimLanes, Completion, JobRow, NewJob};
+use crate::store::records::{ChannelRow, IdempotencyKey, NewRecord, SubmitOutcome};
 
 /// Most operations in one transaction.
 const MAX_BATCH: usize = 128;
@@ -29,7 +30,7 @@ const MAX_BATCH: usize = 128;
 type Reply<T> = oneshot::Sender<Result<T, StoreError>>;
 
 /// A write operation and where its answer goes.
-pub(crate) enum Op {
+enum Op {
     Submit {
         job: Box<NewJob>,
         record: Option<Box<NewRecord>>,
@@ -56,12 +57,17 @@ pub(crate) enum Op {
 /// before it lets the other writers (heartbeats, cancels, record edits) have their turn.
 const HOLD_MAX: Duration = Duration::from_millis(25);
 
+/// The batching task's mailbox: each hot write is sent to it and answered once committed.
+pub(super) struct Batcher {
+    ops: mpsc::Sender<Op>,
+}
+
 /// Starts the batching task on the writer pool.
 ///
 /// The task keeps the connection across consecutive batches (up to [`HOLD_MAX`]): sqlx
 /// pings a connection on its way back into the pool from a task of its own, so acquiring
 /// it per batch would put a ping and a task hand-off on the path of every commit.
-pub(crate) fn spawn(pool: SqlitePool) -> mpsc::Sender<Op> {
+fn spawn(pool: SqlitePool) -> mpsc::Sender<Op> {
     let (tx, mut rx) = mpsc::channel::<Op>(4096);
     tokio::spawn(async move {
         while let Some(first) = rx.recv().await {
@@ -184,10 +190,15 @@ fn fail(op: Op, msg: &str) {
 }
 
 /// The hot writes: each is sent to the batching task and answered once committed.
-impl Store {
+impl Batcher {
+    /// Starts the batching task on the writer pool.
+    pub(super) fn start(pool: SqlitePool) -> Batcher {
+        Batcher { ops: spawn(pool) }
+    }
+
     /// Submits a job, optionally with its record, under an optional Idempotency-Key, in one
     /// transaction (group-committed with other writes).
-    pub async fn submit(
+    pub(super) async fn submit(
         &self,
         job: &NewJob,
         record: Option<&NewRecord>,
@@ -202,11 +213,9 @@ impl Store {
         .await
     }
 
-    /// Claims the next due job of the allowed lanes: highest priority, then earliest due,
-    /// then oldest. One `UPDATE … WHERE id = (SELECT … LIMIT 1) RETURNING`, atomic under
-    /// SQLite's single writer, inside a `BEGIN IMMEDIATE` transaction (group-committed with
-    /// other writes).
-    pub async fn claim(
+    /// Claims the next due job of the allowed lanes ([`super::claim`]), group-committed
+    /// with other writes.
+    pub(super) async fn claim(
         &self,
         owner: &str,
         lease_ms: i64,
@@ -225,7 +234,7 @@ impl Store {
     /// record channels, in one transaction. Writes nothing when the lease was lost (another
     /// attempt owns the job, so a job never has two results), and cancels the job instead
     /// when a cancel was requested meanwhile (a deleted record's job ends there).
-    pub async fn complete(
+    pub(super) async fn complete(
         &self,
         id: &str,
         owner: &str,
@@ -247,7 +256,7 @@ impl Store {
     /// Sends an operation to the batching task and waits for its committed answer.
     async fn batch<T>(&self, make: impl FnOnce(Reply<T>) -> Op) -> Result<T, StoreError> {
         let (reply, answer) = oneshot::channel();
-        self.batcher
+        self.ops
             .send(make(reply))
             .await
             .map_err(|_| StoreError::Batch("the store is closed".into()))?;
