@@ -18,7 +18,7 @@ pub(super) async fn get_job(db: &Pools, id: &str) -> Result<Option<JobRow>, Stor
     job_by_id(&mut *db.read().await?, id).await
 }
 
-/// The state of a job by id.
+/// The state of a job by id ([`job_state`], and [`request_cancel`] inside its transaction).
 const JOB_STATE: &str = "SELECT state FROM jobs WHERE id = ?1";
 
 /// The state of a job, if it exists.

@@ -7,9 +7,11 @@
 //! bypasses busy_timeout). The queue's hot writes (submissions, claims, completions) are
 //! group-committed ([`batch`]).
 //!
-//! Each statement is a named constant beside its one caller. The statements are static
-//! text (sqlx takes only static SQL), so the parts several share are macros expanding to
-//! literals, for `concat!`: `job_columns!`, `select_job!` and `lease_fence!`.
+//! Each statement is a named constant beside its caller (the two that two operations share
+//! say so), written nowhere else. The statements are static text (sqlx takes only static
+//! SQL), so the parts several share are macros expanding to literals, for `concat!`:
+//! `job_columns!`, `select_job!` and `lease_fence!` here, the record and history columns in
+//! `records.rs`.
 
 /// The job columns, as a literal for `concat!`.
 macro_rules! job_columns {

@@ -11,33 +11,33 @@ use crate::store::records::{BaselineRow, ChannelPlacement, Placement};
 /// part 1 the variance prefix before it, parts 2 the baseline records with their prefixes.
 const PLACEMENT: &str =
     "WITH me AS (SELECT measured_at AS t, baseline AS b FROM records WHERE id = ?2),
-         last AS (
-           SELECT measured_at AS t, id FROM records INDEXED BY records_baselines
-           WHERE asset = ?1 AND baseline = 1 AND id <> ?2
-           ORDER BY measured_at DESC, id DESC LIMIT 1),
-         h AS (
-           SELECT r.id, r.measured_at, r.baseline,
-                  COUNT(*) OVER w AS k, TOTAL(c.residual_m2) OVER w AS s
-           FROM last, records r INDEXED BY records_history
-           JOIN record_channels c INDEXED BY record_channels_variance
-             ON c.record_id = r.id AND c.channel = ?3
-           WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) <= (last.t, last.id)
-           WINDOW w AS (ORDER BY r.measured_at, r.id ROWS UNBOUNDED PRECEDING))
-         SELECT 0 AS part, me.t AS t, me.b AS b, NULL AS k, NULL AS s, NULL AS indicators,
-                NULL AS m2, NULL AS m4, NULL AS n, NULL AS after
-           FROM me
-         UNION ALL
-         SELECT 1, NULL, NULL, COUNT(*), TOTAL(c.residual_m2), NULL, NULL, NULL, NULL, NULL
-           FROM me, records r INDEXED BY records_history
-           JOIN record_channels c INDEXED BY record_channels_variance
-             ON c.record_id = r.id AND c.channel = ?3
-           WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) < (me.t, ?2)
-         UNION ALL
-         SELECT 2, NULL, NULL, h.k, h.s, c.indicators, c.residual_m2, c.residual_m4,
-                c.residual_n, (h.measured_at, h.id) > (me.t, ?2)
-           FROM me, h JOIN record_channels c ON c.record_id = h.id AND c.channel = ?3
-           WHERE h.baseline = 1
-         ORDER BY part";
+ last AS (
+   SELECT measured_at AS t, id FROM records INDEXED BY records_baselines
+   WHERE asset = ?1 AND baseline = 1 AND id <> ?2
+   ORDER BY measured_at DESC, id DESC LIMIT 1),
+ h AS (
+   SELECT r.id, r.measured_at, r.baseline,
+          COUNT(*) OVER w AS k, TOTAL(c.residual_m2) OVER w AS s
+   FROM last, records r INDEXED BY records_history
+   JOIN record_channels c INDEXED BY record_channels_variance
+     ON c.record_id = r.id AND c.channel = ?3
+   WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) <= (last.t, last.id)
+   WINDOW w AS (ORDER BY r.measured_at, r.id ROWS UNBOUNDED PRECEDING))
+ SELECT 0 AS part, me.t AS t, me.b AS b, NULL AS k, NULL AS s, NULL AS indicators,
+        NULL AS m2, NULL AS m4, NULL AS n, NULL AS after
+   FROM me
+ UNION ALL
+ SELECT 1, NULL, NULL, COUNT(*), TOTAL(c.residual_m2), NULL, NULL, NULL, NULL, NULL
+   FROM me, records r INDEXED BY records_history
+   JOIN record_channels c INDEXED BY record_channels_variance
+     ON c.record_id = r.id AND c.channel = ?3
+   WHERE r.asset = ?1 AND r.id <> ?2 AND (r.measured_at, r.id) < (me.t, ?2)
+ UNION ALL
+ SELECT 2, NULL, NULL, h.k, h.s, c.indicators, c.residual_m2, c.residual_m4,
+        c.residual_n, (h.measured_at, h.id) > (me.t, ?2)
+   FROM me, h JOIN record_channels c ON c.record_id = h.id AND c.channel = ?3
+   WHERE h.baseline = 1
+ ORDER BY part";
 
 /// Where a record being finished stands in one channel of its asset's stored history,
 /// in one query (`EvaluatedRecord::place` does the rest): the variance prefix of the
