@@ -529,6 +529,8 @@ paths:
         - $ref: '#/components/parameters/opt-period_samples'
         - $ref: '#/components/parameters/opt-period_tolerance'
         - $ref: '#/components/parameters/opt-period_method'
+        - $ref: '#/components/parameters/opt-track_order'
+        - $ref: '#/components/parameters/opt-speed_range'
         - $ref: '#/components/parameters/opt-zs'
         - $ref: '#/components/parameters/opt-zp'
         - $ref: '#/components/parameters/opt-zr'
@@ -1668,9 +1670,34 @@ components:
         mesh period and multiplies it by the mesh order per encoder-shaft revolution from the
         kinematics; `autocorrelation` compares successive revolutions; `auto` uses `mesh`
         when the mesh clearly repeats in the signal (autocorrelation ≥ 0.3 at one mesh
-        period) and `autocorrelation` otherwise, with a warning.
+        period) and `autocorrelation` otherwise, with a warning, and tracks the angle (as
+        `track`) when the mesh period shows the speed varying along the record; `track`
+        tracks the angle from the vibration itself (tacholess order tracking, see
+        docs/order-tracking.md) and falls back to a constant period with a warning when it
+        cannot.
       schema:
         $ref: '#/components/schemas/PeriodMethod'
+    opt-track_order:
+      name: track_order
+      in: query
+      description: |
+        No encoder, order tracking: the tracked order, in orders of the encoder shaft
+        (`--track-order`; default the mesh order per encoder-shaft revolution).
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000000
+    opt-speed_range:
+      name: speed_range
+      in: query
+      description: |
+        No encoder, order tracking: relative half-width (fraction) of the speed range around
+        the nominal speed in which the tracked order is searched (`--speed-range`).
+      schema:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.5
+        default: 0.2
     opt-zs:
       name: zs
       in: query
@@ -2709,6 +2736,8 @@ components:
             regular:
               type: array
               items: {type: number}
+            speed:
+              $ref: '#/components/schemas/SpeedCurve'
         amplitude:
           description: |
             Single-sided amplitude spectrum of the raw signal (Hann, amplitude-corrected: a
@@ -2917,8 +2946,8 @@ components:
           description: Shaft the encoder or nominal speed refers to.
         source:
           type: string
-          enum: [pulses, pulse-times, angle, speed, period-estimated, period-nominal]
-          description: Angle source.
+          enum: [pulses, pulse-times, angle, speed, period-estimated, period-nominal, order-tracked]
+          description: Angle source (`order-tracked`, the angle tracked from the vibration without an encoder).
         ratio:
           type: number
           description: Target revolutions per encoder-shaft revolution (rev/rev).
@@ -2954,11 +2983,47 @@ components:
           description: Normalised autocorrelation at that period (1 = identical revolutions), or at one mesh period for the `mesh` method; only without an encoder.
         period_method:
           type: string
-          enum: [autocorrelation, mesh]
-          description: How the period was estimated; only when it was estimated.
+          enum: [autocorrelation, mesh, track]
+          description: How the period was estimated; only when it was estimated (`track` for an order-tracked angle).
         period_mesh_samples:
           type: number
           description: The mesh period (samples) behind a `mesh` estimate.
+        period_unrefined_samples:
+          type: number
+          description: The constant-period estimate (samples) before its refinement on the synchronous energy; only when the period was estimated.
+        period_refinement_gain_percent:
+          type: number
+          description: Synchronous RMS gained by that refinement (percent of the unrefined period's); the refined period replaces the estimate only from 0.01 %.
+        order_tracking:
+          type: object
+          description: The order tracking behind an `order-tracked` angle.
+          additionalProperties: false
+          required: [order, speed_range, band_snr_db, phase_jitter_rad, iterations, min_speed_hz, mean_speed_hz, max_speed_hz]
+          properties:
+            order:
+              type: number
+              description: The tracked order (orders of the encoder shaft).
+            speed_range:
+              type: number
+              description: Relative half-width of the speed range searched around the nominal.
+            band_snr_db:
+              type: number
+              description: The tracked order's band SNR (dB); tracking needs 10 dB.
+            phase_jitter_rad:
+              type: number
+              description: Residual phase jitter of the tracked order (rad RMS); above 0.5 rad a warning.
+            iterations:
+              type: integer
+              description: Demodulation iterations.
+            min_speed_hz:
+              type: [number, 'null']
+              description: Slowest encoder-shaft speed of the tracked profile (Hz, means over one nominal revolution); null without a sample rate.
+            mean_speed_hz:
+              type: [number, 'null']
+              description: Mean encoder-shaft speed of the tracked profile (Hz).
+            max_speed_hz:
+              type: [number, 'null']
+              description: Fastest encoder-shaft speed of the tracked profile (Hz).
         pulses:
           type: integer
           description: Encoder pulses detected; only for pulse encoders.
@@ -3061,17 +3126,35 @@ components:
         `encoder` the shaft the encoder is on; `sun`; `carrier`; `planet` a planet's spin
         relative to the carrier.
 
+    SpeedCurve:
+      type: object
+      description: The order-tracked encoder-shaft speed against time (records analysed with an order-tracked angle and a sample rate).
+      additionalProperties: false
+      required: [time_s, speed_hz]
+      properties:
+        time_s:
+          type: array
+          items: {type: number}
+          description: Time of each point (s).
+        speed_hz:
+          type: array
+          items: {type: number}
+          description: Encoder-shaft speed (Hz), the mean over one nominal revolution centred there.
+
     PeriodMethod:
       type: string
-      enum: [auto, autocorrelation, mesh]
+      enum: [auto, autocorrelation, mesh, track]
       default: auto
       description: |
         `mesh` the mesh period (autocorrelation at one mesh period, refined on the mesh's
         lines) times the mesh order per encoder-shaft revolution; needed when the mesh
         dominates and is not an integer order of the shaft (a planetary sun), where
         successive revolutions look most alike a whole number of mesh periods apart.
-        `autocorrelation` successive revolutions. `auto` mesh if the mesh clearly repeats,
-        else autocorrelation (with a warning). Only without an encoder.
+        `autocorrelation` successive revolutions. `track` the angle at every sample from the
+        phase of the tracked order (tacholess order tracking), a constant period with a
+        warning when it cannot track. `auto` mesh if the mesh clearly repeats, else
+        autocorrelation (with a warning), and tracking when the speed varies along the
+        record. Only without an encoder.
 
     AnalysisOptions:
       type: object
@@ -3139,6 +3222,17 @@ components:
           description: Relative half-width (fraction) of the period search around the nominal (0 = use the nominal).
         period_method:
           $ref: '#/components/schemas/PeriodMethod'
+        track_order:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: No encoder, order tracking; the tracked order in orders of the encoder shaft (default the mesh order per encoder-shaft revolution).
+        speed_range:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 0.5
+          default: 0.2
+          description: No encoder, order tracking; relative half-width (fraction) of the speed range searched around the nominal speed.
         zs:
           type: integer
           minimum: 3

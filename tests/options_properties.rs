@@ -43,7 +43,9 @@ fn value(name: &'static str) -> BoxedStrategy<String> {
         "shaft_hz" => vec!["15", "14.5", "1e6", "1e7"],
         "period_samples" => vec!["1333.3", "1333", "10", "1e9"],
         "period_tolerance" => vec!["0.05", "0", "0.49", "0.5"],
-        "period_method" => vec!["auto", "mesh", "autocorrelation", "guess"],
+        "period_method" => vec!["auto", "mesh", "autocorrelation", "track", "guess"],
+        "track_order" => vec!["10.7467", "24", "1e6", "1e7"],
+        "speed_range" => vec!["0.2", "0.05", "0.49", "0.5"],
         "zs" | "zp" | "zr" => vec!["13", "24", "62", "3", "1000", "1001"],
         "planets" => vec!["4", "1", "32", "33", "100000"],
         "encoder_shaft" => vec!["sun", "carrier", "ring"],
@@ -70,7 +72,7 @@ fn value(name: &'static str) -> BoxedStrategy<String> {
     .boxed()
 }
 
-const PARAMS: [&str; 33] = [
+const PARAMS: [&str; 35] = [
     "time",
     "fs",
     "encoder",
@@ -81,6 +83,8 @@ const PARAMS: [&str; 33] = [
     "period_samples",
     "period_tolerance",
     "period_method",
+    "track_order",
+    "speed_range",
     "zs",
     "zp",
     "zr",

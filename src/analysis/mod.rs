@@ -7,6 +7,8 @@ pub mod history;
 pub mod options;
 pub mod record;
 pub mod report;
+pub mod shaft_angle;
+pub mod tacholess;
 pub mod trend;
 
 pub use error::AnalysisError;

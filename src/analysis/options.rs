@@ -46,6 +46,10 @@ pub enum PeriodMethod {
     /// The mesh period (autocorrelation at one mesh period, refined on the mesh's spectral
     /// lines) times the mesh order per encoder-shaft revolution from the kinematics.
     Mesh,
+    /// Tacholess order tracking: the angle at every sample from the phase of the tracked
+    /// order (`track_order`, default the mesh), for a speed that varies within `speed_range`
+    /// of the nominal; a constant period (as `auto`) when it cannot track, with a warning.
+    Track,
 }
 
 impl PeriodMethod {
@@ -55,6 +59,7 @@ impl PeriodMethod {
             PeriodMethod::Auto => "auto",
             PeriodMethod::Autocorrelation => "autocorrelation",
             PeriodMethod::Mesh => "mesh",
+            PeriodMethod::Track => "track",
         }
     }
 }
@@ -141,6 +146,14 @@ pub struct AnalysisOptions {
     /// successive revolutions look most alike a whole number of mesh periods apart instead.
     #[arg(long, value_enum, default_value_t = PeriodMethod::Auto)]
     pub period_method: PeriodMethod,
+    /// No encoder, order tracking: the tracked order, in orders of the encoder shaft
+    /// (default the mesh order per encoder-shaft revolution).
+    #[arg(long, value_name = "ORDER")]
+    pub track_order: Option<f64>,
+    /// No encoder, order tracking: relative half-width of the speed range around the nominal
+    /// speed in which the tracked order is searched (0.2 = ±20 %).
+    #[arg(long, default_value_t = 0.2, value_name = "FRACTION")]
+    pub speed_range: f64,
     /// Sun teeth Z_s (default: the paper's 13; a warning names every machine option left
     /// at the paper's value).
     #[arg(long, value_name = "N")]
@@ -221,6 +234,8 @@ impl Default for AnalysisOptions {
             period_samples: None,
             period_tolerance: 0.05,
             period_method: PeriodMethod::Auto,
+            track_order: None,
+            speed_range: 0.2,
             zs: None,
             zp: None,
             zr: None,
@@ -422,6 +437,13 @@ impl AnalysisOptions {
         positive("shaft_hz", self.shaft_hz, 1e6)?;
         positive("period_samples", self.period_samples, 1e9)?;
         positive("mesh_order", self.mesh_order, 1e6)?;
+        positive("track_order", self.track_order, 1e6)?;
+        if !(self.speed_range.is_finite() && self.speed_range > 0.0 && self.speed_range < 0.5) {
+            return Err(bad(
+                "speed_range",
+                format!("must be in (0, 0.5), got {}", shown(self.speed_range)),
+            ));
+        }
         positive("max_frequency_hz", self.max_frequency_hz, 1e9)?;
         positive("supply_hz", self.supply_hz, 1e5)?;
         if !(self.period_tolerance.is_finite() && (0.0..0.5).contains(&self.period_tolerance)) {
@@ -522,6 +544,12 @@ impl AnalysisOptions {
                     "period_method {} applies only without an encoder, with a nominal shaft_hz or period_samples",
                     self.period_method.name()
                 ),
+            ));
+        }
+        if self.track_order.is_some() && !nominal {
+            return Err(bad(
+                "track_order",
+                "track_order applies only without an encoder, with a nominal shaft_hz or period_samples",
             ));
         }
         if self.shaft_hz.is_some() && self.period_samples.is_some() {
@@ -689,6 +717,34 @@ mod tests {
             ..base()
         };
         assert!(nominal.validate().is_ok());
+        let tracked = AnalysisOptions {
+            period_method: PeriodMethod::Track,
+            track_order: Some(24.0),
+            speed_range: 0.3,
+            ..nominal.clone()
+        };
+        assert!(tracked.validate().is_ok());
+        assert_eq!(
+            field(AnalysisOptions {
+                speed_range: 0.5,
+                ..tracked.clone()
+            }),
+            "speed_range"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                track_order: Some(-1.0),
+                ..tracked
+            }),
+            "track_order"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                track_order: Some(24.0),
+                ..base()
+            }),
+            "track_order"
+        );
         assert_eq!(
             field(AnalysisOptions {
                 zr: Some(10),

@@ -14,12 +14,8 @@ use crate::diagnostics::frequencies::{
     gear_frequencies, label_candidates, motor_frequencies, MotorSpec,
 };
 use crate::diagnostics::indicators::{record_indicators, Indicators, Moments, INDICATOR_KEYS};
-use crate::diagnostics::mesh_period::{
-    estimate_period_from_mesh, mesh_period_drift, REFINE_HARMONICS,
-};
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
-use crate::diagnostics::period::{estimate_period, PeriodError, PeriodEstimate};
-use crate::diagnostics::residual::{decompose, is_integer_order, Decomposition, OrderFilter};
+use crate::diagnostics::residual::{decompose, Decomposition, OrderFilter};
 use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
@@ -27,9 +23,11 @@ use crate::progress::Progress;
 use super::error::AnalysisError;
 use super::options::{AnalysisOptions, AngleSource, EncoderKind, PeriodMethod};
 use super::report::{
-    AsaReport, HzSpectrum, Keyed, OrderSpectrum, PeakReport, PsdSpectrum, RecordReport,
-    SpectraReport, Waveforms,
+    AsaReport, HzSpectrum, Keyed, OrderSpectrum, OrderTrackingReport, PeakReport, PsdSpectrum,
+    RecordReport, SpectraReport, SpeedCurve, Waveforms,
 };
+use super::shaft_angle::{Angle, Tracking};
+use super::tacholess::angle_from_period;
 
 /// Optional outputs.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -78,12 +76,6 @@ fn encoder_error(e: EncoderError, table: &ColumnTable, column: &str) -> Analysis
         column: Some(column.to_string()),
         message: e.to_string(),
     }
-}
-
-struct Angle {
-    track: AngleTrack,
-    source: &'static str,
-    period: Option<PeriodEstimate>,
 }
 
 /// The CSV reading options of an analysis.
@@ -221,7 +213,15 @@ fn build_angle(
         AngleSource::Nominal {
             period_samples,
             shaft_hz,
-        } => angle_from_period(table, *period_samples, *shaft_hz, opts, time_base, channels),
+        } => angle_from_period(
+            table,
+            *period_samples,
+            *shaft_hz,
+            opts,
+            time_base,
+            channels,
+            cancel,
+        ),
     }
 }
 
@@ -255,11 +255,7 @@ fn angle_from_column(
         }
     };
     let track = angle_track(input, table.rows).map_err(|e| encoder_error(e, table, column))?;
-    Ok(Angle {
-        track,
-        source: kind.name(),
-        period: None,
-    })
+    Ok(Angle::encoder(track, kind.name()))
 }
 
 /// A separate encoder file: its path, its value column, its optional time column.
@@ -338,11 +334,7 @@ fn angle_from_file(
         EncoderKind::Pulses => pulse_waveform_track(values, &times, ppr, rows)
             .map_err(|e| encoder_error(e, &enc, column))?,
     };
-    Ok(Angle {
-        track,
-        source: kind.name(),
-        period: None,
-    })
+    Ok(Angle::encoder(track, kind.name()))
 }
 
 /// The angle (rad) at each knot of a speed signal (Hz) given at `times` (in record samples
@@ -402,150 +394,6 @@ fn pulse_waveform_track(
     )?;
     t.pulses = edges.len();
     Ok(t)
-}
-
-/// The angle of a record without an encoder: a constant period, the nominal one (given in
-/// samples, or from `shaft_hz` and the sample rate) refined on the signal by
-/// [`nominal_period`] unless the tolerance is 0.
-fn angle_from_period(
-    table: &ColumnTable,
-    period_samples: Option<f64>,
-    shaft_hz: Option<f64>,
-    opts: &AnalysisOptions,
-    time_base: Option<TimeBase>,
-    channels: &[&[f64]],
-) -> Result<Angle, AnalysisError> {
-    let fs = time_base.map(|t| t.fs_hz());
-    let nominal = match (period_samples, shaft_hz, fs) {
-        (Some(p), _, _) => p,
-        (None, Some(f), Some(fs)) => fs / f,
-        _ => {
-            return Err(AnalysisError::Options {
-                field: "shaft_hz",
-                message: "needs a time column or fs".into(),
-            })
-        }
-    };
-    if nominal < 8.0 {
-        let hint = match (shaft_hz, fs) {
-            (Some(f), Some(fs)) => format!(
-                " (shaft_hz {f} Hz at a sample rate of {fs} Hz; is the time column in seconds?)"
-            ),
-            _ => String::new(),
-        };
-        return Err(AnalysisError::Options {
-            field: if shaft_hz.is_some() {
-                "shaft_hz"
-            } else {
-                "period_samples"
-            },
-            message: format!(
-                "one revolution would last {nominal:.2} samples, too few for an average{hint}"
-            ),
-        });
-    }
-    let (est, warning) = nominal_period(channels, nominal, opts, &table.file)?;
-    let mut track = angle_track(EncoderInput::Period(est.period_samples), table.rows)
-        .map_err(|e| AnalysisError::data(&table.file, None, e.to_string()))?;
-    track.warnings.extend(warning);
-    Ok(Angle {
-        track,
-        source: if opts.period_tolerance > 0.0 {
-            "period-estimated"
-        } else {
-            "period-nominal"
-        },
-        period: Some(est),
-    })
-}
-
-/// The encoder-shaft period of a record without an encoder, by `opts.period_method`, and a
-/// warning when `auto` had to fall back from the mesh to whole revolutions, or when the mesh
-/// period shows the speed drifting along the record.
-fn nominal_period(
-    channels: &[&[f64]],
-    nominal: f64,
-    opts: &AnalysisOptions,
-    file: &str,
-) -> Result<(PeriodEstimate, Option<String>), AnalysisError> {
-    let data_error = |e: PeriodError| AnalysisError::data(file, None, e.to_string());
-    let by_revolution = || estimate_period(channels, nominal, opts.period_tolerance);
-    // Mesh events per revolution of the encoder shaft, which the nominal refers to.
-    let mesh_order = opts.mesh_order_value() * opts.ratio();
-    // The mesh's sidebands: carrier orders on the (ring-fixed) planetary stage, whose forces a
-    // housing sensor sees turn with the carrier; encoder-shaft orders for a mesh order given
-    // by hand.
-    let sideband_spacing = match opts.mesh_order {
-        None => 1.0 / f64::from(opts.stage().ring_teeth),
-        Some(_) if mesh_order > 2.0 => 1.0 / mesh_order,
-        Some(_) => 0.0,
-    };
-    let by_mesh = || {
-        estimate_period_from_mesh(
-            channels,
-            nominal,
-            opts.period_tolerance,
-            mesh_order,
-            sideband_spacing,
-        )
-    };
-    if opts.period_tolerance == 0.0 {
-        return by_revolution().map(|e| (e, None)).map_err(data_error);
-    }
-    let with_drift = |e: PeriodEstimate| {
-        let warning = e
-            .mesh_period_samples
-            .and_then(|mesh| speed_drift_warning(channels, mesh, sideband_spacing));
-        (e, warning)
-    };
-    match opts.period_method {
-        PeriodMethod::Autocorrelation => by_revolution().map(|e| (e, None)).map_err(data_error),
-        PeriodMethod::Mesh => by_mesh().map(with_drift).map_err(|e| {
-            AnalysisError::data(
-                file,
-                None,
-                format!("{e}; check the kinematics (zs, zp, zr, encoder_shaft, mesh_order), or use period_method autocorrelation"),
-            )
-        }),
-        PeriodMethod::Auto => match by_mesh() {
-            Ok(e) => Ok(with_drift(e)),
-            Err(why) => {
-                let e = by_revolution().map_err(data_error)?;
-                let mut warning = format!(
-                    "the period comes from the autocorrelation of whole revolutions, not from the mesh ({why})"
-                );
-                if !is_integer_order(mesh_order) {
-                    warning.push_str(&format!(
-                        "; the mesh order per revolution, {mesh_order:.4}, is not an integer: if the mesh dominates this record, the period found may be a whole number of mesh periods instead; check the kinematics or give an encoder"
-                    ));
-                }
-                Ok((e, Some(warning)))
-            }
-        },
-    }
-}
-
-/// The least share of its amplitude that the highest mesh harmonic the period refinement
-/// uses (the 8th) may keep in an average over one constant period before the speed's drift
-/// along the record is reported.
-const MIN_COHERENT_GAIN: f64 = 0.8;
-
-/// A warning when the mesh period differs between the record's halves by enough to smear an
-/// average over one constant period.
-fn speed_drift_warning(channels: &[&[f64]], mesh: f64, sideband_spacing: f64) -> Option<String> {
-    let drift = mesh_period_drift(channels, mesh, sideband_spacing);
-    let top = REFINE_HARMONICS;
-    match (drift.halves, drift.slip_cycles(), drift.coherent_gain(top as f64)) {
-        (_, _, Some(gain)) if gain >= MIN_COHERENT_GAIN => None,
-        ([Some(first), Some(second)], Some(slip), Some(gain)) => Some(format!(
-            "the speed varies along the record: the mesh period is {first:.4} samples in its first half and {second:.4} in its second, so an average over one constant period slips by {slip:.3} mesh cycles at the ends and the {top}th mesh harmonic keeps {:.0} % of its amplitude (less above it); give an encoder, or analyse shorter records",
-            100.0 * gain
-        )),
-        _ => Some(format!(
-            "the speed varies along the record: the mesh period of its halves differs from the whole record's ({:.4} samples) by more than the estimate can follow, so in an average over one constant period the {top}th mesh harmonic and everything above it average away; give an encoder, or analyse shorter records",
-            drift.whole
-        )),
-    }
 }
 
 /// What every channel of one record shares: its name, the synchronous average of all its
@@ -613,6 +461,7 @@ fn analyze_channel(
         difference: dec.difference.clone(),
         residual: dec.residual.clone(),
         regular: dec.regular.clone(),
+        speed: speed_curve(c),
     });
     let report = RecordReport {
         file: file.to_string(),
@@ -819,14 +668,20 @@ fn asa_report(
         period_samples: angle.period.as_ref().map(|p| p.period_samples),
         period_nominal_samples: angle.period.as_ref().map(|p| p.nominal_samples),
         period_correlation: angle.period.as_ref().map(|p| p.correlation),
-        period_method: angle
-            .period
-            .as_ref()
-            .filter(|_| angle.source == "period-estimated")
-            .map(|p| match p.mesh_period_samples {
-                Some(_) => PeriodMethod::Mesh.name().to_string(),
-                None => PeriodMethod::Autocorrelation.name().to_string(),
-            }),
+        period_method: match &angle.tracking {
+            Some(_) => Some(PeriodMethod::Track.name().to_string()),
+            None => angle
+                .period
+                .as_ref()
+                .filter(|_| angle.source == "period-estimated")
+                .map(|p| match p.mesh_period_samples {
+                    Some(_) => PeriodMethod::Mesh.name().to_string(),
+                    None => PeriodMethod::Autocorrelation.name().to_string(),
+                }),
+        },
+        period_unrefined_samples: angle.refinement.map(|r| r.start_samples),
+        period_refinement_gain_percent: angle.refinement.map(|r| r.gain_percent()),
+        order_tracking: angle.tracking.as_ref().map(|t| tracking_report(t, fs)),
         period_mesh_samples: angle.period.as_ref().and_then(|p| p.mesh_period_samples),
         pulses: (angle.track.pulses > 0).then_some(angle.track.pulses),
         mesh_order,
@@ -835,6 +690,32 @@ fn asa_report(
         start_s: t_of(avg.start_sample),
         end_s: t_of(avg.end_sample),
     }
+}
+
+/// The order tracking's summary: its quality figures and the speed profile's range (Hz).
+fn tracking_report(t: &Tracking, fs: Option<f64>) -> OrderTrackingReport {
+    let speeds = || t.speed.iter().map(|(_, v)| *v);
+    let hz = |v: f64| fs.map(|f| v * f);
+    let count = t.speed.len().max(1) as f64;
+    OrderTrackingReport {
+        order: t.order,
+        speed_range: t.speed_range,
+        band_snr_db: t.band_snr_db,
+        phase_jitter_rad: t.jitter_rad,
+        iterations: t.iterations,
+        min_speed_hz: hz(speeds().fold(f64::INFINITY, f64::min)),
+        mean_speed_hz: hz(speeds().sum::<f64>() / count),
+        max_speed_hz: hz(speeds().fold(0.0, f64::max)),
+    }
+}
+
+/// The tracked speed against time, with a sample rate.
+fn speed_curve(c: &RecordContext) -> Option<SpeedCurve> {
+    let (t, tb) = (c.angle.tracking.as_ref()?, c.time_base?);
+    Some(SpeedCurve {
+        time_s: t.speed.iter().map(|(n, _)| tb.t0_s + n * tb.dt_s).collect(),
+        speed_hz: t.speed.iter().map(|(_, v)| v / tb.dt_s).collect(),
+    })
 }
 
 fn peak_report(

@@ -127,9 +127,21 @@ pub struct AsaReport {
     /// mesh method, at one mesh period.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub period_correlation: Option<f64>,
-    /// How the period was estimated: `autocorrelation` (whole revolutions) or `mesh`.
+    /// How the period was estimated: `autocorrelation` (whole revolutions) or `mesh`; `track`
+    /// for an order-tracked angle.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub period_method: Option<String>,
+    /// The constant-period estimate before its refinement on the synchronous energy
+    /// (samples), when the period was estimated.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_unrefined_samples: Option<f64>,
+    /// Synchronous RMS gained by that refinement (percent of the unrefined period's); the
+    /// refined period replaces the estimate only from 0.01 %.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period_refinement_gain_percent: Option<f64>,
+    /// The order tracking behind an `order-tracked` angle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order_tracking: Option<OrderTrackingReport>,
     /// The mesh period (samples) behind a `mesh` estimate.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub period_mesh_samples: Option<f64>,
@@ -146,6 +158,37 @@ pub struct AsaReport {
     pub start_s: Option<f64>,
     /// See `start_s`.
     pub end_s: Option<f64>,
+}
+
+/// How the angle of a record without an encoder was tracked, and how good it is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrderTrackingReport {
+    /// The tracked order (orders of the encoder shaft).
+    pub order: f64,
+    /// Relative half-width of the speed range searched around the nominal.
+    pub speed_range: f64,
+    /// The tracked order's band SNR (dB).
+    pub band_snr_db: f64,
+    /// Residual phase jitter of the tracked order (rad RMS).
+    pub phase_jitter_rad: f64,
+    /// Demodulation iterations.
+    pub iterations: usize,
+    /// Slowest, mean and fastest encoder-shaft speed of the tracked profile (Hz, each a mean
+    /// over one nominal revolution); null without fs.
+    pub min_speed_hz: Option<f64>,
+    /// See `min_speed_hz`.
+    pub mean_speed_hz: Option<f64>,
+    /// See `min_speed_hz`.
+    pub max_speed_hz: Option<f64>,
+}
+
+/// The tracked encoder-shaft speed against time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedCurve {
+    /// Time (s) of each point.
+    pub time_s: Vec<f64>,
+    /// Encoder-shaft speed (Hz), the mean over one nominal revolution centred there.
+    pub speed_hz: Vec<f64>,
 }
 
 /// One spectral peak.
@@ -230,4 +273,7 @@ pub struct Waveforms {
     pub residual: Vec<f64>,
     /// Regular signal.
     pub regular: Vec<f64>,
+    /// The order-tracked speed against time, for an `order-tracked` angle with fs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedCurve>,
 }
