@@ -1,7 +1,9 @@
 //! Signal processing for gear diagnostics: pure functions, no I/O, no async, deterministic.
 //!
 //! Encoder → shaft angle ([`encoder`], [`spline`]) or an estimated period ([`period`]; from
-//! the mesh and the kinematics: [`mesh_period`]); target shaft from the stage's kinematics
+//! the mesh and the kinematics: [`mesh_period`]; refined on the average's own energy:
+//! [`sync_energy`]), or, without an encoder on a varying speed, the angle tracked from the
+//! vibration ([`order_tracking`]); target shaft from the stage's kinematics
 //! ([`kinematics`]); angular-synchronous average ([`asa`]); regular/residual/difference
 //! signals ([`residual`]); indicators ([`indicators`]); IRatio ([`baseline`]); spectra
 //! ([`spectrum`]) and labelled peaks ([`peaks`]) with the characteristic frequencies of paper
