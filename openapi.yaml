@@ -241,7 +241,7 @@ paths:
             $ref: '#/components/schemas/JobState'
         - name: kind
           in: query
-          description: Only jobs of this kind (`analyze`, `simulate`, `campaign`, `test-sleep`, `test-panic`).
+          description: Only jobs of this kind (`analyze`, `simulate`, `campaign`).
           schema:
             type: string
           example: analyze
@@ -336,8 +336,8 @@ paths:
         The result document of a succeeded job; it never changes (`Cache-Control:
         max-age=31536000, immutable`). An analysis job gives `JobResult`, a simulation job
         `SimulationResult` (or `SimulationAnalysisResult` when attached to an asset), a
-        campaign job `CampaignResult`, a `test-sleep` job `TestSleepResult`. A job that is queued, running, cancelled or
-        failed gives 409 (for a failed job the detail carries the job's error detail).
+        campaign job `CampaignResult`. A job that is queued, running, cancelled or failed gives
+        409 (for a failed job the detail carries the job's error detail).
       parameters:
         - $ref: '#/components/parameters/JobId'
       responses:
@@ -357,7 +357,6 @@ paths:
                   - $ref: '#/components/schemas/SimulationAnalysisResult'
                   - $ref: '#/components/schemas/SimulationResult'
                   - $ref: '#/components/schemas/CampaignResult'
-                  - $ref: '#/components/schemas/TestSleepResult'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':
@@ -366,62 +365,6 @@ paths:
           $ref: '#/components/responses/Conflict'
         '410':
           $ref: '#/components/responses/Gone'
-        '500':
-          $ref: '#/components/responses/InternalError'
-
-  /v1/test-jobs:
-    post:
-      tags: [jobs]
-      operationId: submitTestJob
-      summary: Submit a test job (testing only)
-      description: |
-        Queues a `test-sleep` (sleeps `input.seconds`, 0 to 3600, reporting progress and
-        honouring cancellation; with `input.fail_once_marker`, a file path on the server,
-        the first attempt creates that file and fails transiently, to exercise retries) or
-        `test-panic` (panics on purpose) job, to exercise the queue. Enabled only when the server runs with `MOTORGEAR_TEST_JOBS=1`; otherwise
-        every request gets 404. An `Idempotency-Key` replays the first job for the same
-        kind, input and priority (202 with `Idempotent-Replayed: true`) and is a 422 with a
-        different body.
-      parameters:
-        - $ref: '#/components/parameters/IdempotencyKey'
-      requestBody:
-        required: true
-        content:
-          application/json:
-            schema:
-              $ref: '#/components/schemas/TestJob'
-            example:
-              kind: test-sleep
-              input:
-                seconds: 2
-      responses:
-        '202':
-          description: Queued (or replayed); poll the `Location`.
-          headers:
-            Location:
-              $ref: '#/components/headers/Location'
-            Idempotent-Replayed:
-              $ref: '#/components/headers/IdempotentReplayed'
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/Job'
-        '400':
-          $ref: '#/components/responses/BadRequest'
-        '401':
-          $ref: '#/components/responses/Unauthorized'
-        '403':
-          $ref: '#/components/responses/Forbidden'
-        '404':
-          $ref: '#/components/responses/NotFound'
-        '408':
-          $ref: '#/components/responses/RequestTimeout'
-        '413':
-          $ref: '#/components/responses/PayloadTooLarge'
-        '415':
-          $ref: '#/components/responses/UnsupportedMediaType'
-        '422':
-          $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -2056,9 +1999,9 @@ components:
     Unprocessable:
       description: |
         Well-formed but not acceptable: contradicting options, a CSV header without a
-        selected column, an unknown test job kind, an invalid simulation scenario, preset or
-        override, a mesh-stiffness parameter out of range, or an Idempotency-Key reused with
-        a different request.
+        selected column, an invalid simulation scenario, preset or override, a
+        mesh-stiffness parameter out of range, or an Idempotency-Key reused with a different
+        request.
       content:
         application/problem+json:
           schema:
@@ -2198,7 +2141,7 @@ components:
         kind:
           type: string
           description: Job kind.
-          enum: [analyze, simulate, campaign, test-sleep, test-panic]
+          enum: [analyze, simulate, campaign]
         lane:
           type: string
           enum: [short, long]
@@ -2215,8 +2158,8 @@ components:
         asset:
           type: [string, 'null']
           description: |
-            The asset of an analysis job or of a simulation attached to one; null for test
-            jobs and unattached simulations.
+            The asset of an analysis job or of a simulation attached to one; null for
+            unattached simulations and campaigns.
         attempts:
           type: integer
           description: Attempts started so far.
@@ -2302,51 +2245,6 @@ components:
         next_cursor:
           type: [string, 'null']
           description: Cursor of the next page; null on the last page.
-
-    TestJob:
-      type: object
-      description: Body of `POST /v1/test-jobs`.
-      additionalProperties: false
-      required: [kind]
-      properties:
-        kind:
-          type: string
-          enum: [test-sleep, test-panic]
-          description: The test kind (another value is a 422).
-        input:
-          description: 'Kind input, e.g. `{"seconds": 2}` for `test-sleep`.'
-          default: null
-        priority:
-          type: integer
-          minimum: -100
-          maximum: 100
-          default: 0
-          description: Priority, higher runs first (422 outside -100..100).
-        max_attempts:
-          type: [integer, 'null']
-          minimum: 1
-          maximum: 20
-          default: 3
-          description: Attempts before a transient failure is final (422 outside 1..20).
-        lane:
-          type: [string, 'null']
-          enum: [short, long, null]
-          default: short
-          description: The queue lane, to test the long-worker limit.
-
-    TestSleepResult:
-      type: object
-      description: |
-        Result of a `test-sleep` job (`{"seconds": s}`; `"fail_once_marker": PATH` fails
-        the first attempt transiently; `"non_finite": true` makes the result hold a NaN, so
-        the job fails with kind `non-finite`).
-      required: [slept_s, input]
-      properties:
-        slept_s:
-          type: number
-          description: Seconds slept (s).
-        input:
-          description: The job's input, echoed.
 
     JobResult:
       type: object

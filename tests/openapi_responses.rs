@@ -1,7 +1,10 @@
 //! `openapi.yaml` matches what the server answers: a tour of every operation (successes and
 //! the usual errors) against a real `motorgear serve`, each response checked against the
 //! spec (declared status, declared content type, body valid against its schema), and every
-//! operation of the spec seen answering with a success.
+//! operation of the spec seen answering with a success. The tour's server runs with the
+//! test-only job kinds, so it is checked against `openapi.yaml` merged with
+//! `tests/openapi-test-jobs.yaml`; a server without them answers as the public spec says,
+//! and has no test-job route.
 
 mod common;
 
@@ -587,7 +590,7 @@ async fn every_operation_answers_as_openapi_yaml_says() {
             .build()
             .unwrap(),
         s,
-        spec: Spec::load(),
+        spec: Spec::with_test_jobs(),
     };
     health_and_jobs(&t).await;
     records(&t).await;
@@ -602,4 +605,47 @@ async fn every_operation_answers_as_openapi_yaml_says() {
             "{method} {path} was not seen succeeding"
         );
     }
+}
+
+/// Without `MOTORGEAR_TEST_JOBS=1` the server has no test-job route (404, as any unknown
+/// path), and what it answers is what the public `openapi.yaml` says.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn without_test_jobs_the_public_spec_holds_and_the_test_route_is_absent() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(
+        dir.path(),
+        &["--workers", "0"],
+        &[("MOTORGEAR_TEST_JOBS", "0")],
+    );
+    let spec = Spec::public();
+    let c = reqwest::Client::new();
+    let check = |r: reqwest::Response, template: &'static str| {
+        let spec = &spec;
+        async move {
+            let status = r.status().as_u16();
+            let ct = r
+                .headers()
+                .get("content-type")
+                .map(|v| v.to_str().unwrap().to_string());
+            let body = r.bytes().await.unwrap();
+            spec.check("GET", template, status, ct.as_deref(), &body)
+                .unwrap();
+            status
+        }
+    };
+    let r = c.get(s.url("/v1/jobs")).send().await.unwrap();
+    assert_eq!(check(r, "/v1/jobs").await, 200);
+    let r = c.get(s.url("/openapi.yaml")).send().await.unwrap();
+    assert_eq!(check(r, "/openapi.yaml").await, 200);
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0}}))
+        .send()
+        .await
+        .unwrap();
+    let p = common::server::problem(r, 404).await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("no such route"),
+        "{p}"
+    );
 }

@@ -383,18 +383,13 @@ fn max_attempts(n: Option<i64>) -> Result<i64, Problem> {
     }
 }
 
-/// `POST /v1/test-jobs` (only with `MOTORGEAR_TEST_JOBS=1`; 404 otherwise).
+/// `POST /v1/test-jobs`, routed only when the server runs with `MOTORGEAR_TEST_JOBS=1`
+/// ([`crate::api::router`]).
 pub async fn submit_test_job(
     State(state): State<AppState>,
     headers: HeaderMap,
-    body: Result<JsonBody<TestJob>, Problem>,
+    JsonBody(t): JsonBody<TestJob>,
 ) -> Result<Response, Problem> {
-    if !state.test_jobs {
-        return Err(Problem::not_found(
-            "test jobs are disabled (MOTORGEAR_TEST_JOBS=1 enables them)",
-        ));
-    }
-    let JsonBody(t) = body?;
     check_priority(t.priority)?;
     let kind = JobKind::parse(&t.kind)
         .filter(|k| matches!(k, JobKind::TestSleep | JobKind::TestPanic))

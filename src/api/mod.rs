@@ -3,7 +3,11 @@
 //! do the computing.
 //!
 //! Every route is declared once in [`definitions`], which both builds the router and lists
-//! the (method, path) pairs that a test compares with `openapi.yaml`. This module only wires
+//! the (method, path) pairs that a test compares with `openapi.yaml`. The route of the
+//! queue's test-only job kinds (`POST /v1/test-jobs`) is added only when the server runs
+//! with `MOTORGEAR_TEST_JOBS=1` ([`AppShared::test_jobs`](state::AppShared::test_jobs)):
+//! otherwise it does not exist and is answered as any unknown path (404), and it is described
+//! in `tests/openapi-test-jobs.yaml`, not in the public `openapi.yaml`. This module only wires
 //! the router: the handlers' shared state is in [`state`], and the route modules import
 //! their siblings, never this module.
 
@@ -57,9 +61,9 @@ type Def = (
     MethodRouter<AppState>,
 );
 
-/// Every route: path, methods, handlers.
-fn definitions() -> Vec<Def> {
-    vec![
+/// Every route: path, methods, handlers; with `test_jobs`, the test-only job route too.
+fn definitions(test_jobs: bool) -> Vec<Def> {
+    let mut defs: Vec<Def> = vec![
         ("/", &["GET"], get(dashboard::index)),
         ("/ui/{file}", &["GET"], get(dashboard::file)),
         ("/healthz", &["GET"], get(health::healthz)),
@@ -71,7 +75,6 @@ fn definitions() -> Vec<Def> {
         ("/v1/jobs/{id}", &["GET"], get(jobs::get_one)),
         ("/v1/jobs/{id}/cancel", &["POST"], post(jobs::cancel)),
         ("/v1/jobs/{id}/result", &["GET"], get(jobs::result)),
-        ("/v1/test-jobs", &["POST"], post(jobs::submit_test_job)),
         ("/v1/assets", &["GET"], get(assets::list)),
         (
             "/v1/assets/{asset}/records",
@@ -131,12 +134,16 @@ fn definitions() -> Vec<Def> {
             &["GET"],
             get(plots::mesh_stiffness_plot),
         ),
-    ]
+    ];
+    if test_jobs {
+        defs.push(("/v1/test-jobs", &["POST"], post(jobs::submit_test_job)));
+    }
+    defs
 }
 
-/// The (method, path) pairs the router serves.
-pub fn route_table() -> Vec<(String, String)> {
-    definitions()
+/// The (method, path) pairs the router serves, with or without the test-only job route.
+pub fn route_table(test_jobs: bool) -> Vec<(String, String)> {
+    definitions(test_jobs)
         .into_iter()
         .flat_map(|(path, methods, _)| {
             methods
@@ -151,7 +158,7 @@ pub fn route_table() -> Vec<(String, String)> {
 /// [`auth::OPEN_PATHS`]; the body rate applies to every request.
 pub fn router(state: AppState) -> Router {
     let mut app = Router::new();
-    for (path, _, handler) in definitions() {
+    for (path, _, handler) in definitions(state.test_jobs) {
         app = app.route(path, handler);
     }
     let app = app

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod browser;
+pub mod openapi_docs;
 pub mod records;
 pub mod server;
 pub mod short_records;

@@ -43,11 +43,18 @@ fn essence(content_type: &str) -> String {
 }
 
 impl Spec {
-    /// Loads the repository's `openapi.yaml`.
-    pub fn load() -> Spec {
-        let text =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml")).unwrap();
-        let doc: Value = serde_yaml::from_str(&text).expect("openapi.yaml parses");
+    /// The repository's `openapi.yaml`, as a server without test jobs answers.
+    pub fn public() -> Spec {
+        Spec::of(super::openapi_docs::public())
+    }
+
+    /// `openapi.yaml` with the test-only job kinds merged in, as a server started with
+    /// `MOTORGEAR_TEST_JOBS=1` (every [`super::server::Server`]) answers.
+    pub fn with_test_jobs() -> Spec {
+        Spec::of(super::openapi_docs::with_test_jobs())
+    }
+
+    fn of(doc: Value) -> Spec {
         Spec {
             doc,
             validators: RefCell::new(HashMap::new()),
