@@ -1,6 +1,6 @@
 //! Decoding of one cell of a selected column into a finite `f64` of bounded magnitude.
 
-use super::error::IngestErrorKind;
+use super::error::{truncate_cell, IngestErrorKind};
 
 /// Largest magnitude a cell may hold. The indicators raise deviations to the eighth power
 /// (M8A, eq 13) and sum them over the record: with |x| ≤ 1e30 the sum of 10⁹ eighth powers
@@ -8,9 +8,6 @@ use super::error::IngestErrorKind;
 /// precision. No physical measurement comes near it in any unit (10¹³ for 1000 g in nm/s²);
 /// a larger value is an overflow marker or a corrupted cell, and is refused with its place.
 pub const MAX_ABS_VALUE: f64 = 1e30;
-
-/// Longest cell text kept in an error message, in characters.
-const MAX_CELL_CHARS: usize = 40;
 
 /// Whether `b` is blank inside a cell (space or tab).
 #[inline]
@@ -80,19 +77,6 @@ pub(crate) fn decode_cell(raw: &str) -> Result<f64, IngestErrorKind> {
     parse_number(inner.unwrap_or(cell))
 }
 
-/// The cell text to show in an error message: at most [`MAX_CELL_CHARS`]
-/// characters, with `…` when cut.
-pub(crate) fn truncate_cell(cell: &str) -> String {
-    match cell.char_indices().nth(MAX_CELL_CHARS) {
-        Some((cut, _)) => {
-            let mut s = cell.get(..cut).unwrap_or_default().to_string();
-            s.push('…');
-            s
-        }
-        None => cell.to_string(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -142,15 +126,6 @@ mod tests {
                 "{s}"
             );
         }
-    }
-
-    #[test]
-    fn long_cells_are_truncated() {
-        let long = "é".repeat(100);
-        let t = truncate_cell(&long);
-        assert_eq!(t.chars().count(), MAX_CELL_CHARS + 1);
-        assert!(t.ends_with('…'));
-        assert_eq!(truncate_cell("short"), "short");
     }
 
     #[test]

@@ -221,7 +221,23 @@ pub enum IngestErrorKind {
 /// Most header names listed in a message.
 const MAX_LISTED: usize = 50;
 
-/// `"a", "b", "c"`, or `(no columns)`: each name cut to about 40 characters and at most
+/// Longest cell text kept in an error message, in characters.
+const MAX_CELL_CHARS: usize = 40;
+
+/// The cell text to show in an error message: at most [`MAX_CELL_CHARS`]
+/// characters, with `…` when cut.
+pub(crate) fn truncate_cell(cell: &str) -> String {
+    match cell.char_indices().nth(MAX_CELL_CHARS) {
+        Some((cut, _)) => {
+            let mut s = cell.get(..cut).unwrap_or_default().to_string();
+            s.push('…');
+            s
+        }
+        None => cell.to_string(),
+    }
+}
+
+/// `"a", "b", "c"`, or `(no columns)`: each name cut to [`MAX_CELL_CHARS`] characters and at most
 /// [`MAX_LISTED`] of them, so that a malformed header (a whole file on one line) does not
 /// end up in the message.
 fn quoted_list(names: &[String]) -> String {
@@ -231,7 +247,7 @@ fn quoted_list(names: &[String]) -> String {
     let mut list: Vec<String> = names
         .iter()
         .take(MAX_LISTED)
-        .map(|n| format!("{:?}", super::cell::truncate_cell(n)))
+        .map(|n| format!("{:?}", truncate_cell(n)))
         .collect();
     if names.len() > MAX_LISTED {
         list.push(format!("and {} more", names.len() - MAX_LISTED));
@@ -261,6 +277,15 @@ fn non_numeric_message(cell: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_cells_are_truncated() {
+        let long = "é".repeat(100);
+        let t = truncate_cell(&long);
+        assert_eq!(t.chars().count(), MAX_CELL_CHARS + 1);
+        assert!(t.ends_with('…'));
+        assert_eq!(truncate_cell("short"), "short");
+    }
 
     #[test]
     fn display_full_location() {

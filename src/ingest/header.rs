@@ -5,7 +5,7 @@ use std::io::{ErrorKind, Read};
 use std::path::Path;
 
 use super::error::{ColumnRef, IngestError, IngestErrorKind};
-use super::{ReadOptions, MAX_LINE_BYTES};
+use super::options::{ReadOptions, MAX_LINE_BYTES};
 
 /// Size of the reads of [`read_header_from`].
 const HEADER_CHUNK: usize = 64 << 10;

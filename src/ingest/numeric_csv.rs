@@ -6,8 +6,8 @@ use std::path::Path;
 
 use super::error::{IngestError, IngestErrorKind};
 use super::header::read_selection;
+use super::options::{ReadOptions, MAX_LINE_BYTES};
 use super::pipeline::{self, PipelineConfig};
-use super::{ReadOptions, MAX_LINE_BYTES};
 
 /// One selected column of a file.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,8 +13,9 @@ use crate::store::Store;
 
 use super::analyze::AnalyzeInput;
 use super::attempt_files::AttemptFiles;
+use super::kind::{run, shared_files, JobKind};
 use super::output::{Document, FinishError, Finished, JobError, JobOutput};
-use super::{record_result, shared_files, JobKind};
+use super::record_result;
 
 /// A computed attempt: its output and the files written for it.
 pub struct Computed {
@@ -26,7 +27,7 @@ pub struct Computed {
 
 impl JobKind {
     /// The run step, on the job's computation thread: the kind's pure computation
-    /// ([`super::run`]), then the files of its result (an analysis's spectra: blocking I/O,
+    /// ([`run`]), then the files of its result (an analysis's spectra: blocking I/O,
     /// so here rather than on the async runtime). `attempt` names this attempt's own files.
     pub fn run_attempt(
         self,
@@ -35,7 +36,7 @@ impl JobKind {
         data_dir: &Path,
         progress: &dyn Progress,
     ) -> Result<Computed, JobError> {
-        let mut output = super::run(self, input, progress)?;
+        let mut output = run(self, input, progress)?;
         let mut own = Vec::new();
         if let JobOutput::Analysis(results, _) = &mut output {
             let i = serde_json::from_str::<AnalyzeInput>(input)

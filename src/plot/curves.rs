@@ -4,10 +4,11 @@
 use plotters::prelude::*;
 
 use super::decimate::min_max;
+use super::error::PlotError;
 use super::frame::{
     axis_label, caption, drawing, extent, padded, svg, tick_label, Ticks, GREY, PALETTE,
 };
-use super::{PlotError, Size};
+use super::size::Size;
 
 /// One curve.
 #[derive(Debug, Clone, PartialEq)]

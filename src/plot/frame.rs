@@ -6,7 +6,8 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::{PlotError, Size};
+use super::error::PlotError;
+use super::size::Size;
 
 /// The face text is measured with (and named in the SVG).
 pub const FONT: &str = "sans-serif";

@@ -12,42 +12,17 @@
 
 mod curves;
 pub mod decimate;
+mod error;
 pub mod figures;
 mod frame;
+mod size;
 mod spectrum;
 mod trend;
 mod waveform;
 
 pub use curves::{render_curves, Curve, CurvesPlot};
+pub use error::PlotError;
+pub use size::Size;
 pub use spectrum::{render_spectrum, Peak, SpectrumKind, SpectrumPlot};
 pub use trend::{render_trend, TrendAxis, TrendPlot, TrendPoint};
 pub use waveform::{render_waveforms, WaveformPlot};
-
-/// Width and height of a figure (px).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Size {
-    /// Width.
-    pub width: u32,
-    /// Height.
-    pub height: u32,
-}
-
-impl Default for Size {
-    fn default() -> Self {
-        Size {
-            width: 900,
-            height: 500,
-        }
-    }
-}
-
-/// Why a plot could not be drawn.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PlotError {
-    /// Nothing to draw (no point, or no finite value).
-    #[error("nothing to plot: {0}")]
-    Empty(String),
-    /// The drawing library failed (a bug).
-    #[error("drawing failed: {0}")]
-    Drawing(String),
-}

@@ -7,11 +7,12 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::decimate::min_max;
+use super::error::PlotError;
 use super::frame::{
     axis_label, caption, drawing, extent, note, padded, svg, tick, tick_label, Ticks, BLUE,
     VERMILION,
 };
-use super::{PlotError, Size};
+use super::size::Size;
 
 /// Which spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

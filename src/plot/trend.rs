@@ -6,11 +6,12 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use time::OffsetDateTime;
 
+use super::error::PlotError;
 use super::frame::{
     axis_label, caption, drawing, extent, padded, svg, tick_label, Ticks, BLUE, GREEN, GREY, SKY,
     VERMILION,
 };
-use super::{PlotError, Size};
+use super::size::Size;
 
 /// What the abscissa of a trend counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -5,10 +5,11 @@
 use plotters::prelude::*;
 
 use super::decimate::min_max;
+use super::error::PlotError;
 use super::frame::{
     axis_label, caption, drawing, extent, padded, svg, tick_label, Ticks, BLUE, VERMILION,
 };
-use super::{PlotError, Size};
+use super::size::Size;
 
 /// What a waveform plot shows.
 #[derive(Debug, Clone, PartialEq)]
