@@ -18,7 +18,7 @@ use std::time::Instant;
 use common::best_median;
 
 use motorgear::progress::Silent;
-use motorgear::scenario::campaign::{run_campaign, scratch_dir, CampaignSpec, PAPER_DURATION_S};
+use motorgear::scenario::campaign::{run_campaign, CampaignSpec, PAPER_DURATION_S};
 use motorgear::scenario::presets::preset;
 use motorgear::scenario::run::simulate;
 
@@ -66,11 +66,9 @@ fn bench_campaign() {
     for threads in [1, cores] {
         let mut spec = CampaignSpec::paper(PAPER_DURATION_S);
         spec.threads = Some(threads);
-        let dir = scratch_dir(&std::env::temp_dir());
         let t = Instant::now();
-        let report = run_campaign(&spec, &dir, &Silent).expect("the campaign runs");
+        let report = run_campaign(&spec, &Silent).expect("the campaign runs");
         let wall = t.elapsed().as_secs_f64();
-        let _ = std::fs::remove_dir_all(&dir);
         println!(
             "paper campaign, 9 scenarios x {PAPER_DURATION_S} s, {} thread(s): {wall:.2} s",
             report.threads

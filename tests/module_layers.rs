@@ -22,55 +22,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Circles that are known and kept, each with its reason. Any other fails the test, and so
-/// does an entry here that is no longer a circle.
-const ALLOWED_CIRCLES: &[(&str, &str, &str)] = &[
-    (
-        "data_dir",
-        "data_dir::sweep",
-        "the sweep walks a DataDir (defined in the parent), which runs it in its upkeep",
-    ),
-    (
-        "ingest",
-        "ingest::header",
-        "ReadOptions and MAX_LINE_BYTES live in ingest/mod.rs, which re-exports the reader",
-    ),
-    (
-        "ingest",
-        "ingest::numeric_csv",
-        "ReadOptions and MAX_LINE_BYTES live in ingest/mod.rs, which re-exports the reader",
-    ),
-    (
-        "ingest::cell",
-        "ingest::error",
-        "a cell's parse returns error kinds; the errors quote the cell truncated by cell's helper",
-    ),
-    (
-        "jobs",
-        "jobs::attempt",
-        "JobKind and record_result live in jobs/mod.rs, which re-exports attempt::Computed",
-    ),
-    (
-        "plot",
-        "plot::curves",
-        "PlotError and Size live in plot/mod.rs, which re-exports each renderer",
-    ),
-    (
-        "plot",
-        "plot::spectrum",
-        "PlotError and Size live in plot/mod.rs, which re-exports each renderer",
-    ),
-    (
-        "plot",
-        "plot::trend",
-        "PlotError and Size live in plot/mod.rs, which re-exports each renderer",
-    ),
-    (
-        "plot",
-        "plot::waveform",
-        "PlotError and Size live in plot/mod.rs, which re-exports each renderer",
-    ),
-];
+/// Circles that are known and kept, each as (module, module, reason). Any other fails the
+/// test, and so does an entry here that is no longer a circle. There is none: a parent
+/// module's file declares its children and re-exports them, and the items its children share
+/// live in a child of their own (`ingest::options`, `jobs::kind`, `plot::size`,
+/// `data_dir::layout`, ...).
+const ALLOWED_CIRCLES: &[(&str, &str, &str)] = &[];
 
 /// What `gear` and `motor` may import outside themselves.
 const PHYSICS_MAY_USE: [&str; 2] = ["progress", "field_error"];

@@ -1162,11 +1162,8 @@ async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
         .next()
         .unwrap()
         .ends_with(",i_a,i_b,i_c,torque_em,motor_speed_hz"));
-    // The scratch series are gone.
-    let left = std::fs::read_dir(dir.path().join("campaigns"))
-        .map(|d| d.count())
-        .unwrap_or(0);
-    assert_eq!(left, 0);
+    // A campaign writes no file: not even its scratch directory of earlier versions.
+    assert!(!dir.path().join("campaigns").exists());
 
     // Refused before any job exists.
     let p = problem(submit(json!({})).await, 422).await;

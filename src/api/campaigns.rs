@@ -162,15 +162,7 @@ pub async fn submit(
         .map_err(|e| Problem::unprocessable(e.to_string()).field(e.path.to_string()))?;
     admit(&state, None, 0).await?;
     let job_id = uuid::Uuid::now_v7().to_string();
-    let input = CampaignInput {
-        work_dir: state
-            .data
-            .campaigns()
-            .join(&job_id)
-            .to_string_lossy()
-            .into_owned(),
-        spec,
-    };
+    let input = CampaignInput { spec };
     let fingerprint = hex(&Sha256::digest(
         format!(
             "{}|{}",

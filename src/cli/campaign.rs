@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use motorgear::scenario::campaign::{
-    run_campaign, scratch_dir, CampaignReport, CampaignRow, CampaignSpec, PAPER_DURATION_S,
+    run_campaign, CampaignReport, CampaignRow, CampaignSpec, PAPER_DURATION_S,
 };
 use motorgear::scenario::document::Scenario;
 use motorgear::scenario::presets::{preset, PRESETS};
@@ -127,11 +127,9 @@ fn print_table(title: &str, rows: &[CampaignRow]) {
 /// Runs `campaign`.
 pub fn run(args: CampaignArgs) -> Result<(), String> {
     let spec = spec_of(&args)?;
-    let dir = scratch_dir(&std::env::temp_dir());
     let bar = super::progress_bar::ProgressBar::start("campaign");
-    let result = run_campaign(&spec, &dir, bar.progress());
+    let result = run_campaign(&spec, bar.progress());
     bar.finish();
-    let _ = std::fs::remove_dir_all(&dir);
     let report: CampaignReport = result.map_err(|e| e.to_string())?;
     if args.json {
         let mut doc = serde_json::to_value(&report).map_err(|e| e.to_string())?;

@@ -7,7 +7,7 @@
 //! uploads/*.part                an upload being received (locked by its writer)
 //! spectra/{record}-a{attempt}-{position}.json   a channel's spectra
 //! simulations/{job}.csv         a simulation's series (*.partial while it is written)
-//! campaigns/{job}/              a running campaign's scratch series
+//! campaigns/{job}/              left by earlier versions (a campaign writes no file)
 //! ```
 //!
 //! [`sweep`] removes what no row references (left by `kill -9`, a crash, or a delete whose
@@ -16,66 +16,11 @@
 
 pub mod file_lock;
 pub mod free_space;
+mod layout;
 pub mod retention;
 pub mod sweep;
 
-use std::path::{Path, PathBuf};
-
-/// The layout of a data directory.
-#[derive(Debug, Clone)]
-pub struct DataDir {
-    root: PathBuf,
-}
-
-impl DataDir {
-    /// The layout under `root`.
-    pub fn new(root: impl Into<PathBuf>) -> DataDir {
-        DataDir { root: root.into() }
-    }
-
-    /// The directory itself.
-    pub fn root(&self) -> &Path {
-        &self.root
-    }
-
-    /// The database file.
-    pub fn database(&self) -> PathBuf {
-        self.root.join("motorgear.db")
-    }
-
-    /// Uploaded records.
-    pub fn uploads(&self) -> PathBuf {
-        self.root.join("uploads")
-    }
-
-    /// Spectra of analysed channels.
-    pub fn spectra(&self) -> PathBuf {
-        self.root.join("spectra")
-    }
-
-    /// Simulated series.
-    pub fn simulations(&self) -> PathBuf {
-        self.root.join("simulations")
-    }
-
-    /// Campaigns' scratch directories.
-    pub fn campaigns(&self) -> PathBuf {
-        self.root.join("campaigns")
-    }
-
-    /// Creates the directory and its sub-directories.
-    pub fn create(&self) -> std::io::Result<()> {
-        for d in [
-            self.uploads(),
-            self.spectra(),
-            self.simulations(),
-            self.campaigns(),
-        ] {
-            std::fs::create_dir_all(d)?;
-        }
-        Ok(())
-    }
-}
+pub use layout::DataDir;
 
 /// Starts the upkeep: every `interval`, the retention rule then the orphan sweep.
 pub fn spawn_upkeep(

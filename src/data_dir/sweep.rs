@@ -13,7 +13,8 @@
 //!   completion that references them commits);
 //! - `simulations/{job}.csv`: kept while the job is queued, running or succeeded (its series
 //!   is served); `simulations/{job}.*.partial`: while the job is queued or running;
-//! - `campaigns/{job}/`: while the job is queued or running.
+//! - `campaigns/{job}/` (a campaign's scratch directory of earlier versions; a campaign now
+//!   writes no file): while the job is queued or running.
 //!
 //! A job that is not queued or running never writes again (a completion is fenced on the
 //! running state), so a file found dead on the second look stays dead. Names the sweep does
@@ -25,7 +26,7 @@ use crate::store::files::FileReferences;
 use crate::store::{JobState, Store, StoreError};
 
 use super::file_lock::try_lock_idle;
-use super::DataDir;
+use super::layout::DataDir;
 
 /// What a sweep did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -51,7 +52,7 @@ enum Entry {
     Spectra { record: String, name: String },
     /// A simulation's series (`partial`: still being written).
     Series { job: String, partial: bool },
-    /// A campaign's scratch directory.
+    /// A campaign's scratch directory (earlier versions).
     Campaign { job: String },
 }
 
@@ -123,7 +124,8 @@ async fn alive_now(store: &Store, e: &Entry) -> Result<bool, StoreError> {
 fn candidates(dir: &DataDir, refs: &FileReferences) -> (Vec<(PathBuf, Entry)>, Vec<PathBuf>) {
     let mut found = Vec::new();
     let mut unknown = Vec::new();
-    // At the top: the store and the four directories, nothing else motorgear writes.
+    // At the top: the store and the four directories (the fourth, `campaigns`, of earlier
+    // versions), nothing else motorgear writes.
     if let Ok(listing) = std::fs::read_dir(dir.root()) {
         for item in listing.flatten() {
             let name = item.file_name().to_string_lossy().into_owned();

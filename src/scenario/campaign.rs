@@ -14,7 +14,6 @@
 //! order. Each simulation is single-threaded and deterministic, so the results do not depend
 //! on the thread count.
 
-use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -277,11 +276,10 @@ impl Progress for Slot<'_> {
 }
 
 /// Runs a validated campaign, passing each scenario's reduced series (time, sun angle, the
-/// faulty planet's mesh force) to the pipeline in memory ([`analyze_table`]). `work_dir` is
-/// created as before and nothing is written to it; the caller removes it.
+/// faulty planet's mesh force) to the pipeline in memory ([`analyze_table`]): it writes no
+/// file.
 pub fn run_campaign(
     spec: &CampaignSpec,
-    work_dir: &Path,
     progress: &dyn Progress,
 ) -> Result<CampaignReport, SimulateError> {
     spec.validate().map_err(SimulateError::Invalid)?;
@@ -291,8 +289,6 @@ pub fn run_campaign(
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |p| p.get()))
         .clamp(1, n);
-    std::fs::create_dir_all(work_dir)
-        .map_err(|e| SimulateError::Failed(format!("{}: {e}", work_dir.display())))?;
     let shared = SharedProgress {
         inner: progress,
         fractions: Mutex::new(vec![0.0; n]),
@@ -622,14 +618,4 @@ fn motor_signature(
         },
         torque_lines: lines,
     })
-}
-
-/// A scratch directory for a campaign's series, unique per process and call.
-pub fn scratch_dir(base: &Path) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    base.join(format!(
-        "motorgear-campaign-{}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::SeqCst)
-    ))
 }
