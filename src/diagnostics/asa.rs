@@ -1,6 +1,5 @@
 //! Angular-synchronous averaging (ASA): the signal resampled on a uniform grid of the target
-//! shaft's angle and averaged over whole target revolutions (paper section 2.2, end; DESIGN.md
-//! "ASA").
+//! shaft's angle and averaged over whole target revolutions (paper section 2.2, end).
 //!
 //! The target's angle is the encoder shaft's angle times the kinematic ratio (target
 //! revolutions per encoder revolution, any positive real). Revolutions start where the target

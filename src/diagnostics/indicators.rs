@@ -1,5 +1,5 @@
-//! Condition indicators of one record (paper eq 13; DESIGN.md "Indicators";
-//! diagnostics-notes.md §1.4 for the MATLAB `gearConditionMetrics` conventions).
+//! Condition indicators of one record (paper eq 13; the moments follow the conventions of
+//! MATLAB's `gearConditionMetrics`).
 //!
 //! All moments are population central moments about the record's mean, so the N, N², N³
 //! prefactors of eq 13 cancel: Kurtosis = m4/m2² of the average (Pearson: 3 for Gaussian

@@ -1,6 +1,6 @@
-//! Regular, residual and difference signals of a synchronous average (DESIGN.md; paper
-//! section 2.2 end and eq 13), built in the order domain of one target revolution: bin k of
-//! the average's FFT is shaft order k.
+//! Regular, residual and difference signals of a synchronous average (paper section 2.2 end
+//! and eq 13), built in the order domain of one target revolution: bin k of the average's FFT
+//! is shaft order k.
 //!
 //! - **regular** = mesh order and its harmonics (all up to N/2 unless limited), their ±1..K
 //!   shaft-order sidebands when K > 0, and shaft orders 1..S when asked;

@@ -1420,8 +1420,15 @@ mod tests {
         assert!((involute(20f64.to_radians()) - 0.014_904_383_8).abs() < 1e-10);
     }
 
+    /// The stage's sun-planet (13/24 teeth) and ring-planet (62/24) pairs at α = 20°: the
+    /// operating pressure angle of each from its profile shifts (the involute-function
+    /// relations of [`external_operating_pressure_angle`] and
+    /// [`internal_operating_pressure_angle`]), and the centre distance it gives, for two
+    /// designs of the stage: a common centre distance of 19 modules (the ring pair unshifted)
+    /// and of 18.75 modules. The expected angles are those relations worked out apart from
+    /// this code, rounded to 0.01°.
     #[test]
-    fn operating_angles_from_profile_shift_notes_1_6() {
+    fn operating_pressure_angles_and_centre_distances_from_profile_shifts() {
         let a = 20f64.to_radians();
         let m = 1.0;
         // a_w = 19 m: x_s + x_p = 0.547 → α_w ≈ 23.80°.

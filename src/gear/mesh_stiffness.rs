@@ -1060,12 +1060,17 @@ mod tests {
     fn close(got: f64, want: f64, tol: f64, what: &str) {
         assert!(
             rel(got, want) < tol,
-            "{what}: got {got:.4e}, notes {want:.4e}"
+            "{what}: got {got:.4e}, reference {want:.4e}"
         );
     }
 
+    /// The stage's sun-planet pair unshifted (13/24 teeth, m = 2.5 mm, 25 mm face, E = 206 GPa):
+    /// contact ratio, single-pair and mesh stiffness ranges and the pitch point's component
+    /// stiffnesses (bending, shear, axial, fillet, Hertz; eq 6) within 5 % of reference values
+    /// computed apart from this code by the same potential energy method (not published
+    /// values).
     #[test]
-    fn regression_13_24_standard_pair_notes_2_6() {
+    fn unshifted_13_24_pair_stiffnesses_and_contact_ratio() {
         let m = spur_mesh(spur_pair(13, 24, 2.5e-3, 0.025, 206e9), None);
         let s = m.summary();
         // The reference ε = 1.52 is the tip-to-tip formula; the 24-tooth tip reaches 0.047 base
@@ -1100,8 +1105,12 @@ mod tests {
         close(p.hertz_n_per_m, 4.46e9, 0.05, "k_h");
     }
 
+    /// A benchmark pair of the crack-stiffness literature (19/48 teeth, m = 3.2 mm, 16 mm
+    /// face, E = 206.8 GPa): contact ratio, single-pair and mesh stiffness ranges and mean
+    /// within 5 % of reference values computed apart from this code by the same potential
+    /// energy method (not published values).
     #[test]
-    fn regression_19_48_benchmark_notes_2_6() {
+    fn benchmark_19_48_pair_contact_ratio_and_mesh_stiffness() {
         let m = spur_mesh(spur_pair(19, 48, 3.2e-3, 0.016, 206.8e9), None);
         let s = m.summary();
         // The 48-tooth root circle lies above its base circle; its cantilever starts at the
@@ -1115,17 +1124,21 @@ mod tests {
         close(s.healthy.mean_n_per_m, 2.40e8, 0.05, "mesh mean");
     }
 
+    /// A straight crack through the whole face width at 45°, 25, 50 and 75 % of the depth that
+    /// reaches the tooth's centre line: the mean and largest stiffness reduction in the
+    /// single-tooth zone within 10 % (relative) of reference values computed apart from this
+    /// code by the same method (not published values).
     #[test]
-    fn through_width_crack_reductions_notes_2_5() {
+    fn through_width_crack_reduces_the_single_tooth_zone_stiffness() {
         // 24-tooth wheel (cracked, in the planet's role) against the 13-tooth pinion.
         let pair = spur_pair(24, 13, 2.5e-3, 0.025, 206e9);
         let qmax = pair.planet.root_half_thickness_m() / 45f64.to_radians().sin();
-        let notes = [
+        let reference = [
             (0.25, 0.030, 0.041),
             (0.50, 0.077, 0.108),
             (0.75, 0.149, 0.208),
         ];
-        for (ratio, mean, max) in notes {
+        for (ratio, mean, max) in reference {
             let crack = ToothCrack {
                 level: 1.0,
                 depth_ratio: ratio,
