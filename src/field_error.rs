@@ -32,6 +32,7 @@ impl FieldPath {
     }
 
     /// The steps, outermost first.
+    #[cfg(test)]
     pub fn segments(&self) -> &[Segment] {
         &self.0
     }

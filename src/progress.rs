@@ -47,7 +47,9 @@ impl Progress for Scaled<'_> {
     }
 }
 
-/// A cancellation flag that can be shared with another thread.
+/// A cancellation flag that can be shared with another thread. Part of the library's API, for
+/// a caller that cancels a computation from another thread (the binary cancels through its
+/// jobs' own progress; `tests/pipeline.rs` cancels an analysis with it).
 #[derive(Debug, Default)]
 pub struct CancelFlag(AtomicBool);
 

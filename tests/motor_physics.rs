@@ -46,7 +46,9 @@ fn steady_torque_matches_the_equivalent_circuit_and_the_rated_point() {
     let ec = EquivalentCircuit::new(&d);
     for slip in [0.01, 0.0233, 0.05] {
         let mec = torque_at_slip(&motor, 50.0, slip);
-        let circuit = ec.at_slip(slip, d.rated_phase_voltage_v(), 50.0).torque_n_m;
+        let circuit = ec
+            .at_slip(slip, d.connection.phase_voltage(d.rated_voltage_v), 50.0)
+            .torque_n_m;
         assert!(
             (mec / circuit - 1.0).abs() < 0.05,
             "slip {slip}: network {mec:.2} N m, circuit {circuit:.2} N m"

@@ -141,7 +141,9 @@ fn definitions(test_jobs: bool) -> Vec<Def> {
     defs
 }
 
-/// The (method, path) pairs the router serves, with or without the test-only job route.
+/// The (method, path) pairs the router serves, with or without the test-only job route. Part
+/// of the library's API: the server does not call it, `tests/openapi.rs` compares it with
+/// `openapi.yaml`.
 pub fn route_table(test_jobs: bool) -> Vec<(String, String)> {
     definitions(test_jobs)
         .into_iter()

@@ -21,25 +21,25 @@ pub struct FrequenciesArgs {
     #[arg(long, value_name = "HZ")]
     carrier_hz: Option<f64>,
     /// Sun teeth Z_s.
-    #[arg(long, default_value_t = 13)]
+    #[arg(long, default_value_t = PlanetaryStage::PAPER.sun_teeth)]
     zs: u32,
     /// Planet teeth Z_p.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = PlanetaryStage::PAPER.planet_teeth)]
     zp: u32,
     /// Ring teeth Z_r.
-    #[arg(long, default_value_t = 62)]
+    #[arg(long, default_value_t = PlanetaryStage::PAPER.ring_teeth)]
     zr: u32,
     /// Number of planets.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = PlanetaryStage::PAPER.planets)]
     planets: u32,
     /// Motor supply frequency f_1 (Hz).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = MotorSpec::PAPER.supply_hz)]
     supply_hz: f64,
     /// Motor poles P (not pole pairs).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = MotorSpec::PAPER.poles)]
     poles: u32,
     /// Rotor bars R.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = MotorSpec::PAPER.rotor_bars)]
     rotor_bars: u32,
     /// Rotor speed (Hz); default: the sun speed (motor drives the sun directly).
     #[arg(long, value_name = "HZ")]

@@ -32,6 +32,7 @@ pub struct OrderFilter {
 
 impl OrderFilter {
     /// The paper's difference signal: mesh order and all its harmonics, nothing else.
+    #[cfg(test)]
     pub fn paper(mesh_order: f64) -> Self {
         Self {
             mesh_order,

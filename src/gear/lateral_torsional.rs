@@ -81,10 +81,12 @@ impl<T: MeshStiffnessModel + ?Sized> MeshStiffnessModel for Box<T> {
     }
 }
 
-/// A mesh of constant stiffness (for modal checks and tests).
+/// A mesh of constant stiffness (for the tests).
+#[cfg(test)]
 #[derive(Debug, Clone, Copy)]
 pub struct ConstantStiffness(pub f64);
 
+#[cfg(test)]
 impl MeshStiffnessModel for ConstantStiffness {
     fn stiffness(&self, _roll_rad: f64) -> f64 {
         self.0
@@ -357,6 +359,7 @@ impl<M: MeshStiffnessModel> PreparedModel<M> {
     }
 
     /// The model's parameters.
+    #[cfg(test)]
     pub fn model(&self) -> &LateralTorsionalModel<M> {
         &self.model
     }
@@ -378,29 +381,6 @@ impl<M: MeshStiffnessModel> PreparedModel<M> {
         } else {
             dof::SUN + 2
         }
-    }
-
-    /// Diagonal of the mass matrix (kg for translations, kg m² for rotations).
-    pub fn mass_diagonal(&self) -> Vec<f64> {
-        let m = &self.model;
-        let mut d = vec![
-            m.sun.mass_kg,
-            m.sun.mass_kg,
-            m.sun.inertia_kg_m2,
-            m.carrier.mass_kg,
-            m.carrier.mass_kg,
-            m.carrier.inertia_kg_m2,
-            m.ring.mass_kg,
-            m.ring.mass_kg,
-            m.ring.inertia_kg_m2,
-        ];
-        for _ in 0..self.planets() {
-            d.extend([m.planet.mass_kg, m.planet.mass_kg, m.planet.inertia_kg_m2]);
-        }
-        if let Some(sh) = m.drive_shaft {
-            d.push(sh.rotor_inertia_kg_m2);
-        }
-        d
     }
 
     /// Velocities of the rigid running motion at sun speed `omega_sun` (rad/s): carrier at

@@ -17,8 +17,8 @@
 //! (rotation times base radius; the planet-centre circle radius for the carrier), and for planet
 //! `n` its radial `ζ_n` and tangential `η_n` translation along the planet position angle `ψ_n`.
 //!
-//! Inertias are given as `I/r²` in kg (the LP99 convention); [`inertia_over_r2_kg`] converts
-//! from kg m². Torsional supports `k_ju = K_θ/r_j²` are in translational units (N/m).
+//! Inertias are given as `I/r²` in kg (the LP99 convention), `I` in kg m² over the square of the
+//! radius that defines `u = r θ`. Torsional supports `k_ju = K_θ/r_j²` are in translational units (N/m).
 //!
 //! The mesh and planet-bearing stiffness `K_m` is assembled as a sum of rank-1 spring-direction
 //! outer products, `K_m = Σ_n k_sn v_sn v_snᵀ + k_rn v_rn v_rnᵀ + k_p (w_xn w_xnᵀ + w_yn w_ynᵀ)`,
@@ -83,6 +83,7 @@ fn check_len(field: &str, len: usize, n_planets: usize) -> Result<(), FieldError
 
 /// `I/r²` (kg) from a rotational inertia `I` (kg m²) and the radius `r` (m) that defines
 /// `u = r θ` (base radius for gears, planet-centre circle radius for the carrier).
+#[cfg(test)]
 pub fn inertia_over_r2_kg(inertia_kg_m2: f64, radius_m: f64) -> Result<f64, FieldError> {
     check_positive("inertia_kg_m2", inertia_kg_m2)?;
     check_positive("radius_m", radius_m)?;
@@ -90,6 +91,7 @@ pub fn inertia_over_r2_kg(inertia_kg_m2: f64, radius_m: f64) -> Result<f64, Fiel
 }
 
 /// Planet angles `ψ_n = 2π n / N`, n = 0…N−1 (rad), equally spaced starting at 0.
+#[cfg(test)]
 pub fn equally_spaced_angles_rad(n_planets: usize) -> Vec<f64> {
     (0..n_planets)
         .map(|n| 2.0 * PI * n as f64 / n_planets as f64)
@@ -113,6 +115,7 @@ pub struct CentralMember {
 
 impl CentralMember {
     /// A central member whose rotational inertia is given in kg m².
+    #[cfg(test)]
     pub fn with_inertia_kg_m2(
         mass_kg: f64,
         inertia_kg_m2: f64,
@@ -130,6 +133,7 @@ impl CentralMember {
     }
 
     /// Rotational inertia `I_j` (kg m²).
+    #[cfg(test)]
     pub fn inertia_kg_m2(&self) -> f64 {
         self.inertia_over_r2_kg * self.radius_m * self.radius_m
     }
@@ -162,6 +166,7 @@ pub struct Planet {
 
 impl Planet {
     /// A planet whose rotational inertia is given in kg m².
+    #[cfg(test)]
     pub fn with_inertia_kg_m2(
         mass_kg: f64,
         inertia_kg_m2: f64,
@@ -177,6 +182,7 @@ impl Planet {
     }
 
     /// Rotational inertia `I_p` (kg m²).
+    #[cfg(test)]
     pub fn inertia_kg_m2(&self) -> f64 {
         self.inertia_over_r2_kg * self.radius_m * self.radius_m
     }
@@ -210,6 +216,7 @@ pub struct LinearModel {
 }
 
 /// Damping coefficients of the same form as the stiffnesses (N s/m).
+#[cfg(test)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Damping {
     /// Sun-planet mesh damping `c_sn`, one per planet (N s/m).
@@ -251,6 +258,7 @@ pub struct SystemMatrices {
 
 impl SystemMatrices {
     /// Effective stiffness `K_b + K_m − Ω_c² K_Ω` (N/m).
+    #[cfg(test)]
     pub fn stiffness(&self) -> DMatrix<f64> {
         let w2 = self.carrier_speed_rad_per_s * self.carrier_speed_rad_per_s;
         &self.bearing_stiffness + &self.mesh_stiffness - &self.centripetal * w2
@@ -262,6 +270,7 @@ impl SystemMatrices {
     }
 
     /// Velocity matrix `Ω_c G` (N s/m).
+    #[cfg(test)]
     pub fn gyroscopic_scaled(&self) -> DMatrix<f64> {
         &self.gyroscopic * self.carrier_speed_rad_per_s
     }
@@ -291,6 +300,7 @@ impl LocalDirection {
 
     /// The deflection `vᵀ q` of this spring given the central member's `(x, y, u)` and the
     /// planet's `(ζ, η, u)`.
+    #[cfg(test)]
     pub fn deflection_m(&self, central: [f64; 3], planet: [f64; 3]) -> f64 {
         (0..3)
             .map(|k| self.central[k] * central[k] + self.planet[k] * planet[k])
@@ -638,6 +648,7 @@ impl LinearModel {
         })
     }
 
+    #[cfg(test)]
     fn validate_damping(&self, d: &Damping) -> Result<(), FieldError> {
         self.validate()?;
         let n = self.n_planets;
@@ -665,6 +676,7 @@ impl LinearModel {
 
     /// Mesh and planet-bearing damping `C_m = Σ_n c_sn v_sn v_snᵀ + c_rn v_rn v_rnᵀ +
     /// c_p (w_xn w_xnᵀ + w_yn w_ynᵀ)` (N s/m), the same rank-1 form as `K_m`.
+    #[cfg(test)]
     pub fn mesh_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         self.validate_damping(damping)?;
         Ok(self.rank1_sum(
@@ -675,6 +687,7 @@ impl LinearModel {
     }
 
     /// Central-member bearing and torsional support damping `C_b` (N s/m), diagonal like `K_b`.
+    #[cfg(test)]
     pub fn bearing_damping_matrix(&self, damping: &Damping) -> Result<DMatrix<f64>, FieldError> {
         self.validate_damping(damping)?;
         let mut c = DVector::zeros(self.n_dof());

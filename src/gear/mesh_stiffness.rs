@@ -65,6 +65,7 @@ pub enum MeshKind {
 
 impl MeshKind {
     /// Both meshes.
+    #[cfg(test)]
     pub const ALL: [MeshKind; 2] = [MeshKind::SunPlanet, MeshKind::RingPlanet];
 
     /// The CLI / JSON name.
@@ -524,17 +525,8 @@ impl MeshStiffness {
         })
     }
 
-    /// The mesh.
-    pub fn kind(&self) -> MeshKind {
-        self.kind
-    }
-
-    /// The planet index.
-    pub fn planet(&self) -> usize {
-        self.planet
-    }
-
     /// Transverse contact ratio.
+    #[cfg(test)]
     pub fn contact_ratio(&self) -> f64 {
         self.contact_ratio
     }
@@ -542,11 +534,6 @@ impl MeshStiffness {
     /// Length of the path of contact (m).
     pub fn path_length_m(&self) -> f64 {
         self.path_length_m
-    }
-
-    /// The cracked planet tooth of this mesh, if any.
-    pub fn cracked_tooth(&self) -> Option<usize> {
-        self.cracked_tooth
     }
 
     /// Mesh period in planet roll, 2π/Z_p (rad).

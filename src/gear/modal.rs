@@ -34,6 +34,7 @@ pub const ZERO_EIG_RTOL: f64 = 1e-12;
 
 /// Relative tolerance of the state-space eigenvalues (relative to the largest `|λ|`): an
 /// eigenvalue with `|Im λ|` below it is non-oscillatory, one with `Re λ` above it is growing.
+#[cfg(test)]
 pub const STATE_EIG_RTOL: f64 = 1e-7;
 
 const MAX_ITER: usize = 10_000;

@@ -324,8 +324,8 @@ fn check_step_budget(s: &RunSettings, choice: &StepChoice) -> Result<(), Simulat
     Ok(())
 }
 
-/// Runs the model: equilibrium, settling, then `duration_s` of samples passed to `sink`.
-/// Returns the step actually used.
+/// Runs the model with the settings' input torque and no [`Drive`] (the tests' runs).
+#[cfg(test)]
 pub fn run<M: MeshStiffnessModel>(
     model: &PreparedModel<M>,
     settings: &RunSettings,
@@ -335,8 +335,9 @@ pub fn run<M: MeshStiffnessModel>(
     run_with_drive(model, settings, None, sink, progress)
 }
 
-/// As [`run`], with the input torque from a [`Drive`] (settings' input is then only the
-/// initial speed's source).
+/// Runs the model: equilibrium, settling, then `duration_s` of samples passed to `sink`, the
+/// input torque from `drive` when given (the settings' input is then only the initial speed's
+/// source), else from the settings. Returns the step actually used.
 pub fn run_with_drive<M: MeshStiffnessModel>(
     model: &PreparedModel<M>,
     settings: &RunSettings,

@@ -381,12 +381,6 @@ impl ExternalTooth {
         })
     }
 
-    /// α₁ = tan α_k − α₂: angle between the force and the normal to the tooth centre-line for a
-    /// contact of pressure angle α_k on this tooth (positive: the force compresses the tooth).
-    pub fn alpha1(&self, contact_pressure_angle_rad: f64) -> f64 {
-        contact_pressure_angle_rad.tan() - self.half_angle_base_rad
-    }
-
     /// Whether the root circle lies below the base circle (constant root segment present).
     pub fn has_root_segment(&self) -> bool {
         self.root_radius_m < self.base_radius_m

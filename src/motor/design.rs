@@ -460,11 +460,6 @@ impl MotorDesign {
         core - bar_mass_difference * r_bar * r_bar + shaft + self.extra_rotor_inertia_kg_m2
     }
 
-    /// Rated phase voltage (V rms) of the connection.
-    pub fn rated_phase_voltage_v(&self) -> f64 {
-        self.connection.phase_voltage(self.rated_voltage_v)
-    }
-
     /// Synchronous speed at frequency f (Hz of shaft rotation): f / p.
     pub fn synchronous_speed_hz(&self, supply_hz: f64) -> f64 {
         supply_hz / self.pole_pairs() as f64

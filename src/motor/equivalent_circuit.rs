@@ -154,7 +154,7 @@ mod tests {
         let d = MotorDesign::default();
         let ec = EquivalentCircuit::new(&d);
         let s = ec
-            .slip_for_torque(71.7, d.rated_phase_voltage_v(), 50.0)
+            .slip_for_torque(71.7, d.connection.phase_voltage(d.rated_voltage_v), 50.0)
             .unwrap();
         let rpm = 1500.0 * (1.0 - s);
         assert!((1450.0..1480.0).contains(&rpm), "rated speed {rpm} rpm");

@@ -43,7 +43,8 @@ pub struct InductanceTable {
     gamma: Vec<f64>,
     /// ∂Γ/∂θ at the nodes.
     dgamma: Vec<f64>,
-    /// L at the nodes (for reports and tests).
+    /// L at the nodes, kept for the tests that check the table against it.
+    #[cfg(test)]
     inductance: Vec<DMatrix<f64>>,
 }
 
@@ -88,6 +89,7 @@ impl InductanceTable {
         let delta = pitch / intervals as f64;
         let mut gamma = Vec::with_capacity((intervals + 1) * n * n);
         let mut dgamma = Vec::with_capacity((intervals + 1) * n * n);
+        #[cfg(test)]
         let mut inductance = Vec::with_capacity(intervals + 1);
         let mt = m.transpose();
         for i in 0..=intervals {
@@ -106,6 +108,7 @@ impl InductanceTable {
                     dgamma.push(dg[(r, c)]);
                 }
             }
+            #[cfg(test)]
             inductance.push(l);
         }
         InductanceTable {
@@ -116,6 +119,7 @@ impl InductanceTable {
             delta_rad: delta,
             gamma,
             dgamma,
+            #[cfg(test)]
             inductance,
         }
     }
@@ -179,6 +183,7 @@ impl InductanceTable {
     }
 
     /// The inductance matrix at table node i (0..=intervals), table frame.
+    #[cfg(test)]
     pub fn inductance_at_node(&self, i: usize) -> &DMatrix<f64> {
         &self.inductance[i]
     }

@@ -144,6 +144,7 @@ impl InductionMotor {
     }
 
     /// The inductance table.
+    #[cfg(test)]
     pub fn table(&self) -> &InductanceTable {
         &self.table
     }
@@ -151,11 +152,6 @@ impl InductionMotor {
     /// The cage.
     pub fn cage(&self) -> &Cage {
         &self.cage
-    }
-
-    /// Largest stable step of the electrical equations (s).
-    pub fn max_step_s(&self) -> f64 {
-        self.max_step_s
     }
 
     /// Electrical substeps needed for a step of `h` seconds, or an error when a partially

@@ -224,11 +224,6 @@ impl PermeanceNetwork {
         }
     }
 
-    /// The air-gap permeance function.
-    pub fn gap(&self) -> &AirGapPermeance {
-        &self.gap
-    }
-
     /// Angle of stator tooth k's centre (rad).
     pub fn stator_tooth_angle(&self, k: usize) -> f64 {
         (k as f64 + 0.5) * 2.0 * PI / self.stator_teeth as f64

@@ -90,11 +90,6 @@ impl PhaseVoltages {
         out[1] = self.amplitude * (-0.5 * c + h * s);
         out[2] = self.amplitude * (-0.5 * c - h * s);
     }
-
-    /// Angular frequency (rad/s).
-    pub fn omega(&self) -> f64 {
-        self.omega
-    }
 }
 
 /// Line currents (A) from phase currents: delta i_A = i_a − i_c (phase a is connected

@@ -48,6 +48,7 @@ impl RecordFigure {
     }
 
     /// Every figure of a record.
+    #[cfg(test)]
     pub const ALL: [RecordFigure; 4] = [
         RecordFigure::Waveforms,
         RecordFigure::Amplitude,
