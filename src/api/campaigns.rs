@@ -12,7 +12,7 @@ use sha2::{Digest, Sha256};
 
 use super::admission::admit;
 use super::idempotency::idempotency_key;
-use super::jobs::{submitted, ListedJob};
+use super::jobs::answer_submission;
 use super::json_body::{from_value, JsonBody};
 use super::problem::Problem;
 use super::query_options::check_priority;
@@ -24,7 +24,7 @@ use crate::jobs::JobKind;
 use crate::scenario::campaign::{CampaignSpec, PAPER_DURATION_S};
 use crate::scenario::document::Scenario;
 use crate::scenario::presets::{preset, PRESETS};
-use crate::store::{NewJob, SubmitOutcome};
+use crate::store::NewJob;
 
 /// Most scenarios one campaign may hold in the service.
 pub const MAX_SERVICE_SCENARIOS: usize = 16;
@@ -181,14 +181,6 @@ pub async fn submit(
         max_attempts: 3,
         lane: JobKind::Campaign.lane().name(),
     };
-    match state.store.submit(&job, None, key.as_ref()).await? {
-        SubmitOutcome::Created(row) => {
-            state.notify.notify_waiters();
-            Ok(submitted(&row.id, ListedJob::of(&row), false))
-        }
-        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, ListedJob::of(&row), true)),
-        SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
-            "this Idempotency-Key was already used with a different request; use a new key for a new campaign",
-        )),
-    }
+    let outcome = state.store.submit(&job, None, key.as_ref()).await?;
+    answer_submission(&state, outcome, "; use a new key for a new campaign")
 }

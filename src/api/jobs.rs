@@ -194,6 +194,26 @@ pub fn submitted(id: &str, body: ListedJob<'_>, replayed: bool) -> Response {
     resp
 }
 
+/// The answer to the submission of a job that carries no record: 202 with the job (the workers
+/// woken when it is new, `Idempotent-Replayed` when it is the key's first job), or 422 when
+/// the Idempotency-Key was used with another request (`hint` ends the detail).
+pub fn answer_submission(
+    state: &AppState,
+    outcome: SubmitOutcome,
+    hint: &str,
+) -> Result<Response, Problem> {
+    match outcome {
+        SubmitOutcome::Created(row) => {
+            state.notify.notify_waiters();
+            Ok(submitted(&row.id, ListedJob::of(&row), false))
+        }
+        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, ListedJob::of(&row), true)),
+        SubmitOutcome::KeyConflict => Err(Problem::unprocessable(format!(
+            "this Idempotency-Key was already used with a different request{hint}"
+        ))),
+    }
+}
+
 /// The body of `GET /v1/jobs`: a page of jobs, newest first, and the cursor of the next
 /// page (null on the last).
 #[derive(Serialize)]
@@ -423,16 +443,8 @@ pub async fn submit_test_job(
         format!("{}|{}|{}|{:?}", t.kind, t.input, t.priority, t.lane).as_bytes(),
     ));
     let key = idempotency_key(&headers, "POST /v1/test-jobs", fingerprint)?;
-    match state.store.submit(&job, None, key.as_ref()).await? {
-        SubmitOutcome::Created(row) => {
-            state.notify.notify_waiters();
-            Ok(submitted(&row.id, ListedJob::of(&row), false))
-        }
-        SubmitOutcome::Replayed(row) => Ok(submitted(&row.id, ListedJob::of(&row), true)),
-        SubmitOutcome::KeyConflict => Err(Problem::unprocessable(
-            "this Idempotency-Key was already used with a different request",
-        )),
-    }
+    let outcome = state.store.submit(&job, None, key.as_ref()).await?;
+    answer_submission(&state, outcome, "")
 }
 
 #[cfg(test)]

@@ -13,16 +13,14 @@ use crate::gear::crack::ToothCrack;
 use crate::gear::geometry::GearParams;
 use crate::gear::mesh_stiffness_report::report;
 use crate::ingest::{read_columns, ReadOptions};
-use crate::jobs::simulate::SimulateInput;
-use crate::jobs::JobKind;
 use crate::plot::figures::{
     mesh_stiffness_figure, record_figure, series_figure, RecordFigure, RecordFigureOptions,
 };
 use crate::plot::PlotError;
-use crate::store::JobState;
 
 use super::mesh_stiffness::{mesh_input_refused, parse_request, MeshStiffnessQuery};
 use super::problem::Problem;
+use super::simulations::succeeded_simulation;
 use super::state::AppState;
 
 /// An SVG answer from a rendering run on the blocking pool.
@@ -185,19 +183,7 @@ pub async fn simulation_plot(
     q: Result<Query<SeriesPlotQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Response, Problem> {
     let Query(q) = q.map_err(|e| Problem::bad_request(e.body_text()))?;
-    let job = state
-        .store
-        .get_job(&id)
-        .await?
-        .filter(|j| j.kind == JobKind::Simulate.name())
-        .ok_or_else(|| Problem::not_found(format!("no simulation job {id}")))?;
-    if job.state != JobState::Succeeded {
-        return Err(Problem::conflict(format!(
-            "simulation {id} is {}; its series exists once it has succeeded",
-            job.state.as_str()
-        )));
-    }
-    let input: SimulateInput = serde_json::from_str(&job.input).map_err(Problem::internal)?;
+    let input = succeeded_simulation(&state, &id).await?;
     let result: Value = state
         .store
         .job_result(&id)

@@ -218,14 +218,12 @@ pub async fn submit(
     }
 }
 
-/// `GET /v1/simulations/{id}/series`: the simulated time series (CSV), streamed.
-pub async fn series(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, Problem> {
+/// The input of simulation job `id` once it has succeeded (its series then exists): 404 for
+/// no such simulation job, 409 for one that has not succeeded.
+pub async fn succeeded_simulation(state: &AppState, id: &str) -> Result<SimulateInput, Problem> {
     let job = state
         .store
-        .get_job(&id)
+        .get_job(id)
         .await?
         .filter(|j| j.kind == JobKind::Simulate.name())
         .ok_or_else(|| Problem::not_found(format!("no simulation job {id}")))?;
@@ -235,7 +233,15 @@ pub async fn series(
             job.state.as_str()
         )));
     }
-    let input: SimulateInput = serde_json::from_str(&job.input).map_err(Problem::internal)?;
+    serde_json::from_str(&job.input).map_err(Problem::internal)
+}
+
+/// `GET /v1/simulations/{id}/series`: the simulated time series (CSV), streamed.
+pub async fn series(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let input = succeeded_simulation(&state, &id).await?;
     let file = match tokio::fs::File::open(&input.upload_path).await {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {

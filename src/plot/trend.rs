@@ -116,7 +116,7 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
         if iratio.is_some() {
             builder.right_y_label_area_size(70);
         }
-        let chart = builder
+        let mut chart = builder
             .build_cartesian_2d(t0..t1, y0..y1)
             .map_err(drawing)?;
         let axis = p.axis;
@@ -137,23 +137,24 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
         let ticks = Ticks::new(y0, y1);
         let y_fmt = |y: &f64| ticks.label(*y);
         let y_title = ticks.title(&p.indicator, "");
+        // The primary axes and grid, before the secondary axis (which draws nothing of them).
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(x_title)
+            .y_desc(y_title.as_str())
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&y_fmt)
+            .axis_desc_style(axis_label())
+            .label_style(tick_label())
+            .x_labels(x_labels)
+            .light_line_style(WHITE.mix(0.0));
+        if axis == TrendAxis::Order {
+            mesh.disable_x_mesh();
+        }
+        mesh.draw().map_err(drawing)?;
         match iratio {
             Some(m) => {
                 let to_ratio = |y: f64| (y - m) / m * 100.0;
                 let mut chart = chart.set_secondary_coord(t0..t1, to_ratio(y0)..to_ratio(y1));
-                let mut mesh = chart.configure_mesh();
-                mesh.x_desc(x_title)
-                    .y_desc(y_title.as_str())
-                    .x_label_formatter(&x_fmt)
-                    .y_label_formatter(&y_fmt)
-                    .axis_desc_style(axis_label())
-                    .label_style(tick_label())
-                    .x_labels(x_labels)
-                    .light_line_style(WHITE.mix(0.0));
-                if axis == TrendAxis::Order {
-                    mesh.disable_x_mesh();
-                }
-                mesh.draw().map_err(drawing)?;
                 chart
                     .configure_secondary_axes()
                     .y_desc("IRatio (%) against the baseline mean")
@@ -164,23 +165,7 @@ pub fn render_trend(p: &TrendPlot) -> Result<String, PlotError> {
                     .map_err(drawing)?;
                 draw_content(&mut chart, &pts, band, (t0, t1))
             }
-            None => {
-                let mut chart = chart;
-                let mut mesh = chart.configure_mesh();
-                mesh.x_desc(x_title)
-                    .y_desc(y_title.as_str())
-                    .x_label_formatter(&x_fmt)
-                    .y_label_formatter(&y_fmt)
-                    .axis_desc_style(axis_label())
-                    .label_style(tick_label())
-                    .x_labels(x_labels)
-                    .light_line_style(WHITE.mix(0.0));
-                if axis == TrendAxis::Order {
-                    mesh.disable_x_mesh();
-                }
-                mesh.draw().map_err(drawing)?;
-                draw_content(&mut chart, &pts, band, (t0, t1))
-            }
+            None => draw_content(&mut chart, &pts, band, (t0, t1)),
         }
     })
 }
