@@ -21,10 +21,12 @@
 //!    scenarios with the paper's published values beside them ([`paper_values`]).
 //! 4. [`plot`]: SVG figures of reports, trends, mesh stiffness and series.
 //! 5. The service, async: [`jobs`] (each job kind as a function of its input, on
-//!    [`analysis`] and [`scenario`]), [`store`] (SQLite), [`queue`] (workers, leases),
-//!    [`data_dir`] (the files beside the store), [`metrics`], [`api`] (axum routes), and
-//!    [`serve`] (the `serve` command that assembles them). The other commands of the binary
-//!    call layers 2-4 directly.
+//!    [`analysis`] and [`scenario`], its result finished into the store), [`store`] (SQLite),
+//!    [`queue`] (workers, leases), [`data_dir`] (the files beside the store), [`metrics`],
+//!    [`api`] (axum routes), and [`serve`] (the `serve` command that assembles them). The
+//!    other commands of the binary call layers 1-4 directly (`frequencies` and
+//!    `mesh-stiffness` the physics, `analyze` the analysis, `simulate` and `campaign` the
+//!    scenarios, their `--plot` options the figures).
 //!
 //! Utilities any layer may use, knowing nothing of their callers: [`progress`] (the progress
 //! and cancellation trait a long computation polls, so the gear integrator may use it) and
