@@ -51,24 +51,17 @@ impl Tour {
         let req = r.build().unwrap();
         let method = req.method().to_string();
         let resp = self.c.execute(req).await.unwrap();
-        let status = resp.status().as_u16();
-        let ct = resp
-            .headers()
-            .get("content-type")
-            .map(|v| v.to_str().unwrap().to_string());
-        let body = resp.bytes().await.unwrap().to_vec();
+        let (status, body) = self
+            .spec
+            .check_response(&method, template, resp)
+            .await
+            .unwrap_or_else(|e| panic!("openapi.yaml and the server disagree: {e}"));
         assert_eq!(
             status,
             expected,
             "{method} {template}: {}",
             String::from_utf8_lossy(&body)
         );
-        if let Err(e) = self
-            .spec
-            .check(&method, template, status, ct.as_deref(), &body)
-        {
-            panic!("openapi.yaml and the server disagree: {e}");
-        }
         Reply { body }
     }
 
@@ -542,15 +535,8 @@ async fn refusals(spec: &Spec) {
             .body("a1\n1\n2\n")
     };
     let check = |r: reqwest::Response, expected: u16| async move {
-        let status = r.status().as_u16();
-        let ct = r
-            .headers()
-            .get("content-type")
-            .map(|v| v.to_str().unwrap().to_string());
-        let body = r.bytes().await.unwrap();
+        let (status, _) = spec.check_response("POST", up, r).await.unwrap();
         assert_eq!(status, expected);
-        spec.check("POST", up, status, ct.as_deref(), &body)
-            .unwrap();
     };
     check(send("a").send().await.unwrap(), 202).await;
     check(send("a").send().await.unwrap(), 429).await;
@@ -619,24 +605,11 @@ async fn without_test_jobs_the_public_spec_holds_and_the_test_route_is_absent() 
     );
     let spec = Spec::public();
     let c = reqwest::Client::new();
-    let check = |r: reqwest::Response, template: &'static str| {
-        let spec = &spec;
-        async move {
-            let status = r.status().as_u16();
-            let ct = r
-                .headers()
-                .get("content-type")
-                .map(|v| v.to_str().unwrap().to_string());
-            let body = r.bytes().await.unwrap();
-            spec.check("GET", template, status, ct.as_deref(), &body)
-                .unwrap();
-            status
-        }
-    };
-    let r = c.get(s.url("/v1/jobs")).send().await.unwrap();
-    assert_eq!(check(r, "/v1/jobs").await, 200);
-    let r = c.get(s.url("/openapi.yaml")).send().await.unwrap();
-    assert_eq!(check(r, "/openapi.yaml").await, 200);
+    for path in ["/v1/jobs", "/openapi.yaml"] {
+        let r = c.get(s.url(path)).send().await.unwrap();
+        let (status, _) = spec.check_response("GET", path, r).await.unwrap();
+        assert_eq!(status, 200, "{path}");
+    }
     let r = c
         .post(s.url("/v1/test-jobs"))
         .json(&json!({"kind": "test-sleep", "input": {"seconds": 0}}))

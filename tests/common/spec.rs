@@ -105,6 +105,24 @@ impl Spec {
         }
     }
 
+    /// Reads a response of `method path` and checks it as [`Spec::check`] does; returns its
+    /// status and body.
+    pub async fn check_response(
+        &self,
+        method: &str,
+        path: &str,
+        r: reqwest::Response,
+    ) -> Result<(u16, Vec<u8>), String> {
+        let status = r.status().as_u16();
+        let ct = r
+            .headers()
+            .get("content-type")
+            .map(|v| v.to_str().unwrap().to_string());
+        let body = r.bytes().await.map_err(|e| e.to_string())?.to_vec();
+        self.check(method, path, status, ct.as_deref(), &body)?;
+        Ok((status, body))
+    }
+
     /// Checks one response of `method path` (the path template as in the spec).
     pub fn check(
         &self,
