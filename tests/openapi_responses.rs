@@ -1,7 +1,10 @@
 //! `openapi.yaml` matches what the server answers: a tour of every operation (successes and
 //! the usual errors) against a real `motorgear serve`, each response checked against the
 //! spec (declared status, declared content type, body valid against its schema), and every
-//! operation of the spec seen answering with a success.
+//! operation of the spec seen answering with a success. The tour's server runs with the
+//! test-only job kinds, so it is checked against `openapi.yaml` merged with
+//! `tests/openapi-test-jobs.yaml`; a server without them answers as the public spec says,
+//! and has no test-job route.
 
 mod common;
 
@@ -48,24 +51,17 @@ impl Tour {
         let req = r.build().unwrap();
         let method = req.method().to_string();
         let resp = self.c.execute(req).await.unwrap();
-        let status = resp.status().as_u16();
-        let ct = resp
-            .headers()
-            .get("content-type")
-            .map(|v| v.to_str().unwrap().to_string());
-        let body = resp.bytes().await.unwrap().to_vec();
+        let (status, body) = self
+            .spec
+            .check_response(&method, template, resp)
+            .await
+            .unwrap_or_else(|e| panic!("openapi.yaml and the server disagree: {e}"));
         assert_eq!(
             status,
             expected,
             "{method} {template}: {}",
             String::from_utf8_lossy(&body)
         );
-        if let Err(e) = self
-            .spec
-            .check(&method, template, status, ct.as_deref(), &body)
-        {
-            panic!("openapi.yaml and the server disagree: {e}");
-        }
         Reply { body }
     }
 
@@ -539,15 +535,8 @@ async fn refusals(spec: &Spec) {
             .body("a1\n1\n2\n")
     };
     let check = |r: reqwest::Response, expected: u16| async move {
-        let status = r.status().as_u16();
-        let ct = r
-            .headers()
-            .get("content-type")
-            .map(|v| v.to_str().unwrap().to_string());
-        let body = r.bytes().await.unwrap();
+        let (status, _) = spec.check_response("POST", up, r).await.unwrap();
         assert_eq!(status, expected);
-        spec.check("POST", up, status, ct.as_deref(), &body)
-            .unwrap();
     };
     check(send("a").send().await.unwrap(), 202).await;
     check(send("a").send().await.unwrap(), 429).await;
@@ -587,7 +576,7 @@ async fn every_operation_answers_as_openapi_yaml_says() {
             .build()
             .unwrap(),
         s,
-        spec: Spec::load(),
+        spec: Spec::with_test_jobs(),
     };
     health_and_jobs(&t).await;
     records(&t).await;
@@ -602,4 +591,34 @@ async fn every_operation_answers_as_openapi_yaml_says() {
             "{method} {path} was not seen succeeding"
         );
     }
+}
+
+/// Without `MOTORGEAR_TEST_JOBS=1` the server has no test-job route (404, as any unknown
+/// path), and what it answers is what the public `openapi.yaml` says.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn without_test_jobs_the_public_spec_holds_and_the_test_route_is_absent() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(
+        dir.path(),
+        &["--workers", "0"],
+        &[("MOTORGEAR_TEST_JOBS", "0")],
+    );
+    let spec = Spec::public();
+    let c = reqwest::Client::new();
+    for path in ["/v1/jobs", "/openapi.yaml"] {
+        let r = c.get(s.url(path)).send().await.unwrap();
+        let (status, _) = spec.check_response("GET", path, r).await.unwrap();
+        assert_eq!(status, 200, "{path}");
+    }
+    let r = c
+        .post(s.url("/v1/test-jobs"))
+        .json(&json!({"kind": "test-sleep", "input": {"seconds": 0}}))
+        .send()
+        .await
+        .unwrap();
+    let p = common::server::problem(r, 404).await;
+    assert!(
+        p["detail"].as_str().unwrap().contains("no such route"),
+        "{p}"
+    );
 }
