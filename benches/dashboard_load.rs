@@ -30,9 +30,7 @@ mod common;
 #[path = "../tests/common/short_records.rs"]
 mod short_records;
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fantoccini::Client;
@@ -40,6 +38,7 @@ use serde_json::{json, Value};
 
 use browser::{browser, start_driver};
 use common::best_median;
+use common::server::{metric, Server};
 use short_records::{short_records, PERIOD, REVOLUTIONS};
 
 /// Records uploaded to the asset.
@@ -55,41 +54,16 @@ const BASELINES: usize = 20;
 /// Rows of the records table's first page (app.js `RECORDS_PAGE`).
 const PAGE_ROWS: usize = 25;
 
-struct Server {
-    child: Child,
-    base: String,
-}
-
-impl Server {
-    fn start(data: &Path) -> Server {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_motorgear"));
-        cmd.arg("serve")
-            .args(["--listen", "127.0.0.1:0", "--data-dir"])
-            .arg(data)
-            .env_remove("MOTORGEAR_TOKENS")
-            .env_remove("MOTORGEAR_DASHBOARD_DIR")
-            .env("RUST_LOG", "error")
-            .stdout(Stdio::piped());
-        // To compare versions of the dashboard without a rebuild: its files from a directory.
+/// The server, its dashboard files from `MOTORGEAR_BENCH_DASHBOARD_DIR` when set (to compare
+/// versions of the dashboard without a rebuild).
+fn start(data: &Path) -> Server {
+    Server::start(data, &[], |cmd| {
+        cmd.env_remove("MOTORGEAR_DASHBOARD_DIR");
         if let Some(dir) = std::env::var_os("MOTORGEAR_BENCH_DASHBOARD_DIR") {
             println!("dashboard files from {}", Path::new(&dir).display());
             cmd.env("MOTORGEAR_DASHBOARD_DIR", dir);
         }
-        let mut child = cmd.spawn().expect("start the server");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().expect("stdout"))
-            .read_line(&mut line)
-            .expect("address");
-        let base = line.trim().trim_start_matches("listening on ").to_string();
-        Server { child, base }
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+    })
 }
 
 fn measured_at(i: usize) -> String {
@@ -103,22 +77,6 @@ fn measured_at(i: usize) -> String {
         (3, d - 58)
     };
     format!("2026-{month:02}-{day:02}T{h:02}:00:00Z")
-}
-
-async fn metric(c: &reqwest::Client, base: &str, name: &str) -> i64 {
-    let text = c
-        .get(format!("{base}/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
-    text.lines()
-        .find(|l| l.split_whitespace().next() == Some(name))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0)
 }
 
 /// Uploads the records (4 clients) and waits for their analyses; returns the (job id,
@@ -310,7 +268,7 @@ fn main() {
 }
 
 async fn run(dir: &Path) {
-    let s = Server::start(&dir.join("data"));
+    let s = start(&dir.join("data"));
     let c = reqwest::Client::builder()
         .timeout(Duration::from_secs(120))
         .build()

@@ -10,58 +10,17 @@
 //!
 //! `cargo bench --bench service_load`. Figures are printed, never asserted.
 
-use std::io::{BufRead, BufReader, Write};
+mod common;
+
+use std::io::Write;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-struct Server {
-    child: Child,
-    base: String,
-}
-
-impl Server {
-    fn start(data: &Path, args: &[&str]) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_motorgear"))
-            .arg("serve")
-            .args(["--listen", "127.0.0.1:0", "--data-dir"])
-            .arg(data)
-            .args(args)
-            .env_remove("MOTORGEAR_TOKENS")
-            .env("RUST_LOG", "error")
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("start the server");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().expect("stdout"))
-            .read_line(&mut line)
-            .expect("address");
-        let base = line.trim().trim_start_matches("listening on ").to_string();
-        Server { child, base }
-    }
-
-    fn rss_kb(&self, field: &str) -> u64 {
-        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
-            .unwrap_or_default();
-        status
-            .lines()
-            .find(|l| l.starts_with(field))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0)
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
+use common::server::{metric, Server};
 
 fn small_csv() -> Vec<u8> {
     let mut s = String::from("vib\n");
@@ -74,22 +33,6 @@ fn small_csv() -> Vec<u8> {
 
 async fn succeeded(c: &reqwest::Client, base: &str) -> i64 {
     metric(c, base, "motorgear_jobs{state=\"succeeded\"}").await
-}
-
-async fn metric(c: &reqwest::Client, base: &str, name: &str) -> i64 {
-    let text = c
-        .get(format!("{base}/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
-    text.lines()
-        .find(|l| l.split_whitespace().next() == Some(name))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0)
 }
 
 async fn queue_depth(c: &reqwest::Client, base: &str) -> i64 {
@@ -149,7 +92,11 @@ async fn throughput_and_latency(dir: &Path) {
     let sync = std::env::var("MOTORGEAR_BENCH_SYNC").unwrap_or_else(|_| "full".into());
     println!("synchronous={sync}");
     let workers = std::env::var("MOTORGEAR_BENCH_WORKERS").unwrap_or_else(|_| "2".into());
-    let s = Server::start(dir, &["--synchronous", &sync, "--workers", &workers]);
+    let s = Server::start(
+        dir,
+        &["--synchronous", &sync, "--workers", &workers],
+        |_| {},
+    );
     let c = reqwest::Client::builder()
         .pool_max_idle_per_host(64)
         .build()
@@ -316,9 +263,9 @@ async fn upload_memory(dir: &Path) {
         }
     }
     let bytes = std::fs::metadata(&csv).unwrap().len();
-    let s = Server::start(&dir.join("api-only"), &["--workers", "0"]);
+    let s = Server::start(&dir.join("api-only"), &["--workers", "0"], |_| {});
     tokio::time::sleep(Duration::from_millis(300)).await;
-    let before = s.rss_kb("VmRSS:");
+    let before = s.status_kb("VmRSS:");
     let c = reqwest::Client::new();
     let file = tokio::fs::File::open(&csv).await.unwrap();
     let t = Instant::now();
@@ -335,7 +282,7 @@ async fn upload_memory(dir: &Path) {
         .unwrap();
     let secs = t.elapsed().as_secs_f64();
     assert_eq!(r.status(), 202);
-    let peak = s.rss_kb("VmHWM:");
+    let peak = s.status_kb("VmHWM:");
     println!(
         "upload: {:.0} MB CSV streamed in {secs:.2} s ({:.0} MB/s); server RSS before {:.1} MB, peak {:.1} MB: growth {:.1} MB",
         bytes as f64 / 1e6,

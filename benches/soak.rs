@@ -13,14 +13,16 @@
 //! `cargo bench --bench soak` (or `SOAK_MINUTES=5 cargo bench --bench soak`). Figures are
 //! printed, never asserted: the claim is that size, descriptors and memory are flat.
 
-use std::io::{BufRead, BufReader};
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
+
+use common::server::Server;
 use tokio::io::AsyncWriteExt;
 
 const ASSETS: usize = 5;
@@ -36,64 +38,21 @@ fn asset(i: usize) -> String {
     }
 }
 
-struct Server {
-    child: Child,
-    base: String,
-}
-
-impl Server {
-    fn start(data: &Path) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_motorgear"))
-            .arg("serve")
-            .args(["--listen", "127.0.0.1:0", "--data-dir"])
-            .arg(data)
-            .args([
-                "--workers",
-                "2",
-                "--failed-upload-retention-days",
-                "0.0007",
-                "--sweep-interval-seconds",
-                "30",
-                "--body-timeout-seconds",
-                "5",
-                "--header-timeout-seconds",
-                "10",
-            ])
-            .env_remove("MOTORGEAR_TOKENS")
-            .env("RUST_LOG", "error")
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("start the server");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().expect("stdout"))
-            .read_line(&mut line)
-            .expect("address");
-        let base = line.trim().trim_start_matches("listening on ").to_string();
-        Server { child, base }
-    }
-
-    fn proc_status(&self, field: &str) -> u64 {
-        std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
-            .unwrap_or_default()
-            .lines()
-            .find(|l| l.starts_with(field))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0)
-    }
-
-    fn fds(&self) -> usize {
-        std::fs::read_dir(format!("/proc/{}/fd", self.child.id()))
-            .map(|d| d.count())
-            .unwrap_or(0)
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The soak's server: short retentions and sweep interval, so the upkeep runs during it.
+fn start_server(data: &Path) -> Server {
+    let args = [
+        "--workers",
+        "2",
+        "--failed-upload-retention-days",
+        "0.0007",
+        "--sweep-interval-seconds",
+        "30",
+        "--body-timeout-seconds",
+        "5",
+        "--header-timeout-seconds",
+        "10",
+    ];
+    Server::start(data, &args, |_| {})
 }
 
 fn dir_bytes(p: &Path) -> u64 {
@@ -345,7 +304,7 @@ fn sample(start: Instant, s: &Server, data: &Path) -> Sample {
         t_s: start.elapsed().as_secs_f64(),
         data_mb: dir_bytes(data) as f64 / 1048576.0,
         fds: s.fds(),
-        rss_mb: s.proc_status("VmRSS") as f64 / 1024.0,
+        rss_mb: s.status_kb("VmRSS") as f64 / 1024.0,
     }
 }
 
@@ -374,7 +333,7 @@ fn main() {
         .build()
         .unwrap();
     rt.block_on(async move {
-        let mut server = Server::start(&data);
+        let mut server = start_server(&data);
         let healthy = data_file("gfd_healthy_30hz_load0.csv");
         let t = Arc::new(Traffic {
             base: Mutex::new(server.base.clone()),
@@ -412,7 +371,7 @@ fn main() {
                 restarted = true;
                 println!("-- kill -9 and restart --");
                 drop(server);
-                server = Server::start(&data);
+                server = start_server(&data);
                 *t.base.lock().unwrap() = server.base.clone();
             }
             let s = sample(start, &server, &data);

@@ -1,4 +1,8 @@
-//! Helpers shared by the benchmark binaries.
+//! Helpers shared by the benchmark binaries (each uses some of them).
+
+#![allow(dead_code)]
+
+pub mod server;
 
 /// Best and median of a set of timings (s); the median of an even count is the mean of the
 /// two middle values.
