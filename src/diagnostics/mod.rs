@@ -20,6 +20,7 @@ pub mod interpolation;
 pub mod kinematics;
 pub mod mesh_period;
 pub mod order_tracking;
+pub mod parabola;
 pub mod peaks;
 pub mod period;
 pub mod residual;

@@ -231,12 +231,7 @@ fn parabolic_offset(channels: &[Vec<f64>], lag: usize) -> f64 {
         correlation(channels, lag),
         correlation(channels, lag + 1),
     );
-    let den = a - 2.0 * b + c;
-    if den < 0.0 {
-        (0.5 * (a - c) / den).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    }
+    super::parabola::vertex_offset(a, b, c)
 }
 
 #[cfg(test)]

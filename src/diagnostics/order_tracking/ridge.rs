@@ -242,12 +242,7 @@ fn median_db(score: &[Vec<f64>], path: &[usize]) -> f64 {
 fn vertex(row: &[f64], i: usize) -> f64 {
     let ln = |v: f64| v.max(f64::MIN_POSITIVE).ln();
     let (a, b, c) = (ln(row[i - 1]), ln(row[i]), ln(row[i + 1]));
-    let den = a - 2.0 * b + c;
-    if den < 0.0 {
-        (0.5 * (a - c) / den).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    }
+    crate::diagnostics::parabola::vertex_offset(a, b, c)
 }
 
 #[cfg(test)]
