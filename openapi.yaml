@@ -837,11 +837,15 @@ paths:
         `kind=waveforms`: the synchronous average and the difference signal against the
         target shaft's angle (degrees). `kind=amplitude` (default), `psd`: the raw signal's
         amplitude spectrum or Welch PSD (Hz; need a sample rate); `kind=order`: the order
-        spectrum of the average. Spectra mark the record's peaks with their labels (mesh
+        spectrum of the average; `kind=speed`: the encoder shaft's speed (Hz) against time
+        (s) as order tracking found it, for records analysed without an encoder whose angle
+        was tracked from the vibration (`asa.angle_source` `order-tracked`), with the
+        profile's mean. Spectra mark the record's peaks with their labels (mesh
         harmonics, sidebands, motor lines); long spectra are reduced to the minimum and
         maximum of each pixel column, so no peak disappears. 409 when the analysis has not
         succeeded or the record lacks what the plot needs (waveforms of records analysed
-        before they were kept, spectra in Hz without a sample rate).
+        before they were kept, spectra in Hz without a sample rate, a speed curve of a
+        record whose angle was not tracked).
       parameters:
         - $ref: '#/components/parameters/AssetPath'
         - $ref: '#/components/parameters/RecordId'
@@ -849,7 +853,7 @@ paths:
           in: query
           schema:
             type: string
-            enum: [waveforms, amplitude, order, psd]
+            enum: [waveforms, amplitude, order, psd, speed]
             default: amplitude
         - name: channel
           in: query

@@ -225,3 +225,134 @@ fn the_refined_period_holds_the_most_synchronous_energy() {
         );
     }
 }
+
+/// The rows of a CSV whose `time` (first column) lies in `[t0, t1]`, with the header.
+fn rows_between(text: &str, t0: f64, t1: f64) -> String {
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+        if (t0..=t1).contains(&t) {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The simulator's coupled record with a broken rotor bar (`b1g0`: the motor's 2sf₁ torque
+/// ripple moves the speed) analysed from the planet-sun mesh force alone, with only a
+/// nominal sun speed: the indicators are close to the ones its true sun angle gives over the
+/// same span (the tracked angle is trusted where the tracker's band-pass has settled, so the
+/// tracked average leaves out the record's ends; the encoder's is taken on those rows).
+#[test]
+fn a_coupled_broken_bar_record_without_its_sun_angle_matches_the_encoder() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("b1g0.csv");
+    let csv = csv.to_str().unwrap();
+    let sim = motorgear(&[
+        "simulate",
+        "--preset",
+        "b1g0",
+        "--duration",
+        "3",
+        "--out",
+        csv,
+        "--json",
+    ]);
+    let doc = json(&sim);
+    // The nominal speed a user would give: the motor's predicted operating point, to 0.1 Hz
+    // (the analysis finds the true mean within its tolerance).
+    let predicted = doc["motor"]["operating_point"]["rotor_speed_hz"]
+        .as_f64()
+        .unwrap();
+    let nominal = format!("{predicted:.1}");
+    let run = |file: &str, extra: &[&str]| {
+        let mut args = vec![
+            "analyze",
+            file,
+            "--signal",
+            "f_sp1",
+            "--time",
+            "time",
+            "--zs",
+            "13",
+            "--zp",
+            "24",
+            "--zr",
+            "62",
+            "--planets",
+            "4",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        json(&motorgear(&args))["records"][0].clone()
+    };
+    let encoder_args = ["--encoder", "sun_angle", "--encoder-kind", "angle"];
+    let encoder = run(csv, &encoder_args);
+    let auto = run(csv, &["--shaft-hz", &nominal]);
+    let tracked = run(csv, &["--shaft-hz", &nominal, "--period-method", "track"]);
+    assert_eq!(
+        tracked["asa"]["source"], "order-tracked",
+        "{}",
+        tracked["asa"]
+    );
+    // The encoder's average over the tracked average's span.
+    let span = |k: &str| tracked["asa"][k].as_f64().unwrap();
+    let text = std::fs::read_to_string(csv).unwrap();
+    let part = write(
+        dir.path(),
+        "span.csv",
+        &rows_between(&text, span("start_s") - 1e-3, span("end_s") + 1e-3),
+    );
+    let encoder_span = run(part.to_str().unwrap(), &encoder_args);
+    let rel = |a: &Value, b: &Value, k: &str| {
+        let (x, y) = (
+            a["indicators"][k].as_f64().unwrap(),
+            b["indicators"][k].as_f64().unwrap(),
+        );
+        (x - y).abs() / y
+    };
+    // `auto` sees no drift in the mesh period's halves here and averages over one constant
+    // period; shown, not asserted (see docs/order-tracking.md).
+    eprintln!(
+        "auto: source {}, FM4 {} M6A {} (encoder over the whole record {} {})",
+        auto["asa"]["source"],
+        auto["indicators"]["fm4"],
+        auto["indicators"]["m6a"],
+        encoder["indicators"]["fm4"],
+        encoder["indicators"]["m6a"]
+    );
+    let (name, r, truth) = ("track", &tracked, &encoder_span);
+    let (fm4, m6a, kurtosis) = (
+        rel(r, truth, "fm4"),
+        rel(r, truth, "m6a"),
+        rel(r, truth, "kurtosis"),
+    );
+    eprintln!(
+        "{name}: source {}, FM4 {} (encoder {}), M6A {} ({}), kurtosis {} ({})",
+        r["asa"]["source"],
+        r["indicators"]["fm4"],
+        truth["indicators"]["fm4"],
+        r["indicators"]["m6a"],
+        truth["indicators"]["m6a"],
+        r["indicators"]["kurtosis"],
+        truth["indicators"]["kurtosis"],
+    );
+    // The healthy simulated gear's difference signal is mostly the high modes' ringing
+    // at the stiffness jumps, hundreds of orders up, where an angle error of 10⁻⁴ of a
+    // revolution already moves the phase by a tenth of a cycle; M6A, a sixth moment,
+    // moves about six times as much as the residual's peaks do. Measured: track FM4
+    // 0.3 %, M6A 16 %, kurtosis 7 % off.
+    assert!(
+        fm4 < 0.06 && m6a < 0.25 && kurtosis < 0.10,
+        "{name}: FM4 off by {fm4:.3}, M6A by {m6a:.3}, kurtosis by {kurtosis:.3}: {}",
+        r["asa"]
+    );
+    // The tracked speed is the sun's: its mean within 0.1 % of the simulated one.
+    let mean = tracked["asa"]["order_tracking"]["mean_speed_hz"]
+        .as_f64()
+        .unwrap();
+    let truth = encoder["asa"]["encoder_mean_speed_hz"].as_f64().unwrap();
+    assert!((mean / truth - 1.0).abs() < 1e-3, "{mean} vs {truth}");
+}

@@ -1696,6 +1696,8 @@
       body.append(plotPanel);
       const urls = [];
       const kinds = [['waveforms', 'Synchronous average and difference signal'], ['amplitude', 'Amplitude spectrum (raw signal)'], ['order', 'Order spectrum of the average'], ['psd', 'Power spectral density (Welch)']];
+      // The speed that order tracking found, when the angle came from the vibration itself.
+      if (rep.asa && rep.asa.source === 'order-tracked' && rep.fs_hz) kinds.push(['speed', 'Speed tracked from the vibration']);
       function loadPlots(blobs) {
         for (const u of urls.splice(0)) ctx.revoke(u);
         clear(plotGrid);
@@ -1718,7 +1720,7 @@
               urls.push(u);
               img.src = u;
               img.parentNode.classList.remove('loading-box');
-              links.append(h('a', { href: u, target: '_blank', rel: 'noopener' }, 'open ↗'), h('a', { href: u, download: `${asset}-${chan.channel}-${kind}${st.log && kind !== 'waveforms' ? '-db' : ''}.svg` }, 'SVG'));
+              links.append(h('a', { href: u, target: '_blank', rel: 'noopener' }, 'open ↗'), h('a', { href: u, download: `${asset}-${chan.channel}-${kind}${st.log && kind !== 'waveforms' && kind !== 'speed' ? '-db' : ''}.svg` }, 'SVG'));
             })
             .catch((e) => {
               if (!ctx.alive || (e && e.name === 'AbortError')) return;

@@ -225,8 +225,14 @@ fn tracked_angle(
 ) -> Result<Angle, String> {
     let params = track_params(opts, nominal);
     let t = track_angle(channels, &params).map_err(|e| e.to_string())?;
-    let mut track =
-        angle_track(EncoderInput::AngleSamples(&t.angle), rows).map_err(|e| e.to_string())?;
+    // Only where the final band-pass has settled (the ends' phase is pulled by the missing
+    // data; see `order_tracking::tracker`).
+    let mut track = angle_track(
+        EncoderInput::AngleSamples(&t.angle[t.reliable.clone()]),
+        rows,
+    )
+    .map_err(|e| e.to_string())?;
+    track.first = t.reliable.start;
     if t.jitter_rad > MAX_JITTER_RAD {
         track.warnings.push(format!(
             "the tracked order's phase jitters by {:.2} rad RMS (more than {MAX_JITTER_RAD}): the tracked angle is uncertain by about {:.0} % of the tracked order's period",

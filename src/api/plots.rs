@@ -65,7 +65,7 @@ fn parse_record_query(raw: &str) -> Result<RecordPlotQuery, Problem> {
             "kind" => {
                 q.kind = RecordFigure::parse(&v).ok_or_else(|| {
                     bad(format!(
-                        "kind must be waveforms, amplitude, order or psd, got {v:?}"
+                        "kind must be waveforms, amplitude, order, psd or speed, got {v:?}"
                     ))
                 })?
             }
@@ -95,7 +95,7 @@ fn parse_record_query(raw: &str) -> Result<RecordPlotQuery, Problem> {
     Ok(q)
 }
 
-/// `GET /v1/assets/{asset}/records/{id}/plot.svg?kind=waveforms|amplitude|order|psd`.
+/// `GET /v1/assets/{asset}/records/{id}/plot.svg?kind=waveforms|amplitude|order|psd|speed`.
 pub async fn record_plot(
     State(state): State<AppState>,
     Path((asset, id)): Path<(String, String)>,

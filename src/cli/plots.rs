@@ -48,7 +48,8 @@ fn stem(r: &RecordReport) -> String {
         .collect()
 }
 
-/// `analyze --plot DIR`: per record `<file>-<channel>-{waveforms,amplitude,order}.svg`, and
+/// `analyze --plot DIR`: per record `<file>-<channel>-{waveforms,amplitude,order}.svg` (and
+/// `-speed.svg` when its angle was order-tracked from the vibration), and
 /// with several records of a channel `trend-<indicator>[-<channel>].svg` (the records in
 /// the order given, baseline marked, its mean ±3σ band, IRatio on the right axis). The
 /// report must carry spectra and waveforms. Returns the files written.
@@ -64,7 +65,10 @@ pub fn write_analysis_plots(dir: &Path, report: &AnalysisReport) -> Result<Vec<P
             log: false,
             x_max: None,
         };
-        for fig in RECORD_FIGURES {
+        // The tracked speed, for the records whose angle was tracked from the vibration.
+        let tracked = r.waveforms.as_ref().is_some_and(|w| w.speed.is_some());
+        let speed = tracked.then_some(RecordFigure::Speed);
+        for fig in RECORD_FIGURES.into_iter().chain(speed) {
             let path = dir.join(format!("{}-{}.svg", stem(r), fig.name()));
             match record_figure(fig, &summary, &data, &opts) {
                 Ok(svg) => {

@@ -23,6 +23,9 @@ pub enum RecordFigure {
     Order,
     /// The Welch PSD.
     Psd,
+    /// The order-tracked encoder-shaft speed against time (records analysed without an
+    /// encoder whose angle was tracked from the vibration).
+    Speed,
 }
 
 impl RecordFigure {
@@ -33,6 +36,7 @@ impl RecordFigure {
             "amplitude" => RecordFigure::Amplitude,
             "order" => RecordFigure::Order,
             "psd" => RecordFigure::Psd,
+            "speed" => RecordFigure::Speed,
             _ => return None,
         })
     }
@@ -44,16 +48,18 @@ impl RecordFigure {
             RecordFigure::Amplitude => "amplitude",
             RecordFigure::Order => "order",
             RecordFigure::Psd => "psd",
+            RecordFigure::Speed => "speed",
         }
     }
 
     /// Every figure of a record.
     #[cfg(test)]
-    pub const ALL: [RecordFigure; 4] = [
+    pub const ALL: [RecordFigure; 5] = [
         RecordFigure::Waveforms,
         RecordFigure::Amplitude,
         RecordFigure::Order,
         RecordFigure::Psd,
+        RecordFigure::Speed,
     ];
 }
 
@@ -210,7 +216,43 @@ pub fn record_figure(
                 peaks,
             )
         }
+        RecordFigure::Speed => speed_figure(report, &data["waveforms"]["speed"], &opts.title),
     }
+}
+
+/// The tracked encoder-shaft speed against time, with the profile's mean as a reference
+/// line (`asa.order_tracking.mean_speed_hz`).
+fn speed_figure(report: &Value, speed: &Value, title: &str) -> Result<String, PlotError> {
+    if speed.is_null() {
+        return Err(missing(
+            "tracked speed (its angle was not tracked from the vibration, or it has no sample rate)",
+        ));
+    }
+    let time_s = numbers(&speed["time_s"]);
+    let mut curves = vec![Curve {
+        name: "tracked speed".into(),
+        x: time_s.clone(),
+        y: numbers(&speed["speed_hz"]),
+    }];
+    if let (Some(mean), Some(t0), Some(t1)) = (
+        report["asa"]["order_tracking"]["mean_speed_hz"].as_f64(),
+        time_s.first(),
+        time_s.last(),
+    ) {
+        curves.push(Curve {
+            name: format!("mean {mean:.3} Hz"),
+            x: vec![*t0, *t1],
+            y: vec![mean, mean],
+        });
+    }
+    let shaft = report["asa"]["encoder_shaft"].as_str().unwrap_or("encoder");
+    render_curves(&CurvesPlot {
+        title: title.to_string(),
+        x_title: ("time".into(), "s".into()),
+        y_title: (format!("{shaft} shaft speed"), "Hz".into()),
+        curves,
+        size: Size::default(),
+    })
 }
 
 /// A mesh's stiffness over a planet revolution, healthy and (when given) cracked.
@@ -276,7 +318,7 @@ mod tests {
     #[test]
     fn a_record_object_and_its_spectra_make_every_figure() {
         let report = json!({
-            "asa": {"target": "planet"},
+            "asa": {"target": "planet", "encoder_shaft": "sun", "order_tracking": {"mean_speed_hz": 25.0}},
             "peaks": [
                 {"spectrum": "amplitude", "frequency_hz": 160.0, "order": 24.0, "amplitude": 2.0, "label": "mesh_hz"},
                 {"spectrum": "order", "frequency_hz": 160.0, "order": 24.0, "amplitude": 1.5, "label": "mesh_order"}
@@ -296,6 +338,10 @@ mod tests {
                 "angle_rad": (0..n).map(|k| k as f64 * std::f64::consts::TAU / n as f64).collect::<Vec<_>>(),
                 "asa": (0..n).map(|k| (k as f64).sin()).collect::<Vec<_>>(),
                 "difference": (0..n).map(|k| (k as f64).cos()).collect::<Vec<_>>(),
+                "speed": {
+                    "time_s": (0..50).map(|k| k as f64 * 0.1).collect::<Vec<_>>(),
+                    "speed_hz": (0..50).map(|k| 25.0 + (k as f64 * 0.3).sin()).collect::<Vec<_>>(),
+                },
             }
         });
         let opts = RecordFigureOptions {
@@ -312,6 +358,14 @@ mod tests {
         assert!(svg.contains("order of the planet shaft"));
         let svg = record_figure(RecordFigure::Amplitude, &report, &data, &opts).unwrap();
         assert!(svg.contains("mesh_hz · 160 Hz"));
+        let svg = record_figure(RecordFigure::Speed, &report, &data, &opts).unwrap();
+        assert!(
+            svg.contains("sun shaft speed"),
+            "the speed axis names the shaft"
+        );
+        assert!(svg.contains("mean 25.000 Hz"), "the mean speed's line");
+        let e = record_figure(RecordFigure::Speed, &json!({}), &json!({}), &opts).unwrap_err();
+        assert!(e.to_string().contains("tracked speed"));
         let e = record_figure(RecordFigure::Waveforms, &report, &json!({}), &opts).unwrap_err();
         assert!(e.to_string().contains("waveforms"));
         assert_eq!(RecordFigure::parse("psd"), Some(RecordFigure::Psd));

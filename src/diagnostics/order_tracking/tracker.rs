@@ -15,6 +15,14 @@
 //! - phase jitter (rad RMS of the tracked order): the weighted spread of the estimates
 //!   combined in the last iteration about their combination (noise and any modulation they
 //!   do not share); with a single estimate, 1/√(2·SNR).
+//!
+//! The ends: the final band-pass of half-width B orders responds over about 1/(2B)
+//! revolutions, so within that of either end of the record the phase it gives is pulled by
+//! the missing data (on the simulator's coupled b1g0 record, B = 0.087 orders: the speed of
+//! the first and last 0.4 s off by up to 0.4 % where the middle agrees with the true angle to
+//! 10⁻⁵). A high order k of the average smears by k times the angle error, so the angle is
+//! trusted only on [`TrackedAngle::reliable`], the record less [`settling_samples`] at each
+//! end.
 
 use std::f64::consts::TAU;
 
@@ -31,6 +39,9 @@ use super::ridge::{find_ridge, Ridge};
 pub struct TrackedAngle {
     /// The shaft's angle (rad) at every sample of the record, increasing, 0 at sample 0.
     pub angle: Vec<f64>,
+    /// The samples whose angle the final band-pass has settled on (the record less
+    /// [`settling_samples`] at each end): the span an average may use.
+    pub reliable: std::ops::Range<usize>,
     /// The tracked order's band SNR (dB) in the final band.
     pub band_snr_db: f64,
     /// Residual phase jitter of the tracked order (rad RMS).
@@ -88,9 +99,15 @@ pub fn track_angle(channels: &[&[f64]], p: &TrackParams) -> Result<TrackedAngle,
     }
     let origin = angle.first().copied().unwrap_or(0.0);
     angle.iter_mut().for_each(|a| *a -= origin);
-    let speed = speed_profile(&angle, p.nominal_period);
+    let margin = settling_samples(p, len);
+    let reliable = margin..len - margin;
+    let speed = speed_profile(&angle[reliable.clone()], p.nominal_period)
+        .into_iter()
+        .map(|(n, v)| (n + margin as f64, v))
+        .collect();
     Ok(TrackedAngle {
         angle,
+        reliable,
         band_snr_db,
         jitter_rad: last.jitter_rad,
         line_db: ridge.line_db,
@@ -98,6 +115,19 @@ pub fn track_angle(channels: &[&[f64]], p: &TrackParams) -> Result<TrackedAngle,
         estimates: last.estimates,
         speed,
     })
+}
+
+/// Samples at each end of a record of `len` samples where the final band-pass of `p` has
+/// not settled: 1/(2B) nominal revolutions for a half-width of B orders (see the module's
+/// docs), at most a quarter of the record so that its centre half always remains.
+pub fn settling_samples(p: &TrackParams, len: usize) -> usize {
+    let revolutions = 0.5 / p.final_band();
+    let samples = (revolutions * p.nominal_period).ceil();
+    if samples.is_finite() && samples >= 0.0 {
+        (samples as usize).min(len / 4)
+    } else {
+        len / 4
+    }
 }
 
 /// What one iteration measured.
