@@ -210,8 +210,14 @@ fn refine_on_lines(channels: &[&[f64]], start: f64, sideband_spacing: f64) -> Op
     (best > lo + edge && best < hi - edge).then_some(best)
 }
 
+/// Multiply-adds (samples × lines) below which [`lines_energy`] stays on the calling thread:
+/// about a millisecond of work, where starting a second thread (tens of microseconds, some
+/// 25 evaluations per golden section) stops paying; the service's small records, analysed on
+/// as many workers as there are cores, never gain from it.
+const SPLIT_WORK: usize = 1 << 20;
+
 /// Σ over channels and lines of the line's power at mesh period `period`, the lines split
-/// between two threads.
+/// between two threads when there is enough work ([`SPLIT_WORK`]).
 fn lines_energy(windowed: &[Vec<f64>], lines: &[f64], period: f64) -> f64 {
     let omegas: Vec<f64> = lines
         .iter()
@@ -226,11 +232,21 @@ fn lines_energy(windowed: &[Vec<f64>], lines: &[f64], period: f64) -> f64 {
         }
         total
     };
+    let samples: usize = windowed.iter().map(Vec::len).sum();
+    if samples.saturating_mul(lines.len()) < SPLIT_WORK {
+        return part(&omegas);
+    }
     let (a, b) = omegas.split_at(omegas.len() / 2);
     std::thread::scope(|scope| {
-        let other = scope.spawn(|| part(b));
+        // A thread that cannot be started leaves its share to this one.
+        let other = std::thread::Builder::new()
+            .spawn_scoped(scope, || part(b))
+            .ok();
         let mine = part(a);
-        mine + other.join().unwrap_or(f64::NAN)
+        mine + match other {
+            Some(h) => h.join().unwrap_or(f64::NAN),
+            None => part(b),
+        }
     })
 }
 
