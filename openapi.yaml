@@ -474,6 +474,7 @@ paths:
         - $ref: '#/components/parameters/opt-period_method'
         - $ref: '#/components/parameters/opt-track_order'
         - $ref: '#/components/parameters/opt-speed_range'
+        - $ref: '#/components/parameters/opt-gearbox'
         - $ref: '#/components/parameters/opt-zs'
         - $ref: '#/components/parameters/opt-zp'
         - $ref: '#/components/parameters/opt-zr'
@@ -1641,15 +1642,27 @@ components:
         exclusiveMinimum: 0
         exclusiveMaximum: 0.5
         default: 0.2
+    opt-gearbox:
+      name: gearbox
+      in: query
+      description: |
+        A preset stage (`--gearbox`): `paper`, the paper's PG1 (Z_s 13, Z_p 24, Z_r 62, four
+        planets); `zs`, `zp`, `zr`, `planets` given with it override its counts. The
+        kinematics are known with it, or with all four counts (some but not all of them
+        without it: 422 naming the first missing one), or as a `mesh_order` alone (the
+        encoder shaft's mesh, no stage). With none of these the gearbox is unknown: the
+        regular signal is the dominant synchronous orders found in the average's order
+        spectrum (`asa.dominant_orders`), with a warning that names them.
+      schema:
+        $ref: '#/components/schemas/Gearbox'
     opt-zs:
       name: zs
       in: query
-      description: Sun teeth Z_s (`--zs`; 3 to 1000, fewer than `zr`).
+      description: Sun teeth Z_s (`--zs`; 3 to 1000, fewer than `zr`; with `zp`, `zr` and `planets`, or over `gearbox`'s).
       schema:
         type: integer
         minimum: 3
         maximum: 1000
-        default: 13
     opt-zp:
       name: zp
       in: query
@@ -1658,7 +1671,6 @@ components:
         type: integer
         minimum: 3
         maximum: 1000
-        default: 24
     opt-zr:
       name: zr
       in: query
@@ -1667,7 +1679,6 @@ components:
         type: integer
         minimum: 3
         maximum: 1000
-        default: 62
     opt-planets:
       name: planets
       in: query
@@ -1676,7 +1687,6 @@ components:
         type: integer
         minimum: 1
         maximum: 32
-        default: 4
     opt-encoder_shaft:
       name: encoder_shaft
       in: query
@@ -1697,7 +1707,8 @@ components:
       description: |
         Mesh events per target revolution (`--mesh-order`; default from the kinematics:
         Z_s·Z_r/(Z_s+Z_r) per sun revolution, Z_r per carrier revolution, Z_p per planet
-        revolution).
+        revolution). Alone, without a stage, it describes the encoder shaft's mesh: the
+        target must be the encoder's shaft (else 422 naming `target`).
       schema:
         type: number
         exclusiveMinimum: 0
@@ -2828,6 +2839,7 @@ components:
         - max_speed_hz
         - encoder_mean_speed_hz
         - mean_period_target_samples
+        - kinematics
         - mesh_order
         - mesh_order_is_integer
         - regular_orders
@@ -2925,15 +2937,61 @@ components:
         pulses:
           type: integer
           description: Encoder pulses detected; only for pulse encoders.
+        kinematics:
+          type: string
+          enum: [paper, given, mesh_order, unknown]
+          description: |
+            What the options said of the gearbox: `paper` (`gearbox=paper`), `given` (all of
+            `zs`, `zp`, `zr`, `planets`), `mesh_order` (a mesh order alone) or `unknown`
+            (the regular signal found in the data: `dominant_orders`).
         mesh_order:
-          type: number
-          description: Mesh events per target revolution (events/rev).
+          type: [number, 'null']
+          description: Mesh events per target revolution (events/rev); null for an unknown gearbox.
         mesh_order_is_integer:
           type: boolean
-          description: Whether the mesh is synchronous with the target.
+          description: Whether the mesh is synchronous with the target (true for an unknown gearbox, whose regular orders are integers).
         regular_orders:
           type: integer
           description: Order bins removed from the difference signal.
+        dominant_orders:
+          type: object
+          description: |
+            Only for an unknown gearbox: the synchronous orders standing `threshold_db` above
+            the order spectrum's running median over ±`floor_half_width` orders, at most
+            `max_orders` of them (those standing highest), removed as the regular signal
+            (each with `sidebands` orders on either side).
+          additionalProperties: false
+          required: [orders, threshold_db, floor_half_width, max_orders, above_threshold]
+          properties:
+            orders:
+              type: array
+              description: The orders removed, ascending.
+              items:
+                type: object
+                additionalProperties: false
+                required: [order, amplitude, floor]
+                properties:
+                  order:
+                    type: integer
+                    description: Shaft order (cycles per target revolution).
+                  amplitude:
+                    type: number
+                    description: Its peak amplitude in the average (signal units).
+                  floor:
+                    type: number
+                    description: The floor there, the running median of the order spectrum (signal units).
+            threshold_db:
+              type: number
+              description: How far above its floor an order had to stand (dB).
+            floor_half_width:
+              type: integer
+              description: Half-width of the running median (orders).
+            max_orders:
+              type: integer
+              description: The most orders taken.
+            above_threshold:
+              type: integer
+              description: Orders that stood above the threshold, before that cap.
         start_s:
           type: [number, 'null']
           description: Time of the first averaged sample (s).
@@ -3039,6 +3097,13 @@ components:
           items: {type: number}
           description: Encoder-shaft speed (Hz), the mean over one nominal revolution centred there.
 
+    Gearbox:
+      type: string
+      enum: [paper]
+      description: |
+        A preset stage: `paper`, the paper's PG1 (Z_s 13, Z_p 24, Z_r 62, four planets).
+        Without it (and without all four tooth and planet counts, or a `mesh_order`) the
+        gearbox is unknown.
     PeriodMethod:
       type: string
       enum: [auto, autocorrelation, mesh, track]
@@ -3131,25 +3196,23 @@ components:
           exclusiveMaximum: 0.5
           default: 0.2
           description: No encoder, order tracking; relative half-width (fraction) of the speed range searched around the nominal speed.
+        gearbox:
+          $ref: '#/components/schemas/Gearbox'
         zs:
           type: integer
           minimum: 3
-          default: 13
-          description: Sun teeth Z_s (fewer than `zr`).
+          description: Sun teeth Z_s (fewer than `zr`); with `zp`, `zr` and `planets`, or over `gearbox`'s.
         zp:
           type: integer
           minimum: 3
-          default: 24
           description: Planet teeth Z_p.
         zr:
           type: integer
           minimum: 3
-          default: 62
           description: Ring teeth Z_r.
         planets:
           type: integer
           minimum: 1
-          default: 4
           description: Number of planets.
         encoder_shaft:
           $ref: '#/components/schemas/EncoderShaft'

@@ -14,7 +14,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use motorgear::analysis::{analyze_records, AnalysisOptions, EncoderKind, Outputs, Target};
+use motorgear::analysis::{
+    analyze_records, AnalysisOptions, EncoderKind, Gearbox, Outputs, Target,
+};
 use motorgear::ingest::{read_columns, ReadOptions};
 use motorgear::progress::Silent;
 
@@ -141,6 +143,7 @@ fn main() {
         encoder_kind: Some(EncoderKind::Pulses),
         ppr: Some(60),
         target: Target::Planet,
+        gearbox: Some(Gearbox::Paper),
         ..AnalysisOptions::default()
     };
     let label = path.to_string_lossy().into_owned();
@@ -190,6 +193,8 @@ fn main() {
         "60",
         "--target",
         "planet",
+        "--gearbox",
+        "paper",
         "--json",
     ];
     let runs: Vec<(f64, f64)> = (0..3).map(|_| run_cli(&args)).collect();

@@ -61,14 +61,25 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
         assert_eq!(r["asa"]["revolutions"].as_u64().unwrap(), 41);
         assert!(r["asa"]["mean_speed_hz"].is_null(), "no fs, no speed");
         assert_eq!(r["asa"]["source"], "period-estimated");
-        // This rig is not the paper's stage: nothing repeats at its mesh period, so the
-        // default method falls back to whole revolutions and says why.
+        // The gearbox is not described: no mesh to estimate the period from, so whole
+        // revolutions are compared, and the regular signal is found in the data: the rig's
+        // mesh, order 160, among the orders named in the warning.
         assert_eq!(r["asa"]["period_method"], "autocorrelation");
+        assert_eq!(r["asa"]["kinematics"], "unknown");
+        assert!(r["asa"]["mesh_order"].is_null());
+        let orders: Vec<u64> = r["asa"]["dominant_orders"]["orders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["order"].as_u64().unwrap())
+            .collect();
+        assert!(orders.contains(&160), "{orders:?}");
         let warnings = r["warnings"].to_string();
         assert!(
-            warnings.contains("not from the mesh") && warnings.contains("below 0.3"),
+            warnings.contains("the gearbox is unknown") && warnings.contains("160"),
             "{warnings}"
         );
+        assert!(!warnings.contains("not from the mesh"), "{warnings}");
     }
     let healthy_by = |method: &str| {
         motorgear(&[
@@ -91,8 +102,41 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
         recs[0]["asa"]["period_samples"].as_f64()
     );
     assert!(!r["warnings"].to_string().contains("not from the mesh"));
-    // The mesh method alone refuses, naming the way out.
+    // The mesh method needs a mesh order; without one it refuses, naming the way out.
     let e = healthy_by("mesh");
+    assert_eq!(e.code, 1);
+    assert!(
+        e.stderr.contains("period_method") && e.stderr.contains("autocorrelation"),
+        "{}",
+        e.stderr
+    );
+    // With the paper's stage assumed, the default method falls back from its mesh to whole
+    // revolutions (nothing repeats at that mesh period on this rig) and says why; the mesh
+    // method alone refuses.
+    let paper = |method: &str| {
+        motorgear(&[
+            "analyze",
+            &healthy,
+            "--signal",
+            "a1",
+            "--period-samples",
+            "2151",
+            "--period-method",
+            method,
+            "--gearbox",
+            "paper",
+            "--json",
+        ])
+    };
+    let r = &json(&paper("auto"))["records"][0];
+    assert_eq!(r["asa"]["period_method"], "autocorrelation");
+    assert_eq!(r["asa"]["kinematics"], "paper");
+    let warnings = r["warnings"].to_string();
+    assert!(
+        warnings.contains("not from the mesh") && warnings.contains("below 0.3"),
+        "{warnings}"
+    );
+    let e = paper("mesh");
     assert_eq!(e.code, 1);
     assert!(
         e.stderr.contains("mesh does not dominate") && e.stderr.contains("autocorrelation"),
@@ -166,6 +210,8 @@ fn synthetic_record_with_encoder_detects_the_planet_fault() {
         "60",
         "--target",
         "planet",
+        "--gearbox",
+        "paper",
         "--baseline",
         "1",
         "--json",
@@ -447,6 +493,8 @@ fn angle_file_at_its_own_rate_and_speed_column_give_the_same_average() {
         "time",
         "--target",
         "carrier",
+        "--gearbox",
+        "paper",
         "--json",
         "--waveforms",
     ];
@@ -521,6 +569,8 @@ fn constant_speed_mesh_line_is_labelled_with_eq_8() {
         "60",
         "--target",
         "planet",
+        "--gearbox",
+        "paper",
         "--json",
     ]));
     let peaks = v["records"][0]["peaks"].as_array().unwrap();

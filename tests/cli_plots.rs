@@ -1,6 +1,7 @@
 //! The CLI's plots: `analyze --plot DIR`, `mesh-stiffness --plot FILE.svg`,
 //! `simulate --plot DIR`, read back and checked for their content (titles, axis titles,
-//! points, labels), and the warning that names the machine options left at the paper's.
+//! points, labels), and the warning that names the orders an unknown gearbox's regular
+//! signal was found to be.
 
 mod common;
 
@@ -48,9 +49,13 @@ fn analyze_plots_each_record_and_the_trends_of_several() {
     // The JSON stays as without --plot: no spectra or waveforms unless asked for.
     let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert!(v["records"][0].get("spectra").is_none_or(|s| s.is_null()));
-    // The paper's tooth counts were assumed: the warning says which.
+    // The gearbox was not described: the warning names the orders found in the data.
     let w = v["records"][0]["warnings"].to_string();
-    assert!(w.contains("zs=13, zp=24, zr=62, planets=4"), "{w}");
+    assert!(
+        w.contains("the gearbox is unknown") && w.contains("160"),
+        "{w}"
+    );
+    assert_eq!(v["records"][0]["asa"]["kinematics"], "unknown");
     for kind in ["waveforms", "amplitude", "order"] {
         let svg = read(&out.join(format!("gfd_broken_tooth_30hz_load0-a1-{kind}.svg")));
         assert!(svg.starts_with("<svg"), "{kind}");
@@ -118,11 +123,12 @@ fn analyze_plots_each_record_and_the_trends_of_several() {
         run.stderr
     );
     assert!(one.join("gfd_healthy_30hz_load0-a1-order.svg").exists());
-    // Every machine option given: no warning about them.
+    // The stage given: its kinematics, no warning about an unknown gearbox.
     let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(v["records"][0]["asa"]["kinematics"], "given");
     assert!(!v["records"][0]["warnings"]
         .to_string()
-        .contains("paper's values"));
+        .contains("gearbox is unknown"));
 }
 
 #[test]

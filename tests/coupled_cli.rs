@@ -91,6 +91,8 @@ fn coupled_preset_reaches_the_loaded_steady_state_and_analyze_reads_it() {
         "angle",
         "--target",
         "planet",
+        "--gearbox",
+        "paper",
         "--json",
     ]);
     let doc = json(&run);

@@ -87,7 +87,7 @@ fn mean(x: &[f64]) -> f64 {
 
 /// The analysis options every test passes: f_sp1 averaged over planet revolutions with the
 /// sun angle as the encoder.
-const ANALYZE: [&str; 8] = [
+const ANALYZE: [&str; 10] = [
     "--signal",
     "f_sp1",
     "--encoder",
@@ -96,6 +96,8 @@ const ANALYZE: [&str; 8] = [
     "angle",
     "--target",
     "planet",
+    "--gearbox",
+    "paper",
 ];
 
 /// The three 2 s preset records, and their joint analysis.

@@ -46,6 +46,7 @@ fn value(name: &'static str) -> BoxedStrategy<String> {
         "period_method" => vec!["auto", "mesh", "autocorrelation", "track", "guess"],
         "track_order" => vec!["10.7467", "24", "1e6", "1e7"],
         "speed_range" => vec!["0.2", "0.05", "0.49", "0.5"],
+        "gearbox" => vec!["paper", "paper", "unknown"],
         "zs" | "zp" | "zr" => vec!["13", "24", "62", "3", "1000", "1001"],
         "planets" => vec!["4", "1", "32", "33", "100000"],
         "encoder_shaft" => vec!["sun", "carrier", "ring"],
@@ -72,7 +73,7 @@ fn value(name: &'static str) -> BoxedStrategy<String> {
     .boxed()
 }
 
-const PARAMS: [&str; 35] = [
+const PARAMS: [&str; 36] = [
     "time",
     "fs",
     "encoder",
@@ -85,6 +86,7 @@ const PARAMS: [&str; 35] = [
     "period_method",
     "track_order",
     "speed_range",
+    "gearbox",
     "zs",
     "zp",
     "zr",
@@ -121,6 +123,7 @@ fn query() -> impl Strategy<Value = Vec<(String, String)>> {
             ("encoder", "enc"),
             ("ppr", "60"),
             ("target", "planet"),
+            ("gearbox", "paper"),
         ],
         vec![],
     ]);

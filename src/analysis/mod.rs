@@ -3,9 +3,11 @@
 //! async, no SQL and no HTTP.
 
 pub mod error;
+pub mod gearbox;
 pub mod history;
 pub mod options;
 pub mod record;
+pub mod regular_signal;
 pub mod report;
 pub mod shaft_angle;
 pub mod tacholess;
@@ -13,6 +15,9 @@ pub mod trend;
 
 pub use error::AnalysisError;
 pub use history::analyze_records;
-pub use options::{AnalysisOptions, AngleSource, EncoderKind, EncoderShaft, PeriodMethod, Target};
+pub use options::{
+    AnalysisOptions, AngleSource, EncoderKind, EncoderShaft, Gearbox, Kinematics, PeriodMethod,
+    Target,
+};
 pub use record::Outputs;
 pub use report::AnalysisReport;

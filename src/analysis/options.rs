@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::diagnostics::kinematics::{PlanetaryStage, Shaft};
+use crate::diagnostics::kinematics::Shaft;
 
 use super::error::AnalysisError;
 
@@ -60,6 +60,39 @@ impl PeriodMethod {
             PeriodMethod::Autocorrelation => "autocorrelation",
             PeriodMethod::Mesh => "mesh",
             PeriodMethod::Track => "track",
+        }
+    }
+}
+
+/// A preset stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Gearbox {
+    /// The paper's PG1 (table 1): Z_s = 13, Z_p = 24, Z_r = 62, four planets.
+    Paper,
+}
+
+/// How much of the gearbox the options describe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kinematics {
+    /// `gearbox=paper` (its counts possibly overridden).
+    Paper,
+    /// All four of `zs`, `zp`, `zr`, `planets`.
+    Given,
+    /// Only a `mesh_order` of the encoder's shaft.
+    MeshOrder,
+    /// Nothing: the regular signal is found in the order spectrum of the average.
+    Unknown,
+}
+
+impl Kinematics {
+    /// Name as in the reports (`asa.kinematics`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Paper => "paper",
+            Kinematics::Given => "given",
+            Kinematics::MeshOrder => "mesh_order",
+            Kinematics::Unknown => "unknown",
         }
     }
 }
@@ -154,20 +187,25 @@ pub struct AnalysisOptions {
     /// speed in which the tracked order is searched (0.2 = ±20 %).
     #[arg(long, default_value_t = 0.2, value_name = "FRACTION")]
     pub speed_range: f64,
-    /// Sun teeth Z_s (default: the paper's 13; a warning names every machine option left
-    /// at the paper's value).
+    /// A preset stage: `paper`, the paper's 13/24/62 with four planets (`zs`, `zp`, `zr`,
+    /// `planets` given with it override its counts). Without it and without all four counts
+    /// (or a `mesh_order`), the gearbox is unknown and the regular signal is found in the data.
+    #[arg(long, value_enum, value_name = "PRESET")]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gearbox: Option<Gearbox>,
+    /// Sun teeth Z_s (with `zp`, `zr` and `planets`, or overriding `gearbox`'s).
     #[arg(long, value_name = "N")]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub zs: Option<u32>,
-    /// Planet teeth Z_p (default: the paper's 24).
+    /// Planet teeth Z_p.
     #[arg(long, value_name = "N")]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub zp: Option<u32>,
-    /// Ring teeth Z_r (default: the paper's 62).
+    /// Ring teeth Z_r.
     #[arg(long, value_name = "N")]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub zr: Option<u32>,
-    /// Number of planets (default: the paper's 4).
+    /// Number of planets.
     #[arg(long, value_name = "N")]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub planets: Option<u32>,
@@ -177,7 +215,8 @@ pub struct AnalysisOptions {
     /// The shaft whose revolutions are averaged.
     #[arg(long, value_enum, default_value_t = Target::Encoder)]
     pub target: Target,
-    /// Mesh events per target revolution (default from the kinematics).
+    /// Mesh events per target revolution (default from the kinematics; alone, without a
+    /// stage, it describes the mesh of the encoder's shaft only).
     #[arg(long, value_name = "ORDER")]
     pub mesh_order: Option<f64>,
     /// Points per target revolution in the average (a power of two; default: the next power
@@ -236,6 +275,7 @@ impl Default for AnalysisOptions {
             period_method: PeriodMethod::Auto,
             track_order: None,
             speed_range: 0.2,
+            gearbox: None,
             zs: None,
             zp: None,
             zr: None,
@@ -293,7 +333,7 @@ pub enum AngleSource {
 /// Most signal columns in one analysis (each is a full analysis of its own).
 pub const MAX_SIGNALS: usize = 64;
 
-fn bad(field: &'static str, message: impl Into<String>) -> AnalysisError {
+pub(super) fn bad(field: &'static str, message: impl Into<String>) -> AnalysisError {
     AnalysisError::Options {
         field,
         message: message.into(),
@@ -324,85 +364,12 @@ fn positive(field: &'static str, v: Option<f64>, max: f64) -> Result<(), Analysi
 }
 
 impl AnalysisOptions {
-    /// The planetary stage these options describe.
-    pub fn stage(&self) -> PlanetaryStage {
-        let paper = PlanetaryStage::PAPER;
-        PlanetaryStage {
-            sun_teeth: self.zs.unwrap_or(paper.sun_teeth),
-            planet_teeth: self.zp.unwrap_or(paper.planet_teeth),
-            ring_teeth: self.zr.unwrap_or(paper.ring_teeth),
-            planets: self.planets.unwrap_or(paper.planets),
-        }
-    }
-
-    /// The machine options left at the paper's values (`zs=13`, ...), for the warning that
-    /// says the analysis assumes the paper's stage there.
-    pub fn paper_defaults(&self) -> Vec<String> {
-        let paper = PlanetaryStage::PAPER;
-        [
-            ("zs", self.zs, paper.sun_teeth),
-            ("zp", self.zp, paper.planet_teeth),
-            ("zr", self.zr, paper.ring_teeth),
-            ("planets", self.planets, paper.planets),
-        ]
-        .into_iter()
-        .filter(|(_, given, _)| given.is_none())
-        .map(|(name, _, value)| format!("{name}={value}"))
-        .collect()
-    }
-
-    /// The warning that the machine is (partly) the paper's because options were left out,
-    /// naming them and what they set; None when the gearbox was described.
-    pub fn machine_warning(&self) -> Option<String> {
-        let defaults = self.paper_defaults();
-        if defaults.is_empty() {
-            return None;
-        }
-        let mesh = match self.mesh_order {
-            None => format!(
-                "the mesh order ({:.4} per {} revolution) and the orders the difference signal removes",
-                self.mesh_order_value(),
-                self.target_shaft()
-            ),
-            Some(_) if self.target_shaft() == self.encoder_shaft.shaft() => String::from(
-                "only the stage's characteristic frequencies that label the spectra (carrier, planet spin, planet pass)",
-            ),
-            Some(_) => String::from(
-                "the target shaft's speed relative to the encoder's and the characteristic frequencies that label the spectra",
-            ),
-        };
-        Some(format!(
-            "machine options left at the paper's values: {}; they set {mesh}; describe your gearbox with zs, zp, zr and planets (or mesh_order)",
-            defaults.join(", ")
-        ))
-    }
-
-    /// The target as a shaft of the stage.
-    pub fn target_shaft(&self) -> Shaft {
-        match self.target {
-            Target::Encoder => self.encoder_shaft.shaft(),
-            Target::Sun => Shaft::Sun,
-            Target::Carrier => Shaft::Carrier,
-            Target::Planet => Shaft::Planet,
-        }
-    }
-
-    /// Target revolutions per encoder-shaft revolution.
-    pub fn ratio(&self) -> f64 {
-        self.stage()
-            .ratio(self.encoder_shaft.shaft(), self.target_shaft())
-    }
-
-    /// Mesh order per target revolution.
-    pub fn mesh_order_value(&self) -> f64 {
-        self.mesh_order
-            .unwrap_or_else(|| self.stage().mesh_order(self.target_shaft()))
-    }
-
     /// Checks the options on their own (no data yet) and says where the angle comes from.
     pub fn validate(&self) -> Result<AngleSource, AnalysisError> {
         self.check_values()?;
-        self.angle_source()
+        let source = self.angle_source()?;
+        self.check_period_kinematics()?;
+        Ok(source)
     }
 
     /// Checks each option's own range (and the few pairs that exclude each other outright).
@@ -452,9 +419,7 @@ impl AnalysisOptions {
                 format!("must be in [0, 0.5), got {}", self.period_tolerance),
             ));
         }
-        self.stage()
-            .validate()
-            .map_err(|e| bad(e.field(), e.to_string()))?;
+        self.check_kinematics()?;
         if let Some(n) = self.samples_per_rev {
             if !n.is_power_of_two()
                 || !(8..=crate::diagnostics::asa::MAX_SAMPLES_PER_REV).contains(&n)
@@ -628,9 +593,16 @@ mod tests {
         }
     }
 
+    fn paper() -> AnalysisOptions {
+        AnalysisOptions {
+            gearbox: Some(Gearbox::Paper),
+            ..base()
+        }
+    }
+
     #[test]
-    fn defaults_follow_the_paper_and_validate() {
-        let o = base();
+    fn the_paper_preset_gives_its_stage_and_validates() {
+        let o = paper();
         assert_eq!(
             o.validate().unwrap(),
             AngleSource::Column {
@@ -638,13 +610,14 @@ mod tests {
                 kind: EncoderKind::Pulses
             }
         );
+        assert_eq!(o.kinematics(), Kinematics::Paper);
         assert_eq!(o.target_shaft(), Shaft::Sun);
-        assert!((o.mesh_order_value() - 62.0 * 13.0 / 75.0).abs() < 1e-12);
+        assert!((o.mesh_order_value().unwrap() - 62.0 * 13.0 / 75.0).abs() < 1e-12);
         let planet = AnalysisOptions {
             target: Target::Planet,
-            ..base()
+            ..paper()
         };
-        assert!((planet.mesh_order_value() - 24.0).abs() < 1e-12);
+        assert!((planet.mesh_order_value().unwrap() - 24.0).abs() < 1e-12);
         assert!((planet.ratio() - 62.0 * 13.0 / (24.0 * 75.0)).abs() < 1e-12);
     }
 
@@ -714,7 +687,7 @@ mod tests {
             encoder: None,
             shaft_hz: Some(30.0),
             period_method: PeriodMethod::Mesh,
-            ..base()
+            ..paper()
         };
         assert!(nominal.validate().is_ok());
         let tracked = AnalysisOptions {
@@ -748,21 +721,21 @@ mod tests {
         assert_eq!(
             field(AnalysisOptions {
                 zr: Some(10),
-                ..base()
+                ..paper()
             }),
             "zr"
         );
         assert_eq!(
             field(AnalysisOptions {
                 zp: Some(2),
-                ..base()
+                ..paper()
             }),
             "zp"
         );
         assert_eq!(
             field(AnalysisOptions {
                 planets: Some(0),
-                ..base()
+                ..paper()
             }),
             "planets"
         );
@@ -838,17 +811,17 @@ mod tests {
     }
 
     #[test]
-    fn the_machine_warning_names_the_options_left_at_the_paper() {
-        let w = base().machine_warning().unwrap();
-        assert!(w.contains("zs=13, zp=24, zr=62, planets=4"), "{w}");
-        assert!(w.contains("mesh order"), "{w}");
-        let some = AnalysisOptions {
-            zs: Some(13),
-            zp: Some(24),
-            ..base()
+    fn kinematics_are_known_only_when_described() {
+        let field = |o: AnalysisOptions| match o.validate() {
+            Err(AnalysisError::Options { field, message }) => (field, message),
+            other => panic!("expected an options error, got {other:?}"),
         };
-        let w = some.machine_warning().unwrap();
-        assert!(w.contains("zr=62, planets=4") && !w.contains("zs="), "{w}");
+        assert_eq!(base().kinematics(), Kinematics::Unknown);
+        assert_eq!(base().stage(), None);
+        assert_eq!(base().mesh_order_value(), None);
+        assert_eq!(base().ratio(), 1.0);
+        assert!(base().validate().is_ok());
+        // All four counts: given; some of them: an error naming the first missing one.
         let given = AnalysisOptions {
             zs: Some(32),
             zp: Some(20),
@@ -856,19 +829,95 @@ mod tests {
             planets: Some(3),
             ..base()
         };
-        assert_eq!(given.machine_warning(), None);
-        assert_eq!(given.stage().sun_teeth, 32);
-        // With a mesh order given on the encoder's shaft, the counts only label the spectra.
+        assert_eq!(given.kinematics(), Kinematics::Given);
+        assert_eq!(given.stage().unwrap().sun_teeth, 32);
+        let (f, m) = field(AnalysisOptions {
+            zs: Some(13),
+            zr: Some(62),
+            ..base()
+        });
+        assert_eq!(f, "zp");
+        assert!(
+            m.contains("zp, planets") && m.contains("gearbox=paper"),
+            "{m}"
+        );
+        // Counts with the preset override its own.
+        let over = AnalysisOptions {
+            zr: Some(70),
+            ..paper()
+        };
+        assert_eq!(over.stage().unwrap().ring_teeth, 70);
+        assert_eq!(over.stage().unwrap().sun_teeth, 13);
+        // A mesh order alone: no stage, the target must be the encoder's shaft.
         let by_hand = AnalysisOptions {
             mesh_order: Some(160.0),
             ..base()
         };
-        assert!(by_hand
-            .machine_warning()
-            .unwrap()
-            .contains("only the stage's characteristic frequencies"));
+        assert_eq!(by_hand.kinematics(), Kinematics::MeshOrder);
+        assert_eq!(by_hand.stage(), None);
+        assert_eq!(by_hand.mesh_order_value(), Some(160.0));
+        assert!(by_hand.validate().is_ok());
+        let (f, _) = field(AnalysisOptions {
+            target: Target::Carrier,
+            ..by_hand.clone()
+        });
+        assert_eq!(f, "target");
+        assert!(AnalysisOptions {
+            target: Target::Sun,
+            ..by_hand
+        }
+        .validate()
+        .is_ok());
+        assert_eq!(
+            field(AnalysisOptions {
+                target: Target::Planet,
+                ..base()
+            })
+            .0,
+            "target"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                harmonics: Some(3),
+                ..base()
+            })
+            .0,
+            "harmonics"
+        );
+        // Without a mesh order: no mesh period, and tracking needs its order.
+        let nominal = AnalysisOptions {
+            encoder: None,
+            period_samples: Some(2151.0),
+            ..base()
+        };
+        assert!(nominal.validate().is_ok());
+        assert_eq!(
+            field(AnalysisOptions {
+                period_method: PeriodMethod::Mesh,
+                ..nominal.clone()
+            })
+            .0,
+            "period_method"
+        );
+        assert_eq!(
+            field(AnalysisOptions {
+                period_method: PeriodMethod::Track,
+                ..nominal.clone()
+            })
+            .0,
+            "track_order"
+        );
+        assert!(AnalysisOptions {
+            period_method: PeriodMethod::Track,
+            track_order: Some(160.0),
+            ..nominal
+        }
+        .validate()
+        .is_ok());
         // Left out, they are not echoed in the JSON of the options.
         let v = serde_json::to_value(base()).unwrap();
-        assert!(v.get("zs").is_none(), "{v}");
+        assert!(v.get("zs").is_none() && v.get("gearbox").is_none(), "{v}");
+        let v = serde_json::to_value(paper()).unwrap();
+        assert_eq!(v["gearbox"], "paper");
     }
 }

@@ -15,13 +15,15 @@ use crate::diagnostics::frequencies::{
 };
 use crate::diagnostics::indicators::{record_indicators, Indicators, Moments, INDICATOR_KEYS};
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
-use crate::diagnostics::residual::{decompose, Decomposition, OrderFilter};
+use crate::diagnostics::regular_lines::RegularLines;
+use crate::diagnostics::residual::Decomposition;
 use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
 
 use super::error::AnalysisError;
 use super::options::{AnalysisOptions, AngleSource, EncoderKind, PeriodMethod};
+use super::regular_signal::{dominant_orders_report, regular_split, unknown_gearbox_warning};
 use super::report::{
     AsaReport, HzSpectrum, Keyed, OrderSpectrum, OrderTrackingReport, PeakReport, PsdSpectrum,
     RecordReport, SpectraReport, SpeedCurve, Waveforms,
@@ -423,21 +425,16 @@ fn analyze_channel(
     let (file, avg, opts) = (c.file, c.avg, c.opts);
     let average = &avg.averages[k];
     let mesh_order = opts.mesh_order_value();
-    let filter = OrderFilter {
-        mesh_order,
-        harmonics: opts.harmonics,
-        sidebands: opts.sidebands,
-        shaft_orders: opts.remove_shaft_orders,
-    };
-    let dec = decompose(average, &filter)
-        .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
+    let (dec, lines) =
+        regular_split(opts, average).map_err(|e| AnalysisError::data(file, Some(name), e))?;
     let (indicators, residual) = record_indicators(raw, average, &dec);
-    let warnings = channel_warnings(c, &dec, &indicators, mesh_order);
+    let warnings = channel_warnings(c, &dec, &indicators, mesh_order, lines.as_ref());
     let ratio = opts.ratio();
     let target_hz = c.fs.map(|fs| fs / avg.mean_period_samples);
     let encoder_hz = target_hz.map(|f| f / ratio);
-    let stage = opts.stage();
-    let sun_hz = encoder_hz.map(|f| stage.sun_hz_from(opts.encoder_shaft.shaft(), f));
+    let sun_hz = opts
+        .stage()
+        .and_then(|stage| encoder_hz.map(|f| stage.sun_hz_from(opts.encoder_shaft.shaft(), f)));
 
     // Spectra and peaks.
     let order_spec = order_spectrum(average)
@@ -447,6 +444,7 @@ fn analyze_channel(
         None => (Vec::new(), None),
     };
     peaks.extend(order_peaks(c, &order_spec, mesh_order, target_hz));
+    let asa = asa_report(c, &dec, lines.as_ref(), target_hz, encoder_hz);
     let spectra = c
         .outputs
         .spectra
@@ -470,7 +468,7 @@ fn analyze_channel(
         samples: c.rows,
         fs_hz: c.fs,
         duration_s: c.fs.map(|f| c.rows as f64 / f),
-        asa: asa_report(c, &dec, mesh_order, target_hz, encoder_hz),
+        asa,
         indicators: Indicators { ..indicators },
         iratio_percent: Keyed::default(),
         iratio_undefined: Keyed::default(),
@@ -483,21 +481,23 @@ fn analyze_channel(
 }
 
 /// A channel's warnings: the angle's, a mesh that is not synchronous with the target shaft,
-/// the machine left at the paper's values, and every indicator left undefined.
+/// the orders taken as an unknown gearbox's regular signal, and every indicator left
+/// undefined.
 fn channel_warnings(
     c: &RecordContext,
     dec: &Decomposition,
     indicators: &Indicators,
-    mesh_order: f64,
+    mesh_order: Option<f64>,
+    lines: Option<&RegularLines>,
 ) -> Vec<String> {
     let mut warnings = c.angle.track.warnings.clone();
-    if !dec.mesh_order_is_integer {
+    if let Some(mesh_order) = mesh_order.filter(|_| !dec.mesh_order_is_integer) {
         warnings.push(format!(
             "the mesh order {mesh_order:.4} is not an integer order of the {} shaft: the mesh is not synchronous with it and its leakage was removed from the neighbouring orders; average over the carrier or a planet for a synchronous mesh",
             c.opts.target_shaft()
         ));
     }
-    warnings.extend(c.opts.machine_warning());
+    warnings.extend(lines.map(unknown_gearbox_warning));
     for key in INDICATOR_KEYS.iter().filter(|k| **k != "na4") {
         if indicators.get(key).is_none() {
             warnings.push(format!("{key} is undefined for this record: its denominator is zero (no variance or no mesh content)"));
@@ -537,8 +537,8 @@ fn hz_peaks(
         3.0 * amp.bin_width,
         PEAK_PROMINENCE_DB,
     );
-    if let Some(sun) = sun_hz {
-        let gear = gear_frequencies(&opts.stage(), sun);
+    if let (Some(sun), Some(stage)) = (sun_hz, opts.stage()) {
+        let gear = gear_frequencies(&stage, sun);
         let motor = opts.supply_hz.and_then(|f1| {
             motor_frequencies(
                 &MotorSpec {
@@ -582,7 +582,7 @@ fn hz_peaks(
 fn order_peaks(
     c: &RecordContext,
     order_spec: &Spectrum,
-    mesh_order: f64,
+    mesh_order: Option<f64>,
     target_hz: Option<f64>,
 ) -> Vec<PeakReport> {
     let samples_per_rev = c.avg.samples_per_rev;
@@ -647,7 +647,7 @@ fn spectra_report(
 fn asa_report(
     c: &RecordContext,
     dec: &Decomposition,
-    mesh_order: f64,
+    lines: Option<&RegularLines>,
     target_hz: Option<f64>,
     encoder_hz: Option<f64>,
 ) -> AsaReport {
@@ -684,9 +684,11 @@ fn asa_report(
         order_tracking: angle.tracking.as_ref().map(|t| tracking_report(t, fs)),
         period_mesh_samples: angle.period.as_ref().and_then(|p| p.mesh_period_samples),
         pulses: (angle.track.pulses > 0).then_some(angle.track.pulses),
-        mesh_order,
+        kinematics: opts.kinematics().name(),
+        mesh_order: opts.mesh_order_value(),
         mesh_order_is_integer: dec.mesh_order_is_integer,
         regular_orders: dec.regular_orders.len(),
+        dominant_orders: lines.map(dominant_orders_report),
         start_s: t_of(avg.start_sample),
         end_s: t_of(avg.end_sample),
     }
@@ -735,9 +737,9 @@ fn peak_report(
 }
 
 /// Order labels for the ASA's order spectrum: mesh harmonics, shaft orders, then mesh ± shaft
-/// sidebands. Sidebands are only named when the mesh order is an integer: a non-synchronous
-/// mesh has no sidebands on this shaft's order axis.
-fn order_candidates(mesh_order: f64, max_order: usize) -> Vec<Candidate> {
+/// sidebands; shaft orders only without a mesh order. Sidebands are only named when the mesh
+/// order is an integer: a non-synchronous mesh has no sidebands on this shaft's order axis.
+fn order_candidates(mesh_order: Option<f64>, max_order: usize) -> Vec<Candidate> {
     let max = max_order as f64;
     let mut out = Vec::new();
     let mut push = |name: String, o: f64| {
@@ -745,17 +747,18 @@ fn order_candidates(mesh_order: f64, max_order: usize) -> Vec<Candidate> {
             out.push(Candidate { name, frequency: o });
         }
     };
-    let harmonics = (max / mesh_order).floor().min(200.0) as u32;
+    let m = mesh_order.unwrap_or(f64::INFINITY);
+    let harmonics = (max / m).floor().min(200.0) as u32;
     for h in 1..=harmonics {
-        push(format!("mesh_order×{h}"), mesh_order * f64::from(h));
+        push(format!("mesh_order×{h}"), m * f64::from(h));
     }
     for k in 1..=10u32 {
         push(format!("shaft_order×{k}"), f64::from(k));
     }
-    let integer = (mesh_order - mesh_order.round()).abs() < 1e-6;
+    let integer = (m - m.round()).abs() < 1e-6;
     for h in (1..=harmonics).filter(|_| integer) {
         for s in 1..=3u32 {
-            let c = mesh_order * f64::from(h);
+            let c = m * f64::from(h);
             push(format!("mesh_order×{h}-{s}"), c - f64::from(s));
             push(format!("mesh_order×{h}+{s}"), c + f64::from(s));
         }

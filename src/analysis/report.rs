@@ -148,16 +148,50 @@ pub struct AsaReport {
     /// Encoder pulses detected (pulse encoders).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pulses: Option<usize>,
-    /// Mesh events per target revolution.
-    pub mesh_order: f64,
-    /// Whether the mesh order is an integer order of the target (synchronous).
+    /// What the options said of the gearbox: `paper` (the preset), `given` (all four
+    /// counts), `mesh_order` (a mesh order alone) or `unknown`.
+    pub kinematics: &'static str,
+    /// Mesh events per target revolution; null for an unknown gearbox.
+    pub mesh_order: Option<f64>,
+    /// Whether the mesh order is an integer order of the target (synchronous); true for an
+    /// unknown gearbox, whose regular orders are integers.
     pub mesh_order_is_integer: bool,
     /// Order bins removed from the difference signal (the regular signal).
     pub regular_orders: usize,
+    /// For an unknown gearbox: the dominant orders taken as its regular signal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dominant_orders: Option<DominantOrdersReport>,
     /// Time (s) of the first and last averaged sample; null without fs.
     pub start_s: Option<f64>,
     /// See `start_s`.
     pub end_s: Option<f64>,
+}
+
+/// The dominant synchronous orders found in the order spectrum of an unknown gearbox's
+/// average and removed as its regular signal (each with `sidebands` orders either side).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DominantOrdersReport {
+    /// The orders, ascending.
+    pub orders: Vec<DominantOrder>,
+    /// How far above its floor (dB) an order had to stand.
+    pub threshold_db: f64,
+    /// Half-width (orders) of the running median that is the floor.
+    pub floor_half_width: usize,
+    /// The most orders taken (the ones standing highest above their floor).
+    pub max_orders: usize,
+    /// Orders that stood above the threshold, before that cap.
+    pub above_threshold: usize,
+}
+
+/// One dominant order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DominantOrder {
+    /// Shaft order (cycles per revolution).
+    pub order: usize,
+    /// Its peak amplitude in the average (signal units).
+    pub amplitude: f64,
+    /// The floor there: the local median of the order spectrum (signal units).
+    pub floor: f64,
 }
 
 /// How the angle of a record without an encoder was tracked, and how good it is.

@@ -2,6 +2,10 @@
 //! the nominal, then refined on the synchronous energy), or, when the speed varies, the angle
 //! tracked from the vibration itself ([`crate::diagnostics::order_tracking`]).
 //!
+//! Without a mesh order (an unknown gearbox) the constant period comes from the
+//! autocorrelation of whole revolutions (then the same refinement), and only a `track_order`
+//! can be tracked.
+//!
 //! `period_method track` tracks; `auto` tracks when the mesh period differs between the
 //! record's halves enough to smear a constant-period average (the drift check below), or when
 //! no constant period can be estimated. A track that fails leaves the constant period, with a
@@ -195,25 +199,26 @@ fn constant_angle(
 /// The tracker's parameters from the options: the tracked order (default the mesh order per
 /// encoder-shaft revolution) and the sidebands around it, the carrier's order and the planets'
 /// passing on the stage when the mesh order comes from the kinematics, the encoder shaft's
-/// orders when it is given by hand.
-pub fn track_params(opts: &AnalysisOptions, nominal: f64) -> TrackParams {
-    let (sideband_spacing, pass_spacing) = match opts.mesh_order {
-        None => {
-            let stage = opts.stage();
+/// orders when it is given by hand or the gearbox is unknown; None without a tracked order
+/// (an unknown gearbox and no `track_order`).
+pub fn track_params(opts: &AnalysisOptions, nominal: f64) -> Option<TrackParams> {
+    let (sideband_spacing, pass_spacing) = match (opts.mesh_order, opts.stage()) {
+        (None, Some(stage)) => {
             let carrier = stage.ratio(opts.encoder_shaft.shaft(), Shaft::Carrier);
             (carrier, carrier * f64::from(stage.planets))
         }
-        Some(_) => (1.0, 1.0),
+        _ => (1.0, 1.0),
     };
-    TrackParams {
+    let order = opts
+        .track_order
+        .or_else(|| opts.mesh_order_value().map(|m| m * opts.ratio()))?;
+    Some(TrackParams {
         nominal_period: nominal,
-        order: opts
-            .track_order
-            .unwrap_or_else(|| opts.mesh_order_value() * opts.ratio()),
+        order,
         speed_range: opts.speed_range,
         sideband_spacing,
         pass_spacing,
-    }
+    })
 }
 
 /// The order-tracked angle, or why there is none.
@@ -223,7 +228,11 @@ fn tracked_angle(
     opts: &AnalysisOptions,
     rows: usize,
 ) -> Result<Angle, String> {
-    let params = track_params(opts, nominal);
+    let params = track_params(opts, nominal).ok_or_else(|| {
+        String::from(
+            "the gearbox is unknown and no track_order was given, so there is no order to track",
+        )
+    })?;
     let t = track_angle(channels, &params).map_err(|e| e.to_string())?;
     let mut track =
         angle_track(EncoderInput::AngleSamples(&t.angle), rows).map_err(|e| e.to_string())?;
@@ -275,15 +284,26 @@ fn nominal_period(
     };
     let data_error = |e: PeriodError| AnalysisError::data(file, None, e.to_string());
     let by_revolution = || estimate_period(channels, nominal, opts.period_tolerance);
-    // Mesh events per revolution of the encoder shaft, which the nominal refers to.
-    let mesh_order = opts.mesh_order_value() * opts.ratio();
+    // Mesh events per revolution of the encoder shaft, which the nominal refers to; without
+    // one (an unknown gearbox) only whole revolutions can be compared.
+    let Some(mesh_order) = opts.mesh_order_value().map(|m| m * opts.ratio()) else {
+        return match opts.period_method {
+            PeriodMethod::Mesh => Err(AnalysisError::Options {
+                field: "period_method",
+                message: "period_method mesh needs the mesh order of a known gearbox".into(),
+            }),
+            _ => by_revolution()
+                .map(|e| constant((e, None, None)))
+                .map_err(data_error),
+        };
+    };
     // The mesh's sidebands: carrier orders on the (ring-fixed) planetary stage, whose forces a
     // housing sensor sees turn with the carrier; encoder-shaft orders for a mesh order given
     // by hand.
-    let sideband_spacing = match opts.mesh_order {
-        None => 1.0 / f64::from(opts.stage().ring_teeth),
-        Some(_) if mesh_order > 2.0 => 1.0 / mesh_order,
-        Some(_) => 0.0,
+    let sideband_spacing = match (opts.mesh_order, opts.stage()) {
+        (None, Some(stage)) => 1.0 / f64::from(stage.ring_teeth),
+        _ if mesh_order > 2.0 => 1.0 / mesh_order,
+        _ => 0.0,
     };
     let by_mesh = || {
         estimate_period_from_mesh(

@@ -5,7 +5,8 @@
 //! [`sync_energy`]), or, without an encoder on a varying speed, the angle tracked from the
 //! vibration ([`order_tracking`]); target shaft from the stage's kinematics
 //! ([`kinematics`]); angular-synchronous average ([`asa`]); regular/residual/difference
-//! signals ([`residual`]); indicators ([`indicators`]); IRatio ([`baseline`]); spectra
+//! signals ([`residual`]; for an unknown gearbox around the dominant orders found in the data:
+//! [`regular_lines`]); indicators ([`indicators`]); IRatio ([`baseline`]); spectra
 //! ([`spectrum`]) and labelled peaks ([`peaks`]) with the characteristic frequencies of paper
 //! eqs 8-12 ([`frequencies`]).
 
@@ -23,6 +24,7 @@ pub mod order_tracking;
 pub mod parabola;
 pub mod peaks;
 pub mod period;
+pub mod regular_lines;
 pub mod residual;
 pub mod spectrum;
 pub mod spline;

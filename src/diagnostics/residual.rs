@@ -9,6 +9,9 @@
 //! - **residual** = average − mean − shaft orders 1..max(S, 1) − mesh harmonics (sidebands
 //!   kept), as MATLAB's `tsaresidual`, which always includes shaft order 1.
 //!
+//! Without a mesh order (an unknown gearbox), [`decompose_lines`] splits around the
+//! dominant orders found in the data instead, each treated as a mesh harmonic.
+//!
 //! A mesh order that is not an integer for the chosen target (e.g. 10.75 per sun revolution
 //! of the paper's stage) is not synchronous with that shaft; its leakage is removed from both
 //! neighbouring bins and the decomposition says so.
@@ -77,14 +80,19 @@ pub fn is_integer_order(m: f64) -> bool {
     (m - m.round()).abs() < INTEGER_TOLERANCE
 }
 
+/// The length of an average, at least 8 points.
+fn checked_len(average: &[f64]) -> Result<usize, ResidualError> {
+    match average.len() {
+        n if n < 8 => Err(ResidualError::BadParameter(format!(
+            "the average has {n} points; at least 8 are needed"
+        ))),
+        n => Ok(n),
+    }
+}
+
 /// Splits a one-revolution average into regular, residual and difference signals.
 pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition, ResidualError> {
-    let n = average.len();
-    if n < 8 {
-        return Err(ResidualError::BadParameter(format!(
-            "the average has {n} points; at least 8 are needed"
-        )));
-    }
+    let n = checked_len(average)?;
     let m = filter.mesh_order;
     let nyquist = n / 2;
     if !(m.is_finite() && m > 0.0) {
@@ -114,15 +122,55 @@ pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition,
                 .collect(),
         );
     }
+    Ok(split(
+        average,
+        &mesh_bins,
+        filter.sidebands,
+        filter.shaft_orders,
+        is_integer,
+    ))
+}
+
+/// Splits a one-revolution average around given orders instead of a mesh's harmonics: the
+/// dominant lines of a gearbox whose kinematics are unknown
+/// ([`super::regular_lines::find_regular_lines`]). Each order plays the part of a mesh
+/// harmonic: removed with its ±1..`sidebands` orders from the difference signal, without
+/// them from the residual; `mesh_harmonic_amplitudes` holds their amplitudes. Orders outside
+/// 1..=N/2 are ignored.
+pub fn decompose_lines(
+    average: &[f64],
+    orders: &[usize],
+    sidebands: usize,
+    shaft_orders: usize,
+) -> Result<Decomposition, ResidualError> {
+    let n = checked_len(average)?;
+    let bins: Vec<Vec<usize>> = orders
+        .iter()
+        .filter(|&&k| (1..=n / 2).contains(&k))
+        .map(|&k| vec![k])
+        .collect();
+    Ok(split(average, &bins, sidebands, shaft_orders, true))
+}
+
+/// The decomposition once the bins of each regular line (mesh harmonic) are known.
+fn split(
+    average: &[f64],
+    mesh_bins: &[Vec<usize>],
+    sidebands: usize,
+    shaft_orders: usize,
+    is_integer: bool,
+) -> Decomposition {
+    let n = average.len();
+    let nyquist = n / 2;
     let mut is_mesh = vec![false; nyquist + 1];
     for b in mesh_bins.iter().flatten() {
         is_mesh[*b] = true;
     }
     let mut is_regular = is_mesh.clone();
-    for bins in &mesh_bins {
+    for bins in mesh_bins {
         if let (Some(&lo), Some(&hi)) = (bins.first(), bins.last()) {
             // Sidebands beyond the Nyquist order fall outside the spectrum.
-            for s in 1..=filter.sidebands.min(nyquist) {
+            for s in 1..=sidebands.min(nyquist) {
                 if lo > s {
                     is_regular[lo - s] = true;
                 }
@@ -132,10 +180,10 @@ pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition,
             }
         }
     }
-    let shaft = filter.shaft_orders.min(nyquist);
+    let shaft = shaft_orders.min(nyquist);
     is_regular[1..=shaft].iter_mut().for_each(|b| *b = true);
     let mut is_residual_removed = is_mesh.clone();
-    let residual_shaft = filter.shaft_orders.max(1).min(nyquist);
+    let residual_shaft = shaft_orders.max(1).min(nyquist);
     is_residual_removed[1..=residual_shaft]
         .iter_mut()
         .for_each(|b| *b = true);
@@ -165,14 +213,14 @@ pub fn decompose(average: &[f64], filter: &OrderFilter) -> Result<Decomposition,
                 .sqrt()
         })
         .collect();
-    Ok(Decomposition {
+    Decomposition {
         regular,
         residual,
         difference,
         mesh_harmonic_amplitudes,
         mesh_order_is_integer: is_integer,
         regular_orders: (1..=nyquist).filter(|&k| is_regular[k]).collect(),
-    })
+    }
 }
 
 #[cfg(test)]
