@@ -815,11 +815,16 @@ async fn small_holes_are_closed() {
         .await
         .unwrap();
     problem(r, 400).await;
-    // Counts with no affordable meaning.
+    // Counts with no affordable meaning, and kinematics that are not there.
     for (q, field) in [
         ("zp=1000000000", "zp"),
         ("planets=100000", "planets"),
         ("sidebands=100000000", "sidebands"),
+        // A gearbox described in part, or asked for what only its kinematics give.
+        ("zs=13&zr=62", "zp"),
+        ("target=planet", "target"),
+        ("period_method=mesh", "period_method"),
+        ("period_method=track", "track_order"),
     ] {
         let r = w(c.post(s.url(&format!("/v1/assets/a/records?{Q}&{q}"))))
             .header("content-type", "text/csv")
