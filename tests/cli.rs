@@ -81,8 +81,8 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
         );
         assert!(!warnings.contains("not from the mesh"), "{warnings}");
     }
-    let healthy_by = |method: &str| {
-        motorgear(&[
+    let healthy_with = |method: &str, extra: &[&str]| {
+        let mut args = vec![
             "analyze",
             &healthy,
             "--signal",
@@ -92,8 +92,11 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
             "--period-method",
             method,
             "--json",
-        ])
+        ];
+        args.extend_from_slice(extra);
+        motorgear(&args)
     };
+    let healthy_by = |method: &str| healthy_with(method, &[]);
     // Asked for whole revolutions, the same period comes without the fallback warning.
     let explicit = json(&healthy_by("autocorrelation"));
     let r = &explicit["records"][0];
@@ -113,21 +116,7 @@ fn real_records_without_encoder_estimate_the_period_and_separate() {
     // With the paper's stage assumed, the default method falls back from its mesh to whole
     // revolutions (nothing repeats at that mesh period on this rig) and says why; the mesh
     // method alone refuses.
-    let paper = |method: &str| {
-        motorgear(&[
-            "analyze",
-            &healthy,
-            "--signal",
-            "a1",
-            "--period-samples",
-            "2151",
-            "--period-method",
-            method,
-            "--gearbox",
-            "paper",
-            "--json",
-        ])
-    };
+    let paper = |method: &str| healthy_with(method, &["--gearbox", "paper"]);
     let r = &json(&paper("auto"))["records"][0];
     assert_eq!(r["asa"]["period_method"], "autocorrelation");
     assert_eq!(r["asa"]["kinematics"], "paper");
