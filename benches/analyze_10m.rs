@@ -1,25 +1,32 @@
-//! Benchmark of the issue-2 target: `analyze` of a 10-million-row CSV (time, vibration,
-//! 60-pulse encoder; about 300 MB) in at most 2 s wall and 1 GB peak memory on a 2-core
-//! machine, and CSV parsing at 300 MB/s or more.
+//! Benchmark of `analyze` on a 10-million-row CSV (time, vibration, 60-pulse encoder; about
+//! 300 MB; the sun's speed wobbles ±3 %), with and without its encoder. Targets: with the
+//! encoder at most 0.75 s wall, without it (order tracking from the nominal speed) at most
+//! 3 s, both at most 1 GB peak memory on a 2-core machine, and the tracked FM4 within 3 % of
+//! the encoder's.
 //!
 //! `cargo bench --bench analyze_10m` generates the file once under `target/bench-data/`, then
-//! times (1) the CSV reader alone with 1 and 2 threads and (2) the whole analysis (read,
-//! encoder edges, spline angle, ASA over planet revolutions, difference signal, indicators,
-//! amplitude spectrum and peaks) in this process, and (3) the `motorgear analyze` binary itself
-//! as a user runs it, with its wall time and its peak resident memory (`ru_maxrss` from
-//! `wait4`). Timings are printed, never asserted.
+//! times (1) the CSV reader alone with 1 and 2 threads, (2) the whole analysis with the
+//! encoder (read, encoder edges, spline angle, ASA over planet revolutions, difference signal,
+//! indicators, amplitude spectrum and peaks) in this process, with the time of each stage,
+//! (3) the same without the encoder column, from the nominal sun speed (`period_method`
+//! auto), and (4) the `motorgear analyze` binary itself as a user runs it, both ways, with
+//! its wall time and its peak resident memory (`ru_maxrss` from `wait4`). Each timing is the
+//! median of `MOTORGEAR_BENCH_RUNS` runs (default 5). Timings are printed, never asserted.
 
 use std::f64::consts::TAU;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use motorgear::analysis::{analyze_records, AnalysisOptions, EncoderKind, Outputs, Target};
 use motorgear::ingest::{read_columns, ReadOptions};
-use motorgear::progress::Silent;
+use motorgear::progress::{Progress, Silent};
 
 const ROWS: usize = 10_000_000;
 const FS: f64 = 20_000.0;
+/// Mean speed of the sun (the encoder's shaft) in the generated record, Hz.
+const SUN_HZ: f64 = 14.911;
 
 fn generate(path: &Path) -> std::io::Result<()> {
     let file = std::fs::File::create(path)?;
@@ -29,7 +36,7 @@ fn generate(path: &Path) -> std::io::Result<()> {
     let mut state: u64 = 12345;
     for i in 0..ROWS {
         let t = i as f64 / FS;
-        let a = TAU * 14.911 * t + 14.911 * 0.03 / 0.5 * (1.0 - (TAU * 0.5 * t).cos());
+        let a = TAU * SUN_HZ * t + SUN_HZ * 0.03 / 0.5 * (1.0 - (TAU * 0.5 * t).cos());
         let th = ratio * a;
         state = state
             .wrapping_mul(6364136223846793005)
@@ -85,6 +92,157 @@ fn run_cli(args: &[&str]) -> (f64, f64) {
     (wall, usage.ru_maxrss as f64 / 1024.0)
 }
 
+/// Runs of each timing (`MOTORGEAR_BENCH_RUNS`, default 5).
+fn runs() -> usize {
+    std::env::var("MOTORGEAR_BENCH_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(5)
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn rounded(values: &[f64]) -> Vec<f64> {
+    values.iter().map(|t| (t * 1000.0).round() / 1000.0).collect()
+}
+
+/// Records when the analysis reports each stage, to time the stages of one run.
+struct StageClock {
+    start: Instant,
+    marks: Mutex<Vec<(f64, String)>>,
+}
+
+impl StageClock {
+    fn new() -> Self {
+        Self {
+            start: Instant::now(),
+            marks: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// Each stage's phrase and duration (s), up to the end mark.
+    fn stages(&self) -> Vec<(String, f64)> {
+        let marks = self.marks.lock().expect("marks").clone();
+        marks
+            .windows(2)
+            .map(|w| (w[0].1.clone(), w[1].0 - w[0].0))
+            .collect()
+    }
+}
+
+impl Progress for StageClock {
+    fn report(&self, _fraction: f64, phrase: &str) {
+        let t = self.start.elapsed().as_secs_f64();
+        self.marks.lock().expect("marks").push((t, phrase.to_string()));
+    }
+}
+
+fn parse_bench(path: &Path, bytes: f64) {
+    for threads in [1, 2] {
+        let opts = ReadOptions {
+            threads,
+            ..ReadOptions::default()
+        };
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let table = read_columns(
+                path,
+                "rig_10m.csv",
+                &["time", "vibration", "encoder"],
+                &opts,
+                &|| false,
+            )
+            .expect("parse");
+            best = best.min(t.elapsed().as_secs_f64());
+            assert_eq!(table.rows, ROWS);
+        }
+        println!(
+            "csv parse, {threads} thread(s): best of 3 {:.3} s = {:.0} MB/s",
+            best,
+            bytes / 1e6 / best
+        );
+    }
+}
+
+/// What one in-process case measured.
+struct Case {
+    fm4: f64,
+    m6a: f64,
+}
+
+/// Runs the analysis `runs()` times in this process and prints the times, the median stage
+/// durations, and the indicators of the last run.
+fn in_process(path: &Path, name: &str, options: &AnalysisOptions) -> Case {
+    let label = path.to_string_lossy().into_owned();
+    let files = [(path, label.as_str())];
+    let mut times = Vec::new();
+    let mut stages: Vec<Vec<(String, f64)>> = Vec::new();
+    let mut last = None;
+    for _ in 0..runs() {
+        let clock = StageClock::new();
+        let t = Instant::now();
+        let report =
+            analyze_records(&files, options, 0, Outputs::default(), &clock).expect("analysis");
+        times.push(t.elapsed().as_secs_f64());
+        stages.push(clock.stages());
+        last = Some(report);
+    }
+    let report = last.expect("ran");
+    let r = &report.records[0];
+    println!(
+        "analyze {name} ({} over {} planet revolutions at {} points): runs {:?} s, median {:.3} s",
+        r.asa.source,
+        r.asa.revolutions,
+        r.asa.samples_per_rev,
+        rounded(&times),
+        median(&times)
+    );
+    for (k, (phrase, _)) in stages[0].iter().enumerate() {
+        let per_run: Vec<f64> = stages.iter().filter_map(|s| s.get(k).map(|x| x.1)).collect();
+        println!("  stage {phrase:<32} median {:.3} s", median(&per_run));
+    }
+    let fm4 = r.indicators.fm4.unwrap_or(f64::NAN);
+    let m6a = r.indicators.m6a.unwrap_or(f64::NAN);
+    println!(
+        "  fm4 {fm4:.3}, m6a {m6a:.3}, kurtosis {:.3}",
+        r.indicators.kurtosis.unwrap_or(f64::NAN)
+    );
+    if let Some(t) = &r.asa.order_tracking {
+        println!(
+            "  order tracking: {} iterations, band SNR {:.1} dB, jitter {:.4} rad, speed {:.3}-{:.3} Hz",
+            t.iterations,
+            t.band_snr_db,
+            t.phase_jitter_rad,
+            t.min_speed_hz.unwrap_or(f64::NAN),
+            t.max_speed_hz.unwrap_or(f64::NAN)
+        );
+    }
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+    Case { fm4, m6a }
+}
+
+/// Runs the binary `runs()` times with `args` and prints the wall times and peak RSS.
+fn cli_case(name: &str, args: &[&str]) {
+    let runs: Vec<(f64, f64)> = (0..runs()).map(|_| run_cli(args)).collect();
+    let walls: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    let rss: Vec<f64> = runs.iter().map(|r| r.1).collect();
+    println!(
+        "motorgear analyze {name} (process): wall {:?} s, median {:.3} s; peak RSS {:?} MB, median {:.0} MB",
+        rounded(&walls),
+        median(&walls),
+        rss.iter().map(|r| r.round()).collect::<Vec<_>>(),
+        median(&rss)
+    );
+}
+
 fn main() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
     std::fs::create_dir_all(&dir).expect("bench data dir");
@@ -107,34 +265,9 @@ fn main() {
         path.display(),
         bytes / 1e6
     );
+    parse_bench(&path, bytes);
 
-    for threads in [1, 2] {
-        let opts = ReadOptions {
-            threads,
-            ..ReadOptions::default()
-        };
-        let mut best = f64::INFINITY;
-        for _ in 0..3 {
-            let t = Instant::now();
-            let table = read_columns(
-                &path,
-                "rig_10m.csv",
-                &["time", "vibration", "encoder"],
-                &opts,
-                &|| false,
-            )
-            .expect("parse");
-            best = best.min(t.elapsed().as_secs_f64());
-            assert_eq!(table.rows, ROWS);
-        }
-        println!(
-            "csv parse, {threads} thread(s): best of 3 {:.3} s = {:.0} MB/s",
-            best,
-            bytes / 1e6 / best
-        );
-    }
-
-    let options = AnalysisOptions {
+    let with_encoder = AnalysisOptions {
         signal: vec!["vibration".into()],
         time: Some("time".into()),
         encoder: Some("encoder".into()),
@@ -143,61 +276,46 @@ fn main() {
         target: Target::Planet,
         ..AnalysisOptions::default()
     };
-    let label = path.to_string_lossy().into_owned();
-    let files = [(path.as_path(), label.as_str())];
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..3 {
-        let t = Instant::now();
-        let report =
-            analyze_records(&files, &options, 0, Outputs::default(), &Silent).expect("analysis");
-        times.push(t.elapsed().as_secs_f64());
-        last = Some(report);
-    }
-    let report = last.expect("ran");
-    let r = &report.records[0];
-    println!(
-        "analyze (read + encoder + ASA over {} planet revolutions at {} points + indicators + spectrum + peaks): runs {:?} s, best {:.3} s",
-        r.asa.revolutions,
-        r.asa.samples_per_rev,
-        times.iter().map(|t| (t * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
-        times.iter().copied().fold(f64::INFINITY, f64::min)
-    );
-    println!(
-        "  fm4 {:.3}, m6a {:.3}, kurtosis {:.3}",
-        r.indicators.fm4.unwrap_or(f64::NAN),
-        r.indicators.m6a.unwrap_or(f64::NAN),
-        r.indicators.kurtosis.unwrap_or(f64::NAN)
-    );
+    let encoder = in_process(&path, "with the encoder", &with_encoder);
     if let Some(mb) = peak_rss_mb() {
         println!("peak resident memory of this process: {mb:.0} MB");
     }
+    // The same record from its nominal sun speed alone: the encoder column is not read.
+    let without_encoder = AnalysisOptions {
+        encoder: None,
+        encoder_kind: None,
+        ppr: None,
+        shaft_hz: Some(SUN_HZ),
+        ..with_encoder.clone()
+    };
+    let tracked = in_process(&path, "without the encoder", &without_encoder);
+    let rel = |a: f64, b: f64| 100.0 * (a - b) / b;
+    println!(
+        "  without/with the encoder: fm4 {:.3} vs {:.3} ({:+.2} %), m6a {:.3} vs {:.3} ({:+.2} %)",
+        tracked.fm4,
+        encoder.fm4,
+        rel(tracked.fm4, encoder.fm4),
+        tracked.m6a,
+        encoder.m6a,
+        rel(tracked.m6a, encoder.m6a)
+    );
 
     // The binary, as a user runs it (JSON report to /dev/null).
     let path_arg = path.to_string_lossy().into_owned();
-    let args = [
+    let common = [
         "analyze",
         path_arg.as_str(),
         "--signal",
         "vibration",
         "--time",
         "time",
-        "--encoder",
-        "encoder",
-        "--encoder-kind",
-        "pulses",
-        "--ppr",
-        "60",
         "--target",
         "planet",
         "--json",
     ];
-    let runs: Vec<(f64, f64)> = (0..3).map(|_| run_cli(&args)).collect();
-    println!(
-        "motorgear analyze (process): wall {:?} s, peak RSS {:?} MB",
-        runs.iter()
-            .map(|r| (r.0 * 1000.0).round() / 1000.0)
-            .collect::<Vec<_>>(),
-        runs.iter().map(|r| r.1.round()).collect::<Vec<_>>()
-    );
+    let encoder_args = ["--encoder", "encoder", "--encoder-kind", "pulses", "--ppr", "60"];
+    let sun = SUN_HZ.to_string();
+    let nominal_args = ["--shaft-hz", sun.as_str()];
+    cli_case("with the encoder", &[&common[..], &encoder_args[..]].concat());
+    cli_case("without the encoder", &[&common[..], &nominal_args[..]].concat());
 }
