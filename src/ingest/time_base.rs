@@ -68,6 +68,11 @@ pub fn uniform_time(table: &ColumnTable, name: &str) -> Result<TimeBase, IngestE
             IngestErrorKind::TooFewRows { rows: t.len() },
         ));
     }
+    // The usual case, a good grid, in one pass; any fault found is then located by the
+    // checks below, in their order.
+    if let Some(base) = good_grid(t) {
+        return Ok(base);
+    }
     for (n, pair) in t.windows(2).enumerate() {
         if let [previous, value] = *pair {
             // Incomparable (NaN) times are refused too.
@@ -122,6 +127,35 @@ pub fn uniform_time(table: &ColumnTable, name: &str) -> Result<TimeBase, IngestE
         }
     }
     Ok(TimeBase { t0_s: t0, dt_s: dt })
+}
+
+/// The grid of `t` (at least two times) when it passes every check of [`uniform_time`],
+/// found in one pass over the times; `None` when one fails.
+fn good_grid(t: &[f64]) -> Option<TimeBase> {
+    let (t0, t_last) = (*t.first()?, *t.last()?);
+    let last = t.len() - 1;
+    let dt = (t_last - t0) / last as f64;
+    if !(dt.is_finite() && dt > 0.0) {
+        return None;
+    }
+    let mut ok = true;
+    for (n, pair) in t.windows(2).enumerate() {
+        let (previous, value) = (pair[0], pair[1]);
+        let step = (value - previous) / dt;
+        // The deviation of `value` (time n + 1) from its grid point, as below.
+        let m = n + 1;
+        let expected = if m <= last / 2 {
+            t0 + m as f64 * dt
+        } else {
+            t_last - (last - m) as f64 * dt
+        };
+        let deviation = (value - expected) / dt;
+        ok &= value > previous
+            && (step - 1.0).abs() <= MAX_DEVIATION_SAMPLES
+            && deviation.abs() <= MAX_DEVIATION_SAMPLES;
+    }
+    // Time 0 is its own grid point: its deviation is 0.
+    ok.then_some(TimeBase { t0_s: t0, dt_s: dt })
 }
 
 #[cfg(test)]
