@@ -14,6 +14,7 @@
 //! then reduced to N points by truncating its order spectrum, an ideal low-pass at N/2 orders.
 
 use std::f64::consts::TAU;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::encoder::AngleTrack;
 use super::fft;
@@ -105,12 +106,15 @@ pub fn synchronous_average(
     }
     let revs = revs as usize;
 
-    // Sample positions of the revolution boundaries.
+    // Sample positions of the revolution boundaries, and where the search for each one's
+    // first grid point starts.
     let mut cursor = first;
+    let mut starts = Vec::with_capacity(revs + 1);
     let mut locate = |phi: f64| -> f64 {
         while cursor + 2 < end && theta(cursor + 1) <= phi {
             cursor += 1;
         }
+        starts.push(cursor);
         let (a, b) = (theta(cursor), theta(cursor + 1));
         if b > a {
             cursor as f64 + ((phi - a) / (b - a)).clamp(0.0, 1.0)
@@ -137,30 +141,17 @@ pub fn synchronous_average(
     let n_out = samples_per_rev.unwrap_or(native);
     let n_hi = native.max(n_out);
 
-    let interp = SincInterpolator::shared();
-    let mut sums = vec![vec![0.0; n_hi]; channels.len()];
-    let mut cursor = first;
-    for r in 0..revs {
-        if cancelled() {
-            return Err(AsaError::Cancelled);
-        }
-        let base = phi0 + TAU * r as f64;
-        for k in 0..n_hi {
-            let phi = base + TAU * k as f64 / n_hi as f64;
-            while cursor + 2 < end && theta(cursor + 1) <= phi {
-                cursor += 1;
-            }
-            let (a, b) = (theta(cursor), theta(cursor + 1));
-            let frac = if b > a {
-                ((phi - a) / (b - a)).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            for (sum, x) in sums.iter_mut().zip(channels) {
-                sum[k] += interp.at(x, cursor, frac);
-            }
-        }
-    }
+    let grid = Grid {
+        channels,
+        angle: &track.angle,
+        first,
+        end,
+        ratio,
+        phi0,
+        n_hi,
+        starts: &starts,
+    };
+    let sums = grid.sum_revolutions(revs, cancelled)?;
     let scale = 1.0 / revs as f64;
     let averages = sums
         .into_iter()
@@ -183,6 +174,118 @@ pub fn synchronous_average(
         min_period_samples: min_span,
         max_period_samples: max_span,
     })
+}
+
+/// Revolutions summed as one chunk: the chunks' sums are added in chunk order, so the average
+/// does not depend on how many threads sum them.
+const REVOLUTIONS_PER_CHUNK: usize = 64;
+
+/// The uniform angle grid of the average over a record, and what reading the record on it
+/// needs.
+struct Grid<'a> {
+    channels: &'a [&'a [f64]],
+    /// The encoder shaft's angle at samples `first..end`.
+    angle: &'a [f64],
+    first: usize,
+    end: usize,
+    /// Target revolutions per encoder revolution.
+    ratio: f64,
+    /// Target angle of the first revolution's start.
+    phi0: f64,
+    /// Grid points per revolution.
+    n_hi: usize,
+    /// For each revolution, the sample at or before its start.
+    starts: &'a [usize],
+}
+
+impl Grid<'_> {
+    fn theta(&self, i: usize) -> f64 {
+        self.ratio * self.angle[i - self.first]
+    }
+
+    /// Per channel, the sum over revolutions `0..revs` of the record read on the grid, in
+    /// chunks of [`REVOLUTIONS_PER_CHUNK`] shared between two threads. `cancelled` is
+    /// polled (on this thread) once per revolution.
+    fn sum_revolutions(
+        &self,
+        revs: usize,
+        cancelled: &dyn Fn() -> bool,
+    ) -> Result<Vec<Vec<f64>>, AsaError> {
+        let chunks: Vec<std::ops::Range<usize>> = (0..revs.div_ceil(REVOLUTIONS_PER_CHUNK))
+            .map(|c| c * REVOLUTIONS_PER_CHUNK..((c + 1) * REVOLUTIONS_PER_CHUNK).min(revs))
+            .collect();
+        let stop = AtomicBool::new(false);
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+        // The other thread takes the first half of the chunks, this one the rest.
+        let split = if threads > 1 { chunks.len() / 2 } else { 0 };
+        let (theirs, mine) = chunks.split_at(split);
+        let sum_chunks = |chunks: &[std::ops::Range<usize>], poll: &dyn Fn() -> bool| {
+            chunks
+                .iter()
+                .map(|c| self.sum_chunk(c.clone(), poll))
+                .collect::<Option<Vec<_>>>()
+        };
+        let (other, own) = std::thread::scope(|scope| {
+            let other = scope.spawn(|| sum_chunks(theirs, &|| stop.load(Ordering::Relaxed)));
+            let own = sum_chunks(mine, &|| {
+                let c = cancelled();
+                if c {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                c
+            });
+            if own.is_none() {
+                stop.store(true, Ordering::Relaxed);
+            }
+            (other.join().ok().flatten(), own)
+        });
+        let (Some(other), Some(own)) = (other, own) else {
+            return Err(AsaError::Cancelled);
+        };
+        let mut sums = vec![vec![0.0; self.n_hi]; self.channels.len()];
+        for chunk in other.iter().chain(&own) {
+            for (sum, part) in sums.iter_mut().zip(chunk) {
+                sum.iter_mut().zip(part).for_each(|(s, p)| *s += p);
+            }
+        }
+        Ok(sums)
+    }
+
+    /// Per channel, the sum over the revolutions `revs` of the record read on the grid;
+    /// `None` when `stop` says so (polled once per revolution).
+    fn sum_chunk(
+        &self,
+        revs: std::ops::Range<usize>,
+        stop: &dyn Fn() -> bool,
+    ) -> Option<Vec<Vec<f64>>> {
+        let interp = SincInterpolator::shared();
+        let n_hi = self.n_hi;
+        let mut sums = vec![vec![0.0; n_hi]; self.channels.len()];
+        let end = self.end;
+        let mut cursor = *self.starts.get(revs.start)?;
+        for r in revs {
+            if stop() {
+                return None;
+            }
+            let base = self.phi0 + TAU * r as f64;
+            for k in 0..n_hi {
+                let phi = base + TAU * k as f64 / n_hi as f64;
+                while cursor + 2 < end && self.theta(cursor + 1) <= phi {
+                    cursor += 1;
+                }
+                let (a, b) = (self.theta(cursor), self.theta(cursor + 1));
+                let frac = if b > a {
+                    ((phi - a) / (b - a)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                for (sum, x) in sums.iter_mut().zip(self.channels) {
+                    sum[k] += interp.at(x, cursor, frac);
+                }
+            }
+        }
+        Some(sums)
+    }
 }
 
 /// Reduces a one-revolution signal to `n` points by keeping orders below n/2.

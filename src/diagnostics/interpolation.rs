@@ -81,7 +81,9 @@ impl SincInterpolator {
     /// as the end samples.
     #[inline]
     pub fn at(&self, x: &[f64], i: usize, frac: f64) -> f64 {
-        let phase = (frac.clamp(0.0, 1.0) * PHASES as f64).round() as usize;
+        // Nearest phase: the value is non-negative, so adding one half and truncating rounds
+        // it (without a call to the library's `round`).
+        let phase = (frac.clamp(0.0, 1.0) * PHASES as f64 + 0.5) as usize;
         let taps = &self.table[phase];
         if i >= HALF - 1 && i + HALF < x.len() {
             let w = &x[i + 1 - HALF..i + 1 + HALF];
