@@ -16,7 +16,9 @@ use crate::diagnostics::frequencies::{
 use crate::diagnostics::indicators::{record_indicators, Indicators, Moments, INDICATOR_KEYS};
 use crate::diagnostics::peaks::{find_peaks, label_peaks, Candidate, Peak, PeakWindow};
 use crate::diagnostics::residual::{decompose, Decomposition, OrderFilter};
-use crate::diagnostics::spectrum::{amplitude_spectrum, order_spectrum, welch_psd, Spectrum};
+use crate::diagnostics::spectrum::{
+    amplitude_spectrum, order_spectrum, welch_psd, Spectrum, SpectrumError,
+};
 use crate::ingest::{self, ColumnTable, IngestErrorKind, ReadOptions, TimeBase};
 use crate::progress::Progress;
 
@@ -122,7 +124,6 @@ pub fn analyze_table(
     progress: &dyn Progress,
 ) -> Result<Vec<ChannelResult>, AnalysisError> {
     let read = read_options(opts);
-    let cancel = || progress.cancelled();
     let label = table.file.clone();
     let label = label.as_str();
     let time_base = match &opts.time {
@@ -145,18 +146,42 @@ pub fn analyze_table(
             )
         })
         .collect();
-    let slices: Vec<&[f64]> = channels.iter().map(|(_, v)| v.as_slice()).collect();
-    let angle = build_angle(&mut table, source, opts, time_base, &slices, &read, &cancel)?;
-    if progress.cancelled() {
-        return Err(AnalysisError::Cancelled);
+    // The time column is not needed past its grid (unless it is the encoder's column too).
+    if let Some(t) = &opts.time {
+        if !matches!(source, AngleSource::Column { column, .. } if column == t) {
+            let _ = table.take(t);
+        }
     }
-    progress.report(0.6, "angular-synchronous averaging");
-    let ratio = opts.ratio();
-    let avg = synchronous_average(&slices, &angle.track, ratio, opts.samples_per_rev, &cancel)
-        .map_err(|e| match e {
-            AsaError::Cancelled => AnalysisError::Cancelled,
-            other => AnalysisError::data(label, None, other.to_string()),
-        })?;
+    let slices: Vec<&[f64]> = channels.iter().map(|(_, v)| v.as_slice()).collect();
+    // The amplitude spectra need only the raw channels: they are computed on another thread
+    // while this one builds the angle and the average.
+    let (built, amplitude) = std::thread::scope(|scope| {
+        let amplitude = fs.map(|fs| {
+            let slices = &slices;
+            scope.spawn(move || {
+                slices
+                    .iter()
+                    .map(|raw| raw_amplitude_spectrum(raw, fs, opts))
+                    .collect::<Vec<_>>()
+            })
+        });
+        let built = angle_and_average(
+            &mut table, source, opts, time_base, &slices, &read, progress,
+        );
+        (built, amplitude.map(|h| h.join()))
+    });
+    let (angle, avg) = built?;
+    let mut amplitude: Vec<Option<Result<Spectrum, SpectrumError>>> = match amplitude {
+        Some(Ok(spectra)) => spectra.into_iter().map(Some).collect(),
+        Some(Err(_)) => {
+            return Err(AnalysisError::data(
+                label,
+                None,
+                "internal error: the spectrum thread failed".to_string(),
+            ))
+        }
+        None => vec![None; slices.len()],
+    };
     progress.report(0.8, "indicators and spectra");
     let record = RecordContext {
         file: label,
@@ -173,10 +198,51 @@ pub fn analyze_table(
         if progress.cancelled() {
             return Err(AnalysisError::Cancelled);
         }
-        results.push(analyze_channel(&record, name, raw, k)?);
+        let amp = amplitude.get_mut(k).and_then(Option::take);
+        results.push(analyze_channel(&record, name, raw, k, amp)?);
     }
     progress.report(1.0, "done");
     Ok(results)
+}
+
+/// The shaft angle ([`build_angle`]) and the angular-synchronous average of the channels on
+/// it.
+fn angle_and_average(
+    table: &mut ColumnTable,
+    source: &AngleSource,
+    opts: &AnalysisOptions,
+    time_base: Option<TimeBase>,
+    channels: &[&[f64]],
+    read: &ReadOptions,
+    progress: &dyn Progress,
+) -> Result<(Angle, SynchronousAverage), AnalysisError> {
+    let cancel = || progress.cancelled();
+    let angle = build_angle(table, source, opts, time_base, channels, read, &cancel)?;
+    if progress.cancelled() {
+        return Err(AnalysisError::Cancelled);
+    }
+    progress.report(0.6, "angular-synchronous averaging");
+    let ratio = opts.ratio();
+    let avg = synchronous_average(channels, &angle.track, ratio, opts.samples_per_rev, &cancel)
+        .map_err(|e| match e {
+            AsaError::Cancelled => AnalysisError::Cancelled,
+            other => AnalysisError::data(&table.file, None, other.to_string()),
+        })?;
+    Ok((angle, avg))
+}
+
+/// A raw channel's amplitude spectrum (segments of `spectrum_segment` samples, at most the
+/// record).
+fn raw_amplitude_spectrum(
+    raw: &[f64],
+    fs: f64,
+    opts: &AnalysisOptions,
+) -> Result<Spectrum, SpectrumError> {
+    let segment = opts
+        .spectrum_segment
+        .unwrap_or(DEFAULT_SPECTRUM_SEGMENT)
+        .min(raw.len());
+    amplitude_spectrum(raw, fs, segment)
 }
 
 /// The shaft angle of a record, by where it comes from: an encoder column of the record
@@ -419,6 +485,7 @@ fn analyze_channel(
     name: &str,
     raw: &[f64],
     k: usize,
+    amplitude: Option<Result<Spectrum, SpectrumError>>,
 ) -> Result<ChannelResult, AnalysisError> {
     let (file, avg, opts) = (c.file, c.avg, c.opts);
     let average = &avg.averages[k];
@@ -442,9 +509,12 @@ fn analyze_channel(
     // Spectra and peaks.
     let order_spec = order_spectrum(average)
         .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
-    let (mut peaks, hz_spectra) = match c.fs {
-        Some(fs) => hz_peaks(c, name, raw, fs, target_hz, sun_hz)?,
-        None => (Vec::new(), None),
+    let (mut peaks, hz_spectra) = match (c.fs, amplitude) {
+        (Some(fs), Some(amp)) => {
+            let amp = amp.map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
+            hz_peaks(c, name, raw, fs, amp, target_hz, sun_hz)?
+        }
+        _ => (Vec::new(), None),
     };
     peaks.extend(order_peaks(c, &order_spec, mesh_order, target_hz));
     let spectra = c
@@ -509,27 +579,20 @@ fn channel_warnings(
 /// A channel's amplitude spectrum and Welch PSD.
 type HzSpectra = (Spectrum, Spectrum);
 
-/// The amplitude spectrum's peaks of a raw channel sampled at `fs`, labelled with the
-/// stage's (eqs 8-9) and the motor's (eqs 10-12) characteristic frequencies when the sun's
-/// speed is known, and the amplitude spectrum and Welch PSD when spectra are asked for.
+/// The peaks of the amplitude spectrum `amp` of a raw channel sampled at `fs`, labelled with
+/// the stage's (eqs 8-9) and the motor's (eqs 10-12) characteristic frequencies when the
+/// sun's speed is known, and the amplitude spectrum and Welch PSD when spectra are asked for.
 fn hz_peaks(
     c: &RecordContext,
     name: &str,
     raw: &[f64],
     fs: f64,
+    amp: Spectrum,
     target_hz: Option<f64>,
     sun_hz: Option<f64>,
 ) -> Result<(Vec<PeakReport>, Option<HzSpectra>), AnalysisError> {
     let (file, opts) = (c.file, c.opts);
     let n = raw.len();
-    let amp = amplitude_spectrum(
-        raw,
-        fs,
-        opts.spectrum_segment
-            .unwrap_or(DEFAULT_SPECTRUM_SEGMENT)
-            .min(n),
-    )
-    .map_err(|e| AnalysisError::data(file, Some(name), e.to_string()))?;
     let mut found = find_peaks(
         &amp,
         PeakWindow::Hann,
