@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use motorgear::analysis::{analyze_records, AnalysisOptions, EncoderKind, Outputs, Target};
 use motorgear::ingest::{read_columns, ReadOptions};
-use motorgear::progress::{Progress, Silent};
+use motorgear::progress::Progress;
 
 const ROWS: usize = 10_000_000;
 const FS: f64 = 20_000.0;
@@ -66,30 +66,39 @@ fn warm_page_cache(path: &Path) {
     while file.read(&mut buf).expect("read bench file") > 0 {}
 }
 
+/// The peak resident memory (MB) of process `pid` so far, from `/proc/PID/status`.
+fn hwm_mb_of(pid: u32) -> Option<f64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
 /// Runs the release `motorgear` binary with `args`, output discarded, and returns its wall
-/// time (s) and peak resident memory (MB).
-// The child is reaped by `wait4` (for its rusage), which clippy cannot see.
-#[allow(clippy::zombie_processes)]
+/// time (s) and peak resident memory (MB). The peak is the child's own `VmHWM`, read every
+/// 2 ms while it runs: `ru_maxrss` from `wait4` would count this process's peak too, since
+/// the child is spawned sharing this process's memory until its `exec`.
 fn run_cli(args: &[&str]) -> (f64, f64) {
-    use std::os::unix::process::ExitStatusExt;
     let t = Instant::now();
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_motorgear"))
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_motorgear"))
         .args(args)
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("start motorgear");
-    let pid = child.id() as libc::pid_t;
-    let mut status = 0;
-    // SAFETY: an all-zero rusage is a valid value, and wait4 only writes into the two
-    // out-parameters, which live for the call.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    let pid = child.id();
+    let mut peak = 0.0f64;
+    let status = loop {
+        if let Some(mb) = hwm_mb_of(pid) {
+            peak = peak.max(mb);
+        }
+        if let Some(status) = child.try_wait().expect("wait for motorgear") {
+            break status;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    };
     let wall = t.elapsed().as_secs_f64();
-    assert_eq!(waited, pid, "wait4 failed");
-    let status = std::process::ExitStatus::from_raw(status);
     assert!(status.success(), "motorgear analyze failed: {status}");
-    // ru_maxrss is in kilobytes on Linux.
-    (wall, usage.ru_maxrss as f64 / 1024.0)
+    (wall, peak)
 }
 
 /// Runs of each timing (`MOTORGEAR_BENCH_RUNS`, default 5).
@@ -108,7 +117,10 @@ fn median(values: &[f64]) -> f64 {
 }
 
 fn rounded(values: &[f64]) -> Vec<f64> {
-    values.iter().map(|t| (t * 1000.0).round() / 1000.0).collect()
+    values
+        .iter()
+        .map(|t| (t * 1000.0).round() / 1000.0)
+        .collect()
 }
 
 /// Records when the analysis reports each stage, to time the stages of one run.
@@ -138,7 +150,10 @@ impl StageClock {
 impl Progress for StageClock {
     fn report(&self, _fraction: f64, phrase: &str) {
         let t = self.start.elapsed().as_secs_f64();
-        self.marks.lock().expect("marks").push((t, phrase.to_string()));
+        self.marks
+            .lock()
+            .expect("marks")
+            .push((t, phrase.to_string()));
     }
 }
 
@@ -204,7 +219,10 @@ fn in_process(path: &Path, name: &str, options: &AnalysisOptions) -> Case {
         median(&times)
     );
     for (k, (phrase, _)) in stages[0].iter().enumerate() {
-        let per_run: Vec<f64> = stages.iter().filter_map(|s| s.get(k).map(|x| x.1)).collect();
+        let per_run: Vec<f64> = stages
+            .iter()
+            .filter_map(|s| s.get(k).map(|x| x.1))
+            .collect();
         println!("  stage {phrase:<32} median {:.3} s", median(&per_run));
     }
     let fm4 = r.indicators.fm4.unwrap_or(f64::NAN);
@@ -229,7 +247,8 @@ fn in_process(path: &Path, name: &str, options: &AnalysisOptions) -> Case {
     Case { fm4, m6a }
 }
 
-/// Runs the binary `runs()` times with `args` and prints the wall times and peak RSS.
+/// Runs the binary `runs()` times with `args` and prints the wall times and peak RSS
+/// (polled, so the wall times include up to 2 ms of polling granularity).
 fn cli_case(name: &str, args: &[&str]) {
     let runs: Vec<(f64, f64)> = (0..runs()).map(|_| run_cli(args)).collect();
     let walls: Vec<f64> = runs.iter().map(|r| r.0).collect();
@@ -313,9 +332,22 @@ fn main() {
         "planet",
         "--json",
     ];
-    let encoder_args = ["--encoder", "encoder", "--encoder-kind", "pulses", "--ppr", "60"];
+    let encoder_args = [
+        "--encoder",
+        "encoder",
+        "--encoder-kind",
+        "pulses",
+        "--ppr",
+        "60",
+    ];
     let sun = SUN_HZ.to_string();
     let nominal_args = ["--shaft-hz", sun.as_str()];
-    cli_case("with the encoder", &[&common[..], &encoder_args[..]].concat());
-    cli_case("without the encoder", &[&common[..], &nominal_args[..]].concat());
+    cli_case(
+        "with the encoder",
+        &[&common[..], &encoder_args[..]].concat(),
+    );
+    cli_case(
+        "without the encoder",
+        &[&common[..], &nominal_args[..]].concat(),
+    );
 }
