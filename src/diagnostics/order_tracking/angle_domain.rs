@@ -20,9 +20,7 @@ pub struct AngleDomain {
     pub start: f64,
 }
 
-/// Resamples `channels` at uniform steps of `angle` (rad at every sample, increasing). The
-/// grid is read in two halves on two threads (each point on its own, so the result does not
-/// depend on it).
+/// Resamples `channels` at uniform steps of `angle` (rad at every sample, increasing).
 pub fn resample(channels: &[&[f64]], angle: &[f64], per_rev: usize) -> AngleDomain {
     let len = channels
         .iter()
@@ -40,50 +38,10 @@ pub fn resample(channels: &[&[f64]], angle: &[f64], per_rev: usize) -> AngleDoma
     }
     let step = TAU / per_rev as f64;
     let count = ((angle[len - 1] - start) / step).floor() as usize + 1;
-    let angle = &angle[..len];
-    let half = count / 2;
-    let (mut values, second) = std::thread::scope(|scope| {
-        let second = scope.spawn(|| read_grid(channels, angle, start, step, half..count));
-        (
-            read_grid(channels, angle, start, step, 0..half),
-            second.join(),
-        )
-    });
-    match second {
-        Ok(second) => {
-            for (v, s) in values.iter_mut().zip(second) {
-                v.extend_from_slice(&s);
-            }
-        }
-        Err(_) => values = read_grid(channels, angle, start, step, 0..count),
-    }
-    AngleDomain {
-        values,
-        per_rev,
-        start,
-    }
-}
-
-/// The channels at grid points `points` (angle `start + step · j` for point j), read with
-/// the band-limited interpolator at the sample position where `angle` reaches it (linear
-/// inversion between neighbouring samples).
-fn read_grid(
-    channels: &[&[f64]],
-    angle: &[f64],
-    start: f64,
-    step: f64,
-    points: std::ops::Range<usize>,
-) -> Vec<Vec<f64>> {
-    let len = angle.len();
     let interp = SincInterpolator::shared();
-    let mut values = vec![Vec::with_capacity(points.len()); channels.len()];
-    let phi_first = start + step * points.start as f64;
-    // Where the walk from sample 0 would stand at the first point.
-    let mut cursor = angle
-        .partition_point(|&a| a <= phi_first)
-        .saturating_sub(1)
-        .min(len - 2);
-    for j in points {
+    let mut values = vec![Vec::with_capacity(count); channels.len()];
+    let mut cursor = 0usize;
+    for j in 0..count {
         let phi = start + step * j as f64;
         while cursor + 2 < len && angle[cursor + 1] <= phi {
             cursor += 1;
@@ -98,12 +56,17 @@ fn read_grid(
             out.push(interp.at(x, cursor, frac));
         }
     }
-    values
+    AngleDomain {
+        values,
+        per_rev,
+        start,
+    }
 }
 
-/// The function `on_grid` (value i at the angle `start + i · step`, rad) at the angle of every
-/// sample, linearly interpolated and held constant beyond the grid's ends.
-pub fn at_samples(on_grid: &[f64], start: f64, step: f64, angle: &[f64]) -> Vec<f64> {
+/// The function `on_grid` (one value per grid point of a domain starting at `start` with
+/// `per_rev` points per revolution) at the angle of every sample, linearly interpolated and
+/// held constant beyond the grid's ends.
+pub fn at_samples(on_grid: &[f64], start: f64, per_rev: usize, angle: &[f64]) -> Vec<f64> {
     let Some(&last) = on_grid.last() else {
         return vec![0.0; angle.len()];
     };
@@ -111,7 +74,7 @@ pub fn at_samples(on_grid: &[f64], start: f64, step: f64, angle: &[f64]) -> Vec<
     angle
         .iter()
         .map(|&a| {
-            let u = (a - start) / step;
+            let u = (a - start) * per_rev as f64 / TAU;
             if u <= 0.0 {
                 on_grid[0]
             } else if u >= top {
@@ -149,7 +112,7 @@ mod tests {
         }
         // Back to the samples: a grid function linear in the angle comes back exactly.
         let grid: Vec<f64> = (0..d.values[0].len()).map(|j| 0.5 * j as f64).collect();
-        let back = at_samples(&grid, d.start, TAU / 256.0, &angle);
+        let back = at_samples(&grid, d.start, 256, &angle);
         for i in (0..n - 400).step_by(997) {
             let expect = 0.5 * angle[i] * 256.0 / TAU;
             assert!((back[i] - expect).abs() < 1e-9, "{i}");

@@ -11,10 +11,9 @@
 //! 2. [`angle_domain`]: the record resampled at uniform steps of the current angle estimate;
 //!    there the tracked line sits at a fixed order, so a fixed band-pass in the order domain
 //!    follows its instantaneous frequency.
-//! 3. [`demodulation`]: the analytic signal of one harmonic of the tracked order, brought to
-//!    baseband and decimated (the band is a fraction of an order wide) then band-passed by
-//!    FFT; its unwrapped phase, which is the phase minus the one it would have at a perfect
-//!    angle, divided by its order: the angle's error.
+//! 3. [`demodulation`]: the analytic signal of one harmonic of the tracked order by FFT
+//!    (band-pass, negative orders zeroed), its unwrapped phase minus the phase it would have
+//!    at a perfect angle, divided by its order: the angle's error.
 //! 4. [`tracker`]: the iteration, first on the tracked order alone in a band bounded by the
 //!    planet-passing sidebands, then in a narrower band bounded by the carrier's sidebands with
 //!    several harmonics (and channels) combined by their SNR, until the correction of the

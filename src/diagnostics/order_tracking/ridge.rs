@@ -152,36 +152,23 @@ fn band_map(channels: &[&[f64]], p: &TrackParams) -> Result<BandMap, TrackFailur
     let bins = k_hi - k_lo + 1;
     let taper = hann_periodic(window);
     let plan = RealFftPlanner::<f64>::new().plan_fft_forward(window);
-    // Frames are independent: two threads take half of them each.
-    let frame_powers = |frames: std::ops::Range<usize>| -> Vec<Vec<f64>> {
-        let mut input = plan.make_input_vec();
-        let mut output = plan.make_output_vec();
-        let mut powers = vec![vec![0.0; bins + 2]; frames.len()];
-        for (j, row) in frames.zip(powers.iter_mut()) {
-            for x in channels {
-                let seg = &x[j * hop..j * hop + window];
-                let mean = seg.iter().sum::<f64>() / window as f64;
-                for ((v, s), w) in input.iter_mut().zip(seg).zip(&taper) {
-                    *v = (s - mean) * w;
-                }
-                if plan.process(&mut input, &mut output).is_err() {
-                    continue;
-                }
-                for (i, r) in row.iter_mut().enumerate() {
-                    *r += output[k_lo + i - 1].norm_sqr();
-                }
+    let mut input = plan.make_input_vec();
+    let mut output = plan.make_output_vec();
+    let mut powers = vec![vec![0.0; bins + 2]; frames];
+    for (j, row) in powers.iter_mut().enumerate() {
+        for x in channels {
+            let seg = &x[j * hop..j * hop + window];
+            let mean = seg.iter().sum::<f64>() / window as f64;
+            for ((v, s), w) in input.iter_mut().zip(seg).zip(&taper) {
+                *v = (s - mean) * w;
+            }
+            if plan.process(&mut input, &mut output).is_err() {
+                continue;
+            }
+            for (i, r) in row.iter_mut().enumerate() {
+                *r += output[k_lo + i - 1].norm_sqr();
             }
         }
-        powers
-    };
-    let half = frames / 2;
-    let (mut powers, second) = std::thread::scope(|scope| {
-        let second = scope.spawn(|| frame_powers(half..frames));
-        (frame_powers(0..half), second.join())
-    });
-    match second {
-        Ok(second) => powers.extend(second),
-        Err(_) => powers = frame_powers(0..frames),
     }
     Ok(BandMap {
         powers,

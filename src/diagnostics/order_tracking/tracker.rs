@@ -27,7 +27,7 @@
 use std::f64::consts::TAU;
 
 use super::angle_domain::{at_samples, resample};
-use super::demodulation::{decimation, demodulate, LinePhase};
+use super::demodulation::{demodulate, LinePhase};
 use super::failure::TrackFailure;
 use super::params::{
     TrackParams, CONVERGED_CYCLES, DIVERGED_CYCLES, HARMONICS, MAX_ITERATIONS, MIN_BAND_SNR_DB,
@@ -151,7 +151,6 @@ fn iterate(
 ) -> Iteration {
     let domain = resample(channels, angle, per_rev);
     let top = 0.4 * per_rev as f64;
-    let step = decimation(per_rev, band);
     let mut found: Vec<(f64, LinePhase)> = Vec::new();
     let mut best_snr = 0.0f64;
     for y in &domain.values {
@@ -160,7 +159,7 @@ fn iterate(
             if order + band > top {
                 break;
             }
-            let Some(line) = demodulate(y, per_rev, order, band, step) else {
+            let Some(line) = demodulate(y, per_rev, order, band) else {
                 continue;
             };
             if h == 1 {
@@ -202,9 +201,7 @@ fn iterate(
         1.0 / (2.0 * best_snr.max(1e-12)).sqrt()
     };
     let rms = (combined.iter().map(|e| e * e).sum::<f64>() / points as f64).sqrt();
-    // Combined value q is at grid point (q + 1)·step.
-    let grid_step = TAU * step as f64 / per_rev as f64;
-    let correction = at_samples(&combined, domain.start + grid_step, grid_step, angle);
+    let correction = at_samples(&combined, domain.start, per_rev, angle);
     for (a, c) in angle.iter_mut().zip(&correction) {
         *a += c;
     }
