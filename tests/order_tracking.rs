@@ -275,14 +275,8 @@ fn a_coupled_broken_bar_record_without_its_sun_angle_matches_the_encoder() {
             "f_sp1",
             "--time",
             "time",
-            "--zs",
-            "13",
-            "--zp",
-            "24",
-            "--zr",
-            "62",
-            "--planets",
-            "4",
+            "--gearbox",
+            "paper",
             "--json",
         ];
         args.extend_from_slice(extra);
