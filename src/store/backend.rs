@@ -10,7 +10,10 @@
 //! fence by lease owner and attempt, what is written together (atomically) and what is read
 //! from one snapshot. How (statements, locks, batching) is the backend's.
 
+use std::sync::Arc;
+
 use futures_util::future::BoxFuture;
+use tokio::sync::Notify;
 
 use super::error::StoreError;
 use super::files::{FileReferences, PurgeableUpload};
@@ -243,4 +246,15 @@ pub trait Backend: Send + Sync + 'static {
 
     /// Closes the connections (after any upkeep due at shutdown); later calls fail.
     fn close(&self) -> BoxFuture<'_, ()>;
+
+    /// Wakes every waiter of `wake` (`notify_waiters`) whenever a job may have become
+    /// claimable, by this process or another one using the same database (a submission, a
+    /// retry, a release, the rescue of an expired lease), until the store is closed; an
+    /// error if that cannot be started. A backend whose writers all live in this process
+    /// has nothing to add to the queue's own wake-ups: the default does nothing (SQLite).
+    /// The wake-ups may be spurious or late; the queue still polls.
+    fn wake_on_new_jobs(&self, wake: Arc<Notify>) -> StoreFuture<'_, ()> {
+        let _ = wake;
+        Box::pin(async { Ok(()) })
+    }
 }

@@ -13,6 +13,9 @@ pub enum StoreError {
     /// A stored JSON document does not parse (a bug or a corrupted row).
     #[error("stored JSON is invalid: {0}")]
     Json(#[from] serde_json::Error),
+    /// The database server cannot be reached (its address and the cause).
+    #[error("{0}")]
+    Connect(String),
     /// The group-commit task could not run the operation.
     #[error("database write failed: {0}")]
     Batch(String),

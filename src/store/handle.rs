@@ -6,8 +6,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::backend::Backend;
+use super::database_url::DatabaseUrl;
 use super::durability::Durability;
 use super::error::StoreError;
+use super::postgres::PgBackend;
 use super::sqlite::SqliteBackend;
 
 /// The store: a shared backend.
@@ -33,6 +35,25 @@ impl Store {
             #[cfg(test)]
             sqlite: Some(sqlite),
         })
+    }
+
+    /// Opens the database of `url`: a SQLite file as [`Store::open`] does (with
+    /// `connections` readers), or a PostgreSQL database with a pool of `connections`
+    /// (migrated at connect, under an advisory lock so processes starting together are
+    /// safe). An unreachable PostgreSQL fails within a few seconds, naming its host and port
+    /// and the cause.
+    pub async fn connect(
+        url: &DatabaseUrl,
+        durability: Durability,
+        connections: u32,
+    ) -> Result<Store, StoreError> {
+        match url {
+            DatabaseUrl::Sqlite(path) => Store::open(path, durability, connections).await,
+            DatabaseUrl::Postgres(url) => {
+                let pg = PgBackend::connect(url.expose(), durability, connections).await?;
+                Ok(Store::with_backend(Arc::new(pg)))
+            }
+        }
     }
 
     /// A store over any backend.

@@ -5,29 +5,35 @@
 //! - [`Store`] (`handle.rs`) is a cheap `Clone` handle over `Arc<dyn Backend>` that
 //!   dereferences to the trait. Callers keep writing `store.claim(..).await`, and each
 //!   operation's signature and documentation are written once, in the trait, instead of a
-//!   third time in forwarding methods on the handle. [`Store::open`] opens the SQLite
-//!   backend; [`Store::with_backend`] takes any other.
+//!   third time in forwarding methods on the handle. [`Store::connect`] opens the database
+//!   a [`DatabaseUrl`] names (SQLite or PostgreSQL), [`Store::open`] a SQLite file;
+//!   [`Store::with_backend`] takes any other backend.
 //! - The types the operations take and return ([`jobs`], [`records`], [`files`]), the error
 //!   ([`StoreError`]), the clock ([`now_ms`]) and [`Durability`] are backend-neutral: no
 //!   module outside `store/` names a database type.
 //! - `sqlite/` is the SQLite backend: its pools, its group commit, and all its SQL.
+//! - `postgres/` is the PostgreSQL backend: its pool, its migrations' lock, its listener
+//!   of new jobs, and all its SQL.
 //!
 //! The modules import one another in one direction only: the neutral modules nothing of the
-//! store, the trait the neutral types, the SQLite backend the trait and the neutral types,
-//! the handle the trait and the SQLite backend; this file only re-exports.
+//! store, the trait the neutral types, each backend the trait and the neutral types,
+//! the handle the trait and the backends; this file only re-exports.
 
 mod backend;
 mod clock;
+mod database_url;
 mod durability;
 mod error;
 pub mod files;
 mod handle;
 pub mod jobs;
+mod postgres;
 pub mod records;
 mod sqlite;
 
 pub use backend::{Backend, StoreFuture};
 pub use clock::now_ms;
+pub use database_url::{DatabaseUrl, DatabaseUrlError, PostgresUrl};
 pub use durability::Durability;
 pub use error::StoreError;
 pub use handle::Store;
