@@ -47,4 +47,6 @@ pub use records::{
 };
 
 #[cfg(test)]
+mod pg_test_db;
+#[cfg(test)]
 mod tests;

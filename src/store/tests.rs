@@ -1,22 +1,81 @@
 //! The store's semantics through its interface ([`Store`], i.e. [`Backend`]): submission
 //! (its conditional inserts and the Idempotency-Key), the fence of every write of an
-//! attempt's outcome, completion, the aggregated placement of a record in its history and
-//! the records listing. Only [`open`] knows the backend (a SQLite file), so another backend
-//! runs the same bodies.
+//! attempt's outcome, completion, cancellation, the rescue of expired leases, the queue's
+//! reads, the aggregated placement of a record in its history, the records listing and the
+//! data directory's references. Each body takes the store and runs twice, on SQLite (a
+//! file in a temporary directory) and on PostgreSQL (a fresh database, `pg_test_db`):
+//! [`on_both_backends!`] makes the two tests of each.
 
 use serde_json::json;
 
+use super::pg_test_db::PgTestDb;
 use super::*;
 use crate::analysis::trend::{evaluate, EvaluatedRecord, StoredBaseline, VariancePrefix};
 use crate::jobs::asset_history::{evaluate_placed, history_entry, stored_baseline};
 
-async fn open() -> (tempfile::TempDir, Store) {
+/// What must outlive a store under test: its SQLite file's directory, or its PostgreSQL
+/// database (dropped with the guard).
+enum Keep {
+    Dir(#[allow(dead_code)] tempfile::TempDir),
+    Pg(#[allow(dead_code)] PgTestDb),
+}
+
+/// A store on a SQLite file in a temporary directory.
+async fn open_sqlite() -> (Keep, Store) {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(&dir.path().join("t.db"), Durability::Normal, 2)
         .await
         .unwrap();
-    (dir, store)
+    (Keep::Dir(dir), store)
 }
+
+/// A store on a fresh PostgreSQL database.
+async fn open_postgres() -> (Keep, Store) {
+    let db = PgTestDb::create().await;
+    let store = Store::connect(&db.url(), Durability::Normal, 4)
+        .await
+        .unwrap();
+    (Keep::Pg(db), store)
+}
+
+/// For each named body (`async fn name(store: Store)`), a test `sqlite::name` and a test
+/// `postgres::name` that run it on a store of that backend, then close the store.
+macro_rules! on_both_backends {
+    ($($name:ident),* $(,)?) => {
+        mod sqlite {
+            $(
+                #[tokio::test]
+                async fn $name() {
+                    let (_keep, store) = super::open_sqlite().await;
+                    super::$name(store.clone()).await;
+                    store.close().await;
+                }
+            )*
+        }
+        mod postgres {
+            $(
+                #[tokio::test]
+                async fn $name() {
+                    let (_keep, store) = super::open_postgres().await;
+                    super::$name(store.clone()).await;
+                    store.close().await;
+                }
+            )*
+        }
+    };
+}
+
+on_both_backends!(
+    submission_writes_job_record_asset_and_key_in_one_statement_run,
+    completion_is_fenced_and_skips_the_channels_of_a_deleted_record,
+    every_fenced_write_needs_the_lease_owner_and_the_attempt,
+    placement_aggregates_what_evaluating_the_whole_history_gives,
+    a_page_of_records_carries_each_records_channels_without_reports,
+    claims_take_the_best_due_job_of_the_allowed_lanes,
+    failures_retry_fail_or_cancel_and_expired_leases_are_rescued,
+    cancelling_a_queued_job_ends_it_and_listings_filter_and_page,
+    assets_records_and_the_files_they_reference,
+);
 
 fn job(id: &str, asset: Option<&str>) -> NewJob {
     NewJob {
@@ -83,9 +142,7 @@ async fn channels(store: &Store, asset: &str) -> usize {
         .sum()
 }
 
-#[tokio::test]
-async fn submission_writes_job_record_asset_and_key_in_one_statement_run() {
-    let (_dir, store) = open().await;
+async fn submission_writes_job_record_asset_and_key_in_one_statement_run(store: Store) {
     let key = IdempotencyKey {
         key: "k1".into(),
         route: "POST /r".into(),
@@ -167,9 +224,7 @@ async fn submission_writes_job_record_asset_and_key_in_one_statement_run() {
     ));
 }
 
-#[tokio::test]
-async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
-    let (_dir, store) = open().await;
+async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record(store: Store) {
     for (j, r) in [("j1", "r1"), ("j2", "r2")] {
         store
             .submit(
@@ -258,9 +313,7 @@ async fn completion_is_fenced_and_skips_the_channels_of_a_deleted_record() {
     assert!(store.job_result("j1").await.unwrap().is_some());
 }
 
-#[tokio::test]
-async fn every_fenced_write_needs_the_lease_owner_and_the_attempt() {
-    let (_dir, store) = open().await;
+async fn every_fenced_write_needs_the_lease_owner_and_the_attempt(store: Store) {
     store.submit(&job("j1", None), None, None).await.unwrap();
     let claimed = store
         .claim("w", 60_000, ClaimLanes::Any)
@@ -306,9 +359,7 @@ async fn every_fenced_write_needs_the_lease_owner_and_the_attempt() {
     assert!(!store.mark_cancelled("j1", "w", 1).await.unwrap());
 }
 
-#[tokio::test]
-async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
-    let (_dir, store) = open().await;
+async fn placement_aggregates_what_evaluating_the_whole_history_gives(store: Store) {
     // (record, measured_at, baseline, fm4, m2, m4); r5 is the one being finished, and r4
     // shares its measurement time (the id breaks the tie).
     let history = [
@@ -437,9 +488,7 @@ async fn placement_aggregates_what_evaluating_the_whole_history_gives() {
     assert_eq!(other.channel, ChannelPlacement::default());
 }
 
-#[tokio::test]
-async fn a_page_of_records_carries_each_records_channels_without_reports() {
-    let (_dir, store) = open().await;
+async fn a_page_of_records_carries_each_records_channels_without_reports(store: Store) {
     // r1 and r3 analysed (r3 with two channels), r2 still queued.
     for (j, r, t) in [("j1", "r1", 1), ("j2", "r2", 2), ("j3", "r3", 3)] {
         store
@@ -530,4 +579,346 @@ async fn a_page_of_records_carries_each_records_channels_without_reports() {
     // The single record keeps its reports.
     let one = store.get_record("rig", "r3").await.unwrap().unwrap();
     assert_eq!(one.channels[0].report, json!({ "channel": "vib" }));
+}
+
+async fn claims_take_the_best_due_job_of_the_allowed_lanes(store: Store) {
+    let long = |id: &str, priority: i64| NewJob {
+        kind: "simulate".into(),
+        lane: "long",
+        priority,
+        ..job(id, None)
+    };
+    let short = |id: &str, priority: i64| NewJob {
+        priority,
+        ..job(id, None)
+    };
+    for j in [
+        short("s1", 0),
+        long("l1", 5),
+        short("s2", 1),
+        short("s3", 1),
+    ] {
+        store.submit(&j, None, None).await.unwrap();
+    }
+    // A retried job is not claimed before its due time.
+    store.submit(&short("late", 9), None, None).await.unwrap();
+    let late = store
+        .claim("w", 60_000, ClaimLanes::Any)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!(late.id, "late");
+    let future = FailAction::Retry {
+        run_at: now_ms() + 3_600_000,
+    };
+    let error = json!({ "title": "try later" });
+    assert!(store.fail("late", "w", 1, &error, future).await.unwrap());
+    let queued = store.get_job("late").await.unwrap().unwrap();
+    assert_eq!(queued.state, JobState::Queued);
+    assert_eq!(queued.error.as_deref(), Some(r#"{"title":"try later"}"#));
+    // Short lane only: the best short job (priority, then age), never the long one.
+    let mut order = Vec::new();
+    while let Some(j) = store
+        .claim("w", 60_000, ClaimLanes::ShortOnly)
+        .await
+        .unwrap()
+    {
+        order.push(j.id);
+    }
+    assert_eq!(order, ["s2", "s3", "s1"]);
+    let l = store
+        .claim("w", 60_000, ClaimLanes::Any)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!((l.id.as_str(), l.lane.as_str()), ("l1", "long"));
+    assert_eq!(
+        store.claim("w", 60_000, ClaimLanes::Any).await.unwrap(),
+        None
+    );
+    let depth = store.queue_depth(None, 10).await.unwrap();
+    assert_eq!(
+        depth,
+        QueueDepth {
+            queued: 1,
+            queued_for_asset: 0
+        }
+    );
+}
+
+async fn failures_retry_fail_or_cancel_and_expired_leases_are_rescued(store: Store) {
+    let one_try = |id: &str| NewJob {
+        max_attempts: 1,
+        ..job(id, None)
+    };
+    for j in [job("a", None), one_try("b"), job("c", None), job("d", None)] {
+        store.submit(&j, None, None).await.unwrap();
+    }
+    // Leases already over: the workers "died".
+    for _ in 0..3 {
+        store.claim("dead", -1, ClaimLanes::Any).await.unwrap();
+    }
+    let d = store.claim("w", 60_000, ClaimLanes::Any).await.unwrap();
+    assert_eq!(d.map(|j| j.id).as_deref(), Some("d"));
+    assert!(matches!(
+        store.request_cancel("c").await.unwrap(),
+        CancelOutcome::Requested(j) if j.cancel_requested && j.state == JobState::Running
+    ));
+    assert_eq!(store.requeue_expired().await.unwrap(), 3);
+    let a = store.get_job("a").await.unwrap().unwrap();
+    assert_eq!(
+        (a.state, a.attempts, a.lease_owner),
+        (JobState::Queued, 1, None)
+    );
+    assert_eq!(
+        a.progress_message.as_deref(),
+        Some("requeued after an expired lease")
+    );
+    let b = store.get_job("b").await.unwrap().unwrap();
+    assert_eq!(b.state, JobState::Failed);
+    assert_eq!(
+        b.error.as_deref(),
+        Some(
+            r#"{"title":"lease expired","detail":"the worker stopped heartbeating on the last allowed attempt (crash or kill)","kind":"lease"}"#
+        )
+    );
+    assert!(b.finished_at.is_some());
+    let c = store.get_job("c").await.unwrap().unwrap();
+    assert_eq!(c.state, JobState::Cancelled);
+    // The live lease is untouched; its heartbeat sees no cancel, records progress (clamped).
+    assert_eq!(store.requeue_expired().await.unwrap(), 0);
+    let beat = store
+        .heartbeat("d", "w", 1, 60_000, Some((1.5, "nearly")))
+        .await
+        .unwrap();
+    assert_eq!(beat, Heartbeat::Alive { cancel: false });
+    let d = store.get_job("d").await.unwrap().unwrap();
+    assert_eq!(
+        (d.progress, d.progress_message.as_deref()),
+        (1.0, Some("nearly"))
+    );
+    // A cancel requested while it runs: the heartbeat says so, and a retry cancels instead.
+    store.request_cancel("d").await.unwrap();
+    let beat = store.heartbeat("d", "w", 1, 60_000, None).await.unwrap();
+    assert_eq!(beat, Heartbeat::Alive { cancel: true });
+    let retry = FailAction::Retry { run_at: 0 };
+    assert!(store.fail("d", "w", 1, &json!({}), retry).await.unwrap());
+    assert_eq!(
+        store.job_state("d").await.unwrap(),
+        Some(JobState::Cancelled)
+    );
+    // A final failure, and a cancel after the end.
+    let a = store
+        .claim("w", 60_000, ClaimLanes::Any)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!((a.id.as_str(), a.attempts), ("a", 2));
+    let error = json!({ "title": "bad input", "kind": "input" });
+    assert!(store
+        .fail("a", "w", 2, &error, FailAction::Fail)
+        .await
+        .unwrap());
+    let a = store.get_job("a").await.unwrap().unwrap();
+    assert_eq!(a.state, JobState::Failed);
+    assert_eq!(a.error.as_deref(), Some(error.to_string().as_str()));
+    assert!(matches!(
+        store.request_cancel("a").await.unwrap(),
+        CancelOutcome::AlreadyFinished(j) if j.state == JobState::Failed
+    ));
+    assert_eq!(
+        store.request_cancel("nope").await.unwrap(),
+        CancelOutcome::NotFound
+    );
+    assert_eq!(store.job_state("nope").await.unwrap(), None);
+    let counts = store.count_by_state().await.unwrap();
+    assert_eq!(
+        counts,
+        [
+            (JobState::Queued, 0),
+            (JobState::Running, 0),
+            (JobState::Succeeded, 0),
+            (JobState::Failed, 2),
+            (JobState::Cancelled, 2),
+        ]
+    );
+}
+
+async fn cancelling_a_queued_job_ends_it_and_listings_filter_and_page(store: Store) {
+    for (id, asset) in [("j1", Some("rig")), ("j2", None), ("j3", Some("rig"))] {
+        store.submit(&job(id, asset), None, None).await.unwrap();
+    }
+    let CancelOutcome::Cancelled(j) = store.request_cancel("j2").await.unwrap() else {
+        panic!("a queued job is cancelled at once")
+    };
+    assert_eq!((j.state, j.cancel_requested), (JobState::Cancelled, true));
+    assert!(j.finished_at.is_some());
+    let ids = |jobs: Vec<JobRow>| jobs.into_iter().map(|j| j.id).collect::<Vec<_>>();
+    let all = JobFilter::default();
+    assert_eq!(
+        ids(store.list_jobs(&all, None, 10).await.unwrap()),
+        ["j3", "j2", "j1"]
+    );
+    assert_eq!(
+        ids(store.list_jobs(&all, Some("j3"), 1).await.unwrap()),
+        ["j2"]
+    );
+    let queued_rig = JobFilter {
+        state: Some(JobState::Queued),
+        asset: Some("rig".into()),
+        kind: Some("analyze".into()),
+    };
+    assert_eq!(
+        ids(store.list_jobs(&queued_rig, None, 10).await.unwrap()),
+        ["j3", "j1"]
+    );
+    let other_kind = JobFilter {
+        kind: Some("simulate".into()),
+        ..JobFilter::default()
+    };
+    assert!(store
+        .list_jobs(&other_kind, None, 10)
+        .await
+        .unwrap()
+        .is_empty());
+    // Counts stop at the cap.
+    let depth = store.queue_depth(Some("rig"), 1).await.unwrap();
+    assert_eq!(
+        depth,
+        QueueDepth {
+            queued: 1,
+            queued_for_asset: 1
+        }
+    );
+    let depth = store.queue_depth(Some("rig"), 10).await.unwrap();
+    assert_eq!(
+        depth,
+        QueueDepth {
+            queued: 2,
+            queued_for_asset: 2
+        }
+    );
+}
+
+async fn assets_records_and_the_files_they_reference(store: Store) {
+    let mut r1 = record("r1", "rig", 10, false);
+    r1.encoder_path = Some("/nowhere/r1-enc.csv".into());
+    let r2 = record("r2", "rig", 20, true);
+    let r3 = record("r3", "bench", 5, false);
+    for (j, r) in [("j1", &r1), ("j2", &r2), ("j3", &r3)] {
+        store
+            .submit(&job(j, Some(&r.asset)), Some(r), None)
+            .await
+            .unwrap();
+    }
+    assert!(store.asset_exists("rig").await.unwrap());
+    assert!(!store.asset_exists("mill").await.unwrap());
+    let assets = store.list_assets().await.unwrap();
+    let summary: Vec<_> = assets
+        .iter()
+        .map(|a| {
+            (
+                a.name.as_str(),
+                a.records,
+                a.baseline_records,
+                a.last_measured_at,
+            )
+        })
+        .collect();
+    assert_eq!(summary, [("bench", 1, 0, Some(5)), ("rig", 2, 1, Some(20))]);
+    assert!(store.set_baseline("rig", "r1", true).await.unwrap());
+    assert!(!store.set_baseline("bench", "r1", true).await.unwrap());
+    assert!(
+        store
+            .get_record("rig", "r1")
+            .await
+            .unwrap()
+            .unwrap()
+            .baseline
+    );
+    assert_eq!(store.get_record("bench", "r1").await.unwrap(), None);
+    // r1 analysed with two channels (one with spectra), r2 failed, r3 cancelled.
+    for _ in 0..2 {
+        store.claim("w", 60_000, ClaimLanes::Any).await.unwrap();
+    }
+    let vib = ChannelRow {
+        spectra_path: Some("/data/spectra/r1-vib.json".into()),
+        ..channel("r1", 3.0, 1.0, 3.0)
+    };
+    let acc = ChannelRow {
+        channel: "acc".into(),
+        position: 1,
+        ..channel("r1", 4.0, 1.0, 3.0)
+    };
+    let done = store.complete("j1", "w", 1, &json!({}), &[vib, acc]).await;
+    assert_eq!(done.unwrap(), Completion::Stored);
+    assert_eq!(store.asset_channels("rig").await.unwrap(), ["acc", "vib"]);
+    assert!(store
+        .fail("j2", "w", 1, &json!({}), FailAction::Fail)
+        .await
+        .unwrap());
+    store.request_cancel("j3").await.unwrap();
+    // r3's job is finished and r2's: their uploads may go, oldest first, and a limit bounds.
+    let refs = store.file_references().await.unwrap();
+    assert_eq!(refs.spectra_names.len(), 1);
+    assert!(refs.spectra_names.contains("r1-vib.json"));
+    assert_eq!(refs.live_uploads.len(), 3);
+    assert!(refs.records_in_flight.is_empty());
+    assert!(store.spectra_is_live("r1", "r1-vib.json").await.unwrap());
+    assert!(!store.spectra_is_live("r1", "r1-acc.json").await.unwrap());
+    let later = now_ms() + 1_000;
+    let purge = store.purgeable_uploads(later, 10).await.unwrap();
+    let ids: Vec<&str> = purge.iter().map(|p| p.record_id.as_str()).collect();
+    assert_eq!(ids.len(), 2);
+    assert!(ids.contains(&"r2") && ids.contains(&"r3"), "{ids:?}");
+    assert_eq!(store.purgeable_uploads(later, 1).await.unwrap().len(), 1);
+    assert!(store.purgeable_uploads(0, 10).await.unwrap().is_empty());
+    store.mark_upload_purged("r2", 42).await.unwrap();
+    assert!(!store.upload_is_live("r2").await.unwrap());
+    assert!(store.upload_is_live("r1").await.unwrap());
+    assert_eq!(
+        store
+            .get_record("rig", "r2")
+            .await
+            .unwrap()
+            .unwrap()
+            .upload_purged_at,
+        Some(42)
+    );
+    let purge = store.purgeable_uploads(later, 10).await.unwrap();
+    assert_eq!(
+        purge,
+        [files::PurgeableUpload {
+            record_id: "r3".into(),
+            files: vec!["/nowhere/r3.csv".into()],
+        }]
+    );
+    // Deleting r1 gives back all its files.
+    let files = store.delete_record("rig", "r1").await.unwrap().unwrap();
+    assert_eq!(files.len(), 3, "{files:?}");
+    for f in [
+        "/nowhere/r1.csv",
+        "/nowhere/r1-enc.csv",
+        "/data/spectra/r1-vib.json",
+    ] {
+        assert!(files.iter().any(|x| x == f), "{f} in {files:?}");
+    }
+    assert_eq!(store.delete_record("rig", "r1").await.unwrap(), None);
+    assert!(store.history("rig", "vib").await.unwrap().is_empty());
+    // Retention of jobs: only finished jobs without a record go, with their keys.
+    let key = IdempotencyKey {
+        key: "k".into(),
+        route: "POST /jobs".into(),
+        fingerprint: "f".into(),
+    };
+    store
+        .submit(&job("free", None), None, Some(&key))
+        .await
+        .unwrap();
+    store.request_cancel("free").await.unwrap();
+    assert_eq!(store.delete_finished_jobs(later, 10).await.unwrap(), 2);
+    assert_eq!(store.get_job("free").await.unwrap(), None);
+    assert!(store.get_job("j2").await.unwrap().is_some());
+    let again = store.submit(&job("free2", None), None, Some(&key)).await;
+    assert!(matches!(again.unwrap(), SubmitOutcome::Created(_)));
 }

@@ -57,3 +57,6 @@ mod records;
 mod submission;
 
 pub(crate) use backend::PgBackend;
+
+#[cfg(test)]
+mod tests;
