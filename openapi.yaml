@@ -4,7 +4,8 @@ info:
   version: 0.1.0
   description: |
     Motor-gear vibration diagnostics as a service. Uploaded rig records (CSV) are analysed by
-    jobs on a durable SQLite queue: angular-synchronous averaging, gear condition indicators,
+    jobs on a durable queue (embedded SQLite, or PostgreSQL shared by several API and worker
+    processes): angular-synchronous averaging, gear condition indicators,
     spectra with labelled peaks. Records belong to assets, and an asset's fault trend gives
     each indicator over its records with the IRatio (paper eq 14) against the records marked
     as baseline.
@@ -33,7 +34,9 @@ info:
     connection is answered 503 with `Retry-After` at once. Submissions are refused before
     their body is read when the queue holds `--max-queued-jobs` (503) or the asset
     `--max-queued-per-asset` (429), both with `Retry-After`, and when the disk would keep
-    less than `--min-free-space` (507). No attempt computes longer than
+    less than `--min-free-space` (507). While the server cannot reach its database
+    (PostgreSQL restarting), calls that need it answer 503 `Database unavailable` with
+    `Retry-After`. No attempt computes longer than
     `--job-timeout-seconds` (1 h; the job then fails with kind `timeout`). HTTP/1.1 only.
   license:
     name: see the repository
@@ -179,6 +182,8 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /openapi.yaml:
     get:
@@ -268,6 +273,8 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/jobs/{id}:
     get:
@@ -290,6 +297,8 @@ paths:
           $ref: '#/components/responses/NotFound'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/jobs/{id}/cancel:
     post:
@@ -326,6 +335,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/jobs/{id}/result:
     get:
@@ -367,6 +378,8 @@ paths:
           $ref: '#/components/responses/Gone'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets:
     get:
@@ -386,6 +399,8 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets/{asset}/records:
     get:
@@ -421,6 +436,8 @@ paths:
           $ref: '#/components/responses/NotFound'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
     post:
       tags: [records]
       operationId: uploadRecord
@@ -620,6 +637,8 @@ paths:
           $ref: '#/components/responses/NotFound'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
     patch:
       tags: [records]
       operationId: setRecordBaseline
@@ -660,6 +679,8 @@ paths:
           $ref: '#/components/responses/UnsupportedMediaType'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
     delete:
       tags: [records]
       operationId: deleteRecord
@@ -681,6 +702,8 @@ paths:
           $ref: '#/components/responses/NotFound'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets/{asset}/records/{id}/spectra:
     get:
@@ -741,6 +764,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets/{asset}/trend:
     get:
@@ -797,6 +822,8 @@ paths:
           $ref: '#/components/responses/NotFound'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets/{asset}/trend.svg:
     get:
@@ -828,6 +855,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/assets/{asset}/records/{id}/plot.svg:
     get:
@@ -886,6 +915,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/simulations:
     post:
@@ -1068,6 +1099,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/simulations/{id}/plot.svg:
     get:
@@ -1108,6 +1141,8 @@ paths:
           $ref: '#/components/responses/Conflict'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/campaigns:
     post:
@@ -1269,6 +1304,8 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
   /v1/mesh-stiffness.svg:
     get:
@@ -1341,6 +1378,8 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/DatabaseUnavailable'
 
 components:
   securitySchemes:
@@ -1989,7 +2028,7 @@ components:
             status: 429
             detail: asset "gearbox-7" has 1000 jobs queued, the server's limit per asset (--max-queued-per-asset); retry once some have run
     QueueFull:
-      description: The queue holds `--max-queued-jobs` jobs; retry after `Retry-After`.
+      description: The queue holds `--max-queued-jobs` jobs, or the server cannot reach its database (title `Database unavailable`); nothing was stored, retry after `Retry-After`.
       headers:
         Retry-After:
           $ref: '#/components/headers/RetryAfter'
@@ -2054,6 +2093,20 @@ components:
             status: 422
             detail: 'fs: give either a time column or a sample rate, not both'
             field: fs
+    DatabaseUnavailable:
+      description: The server cannot reach its database (PostgreSQL restarting or cut off); nothing was changed, retry after `Retry-After`.
+      headers:
+        Retry-After:
+          $ref: '#/components/headers/RetryAfter'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          example:
+            type: /problems/database-unavailable
+            title: Database unavailable
+            status: 503
+            detail: the server cannot reach its database; nothing was changed, retry later
     InternalError:
       description: The server failed (cause logged, not shown); a write changed nothing, retry later.
       content:

@@ -2,6 +2,7 @@
 
 #![allow(dead_code)]
 
+pub mod load;
 pub mod server;
 
 /// Best and median of a set of timings (s); the median of an even count is the mean of the

@@ -52,6 +52,9 @@ use tower_http::decompression::RequestDecompressionLayer;
 use problem::Problem;
 use state::AppState;
 
+/// The routes a worker process (`serve --role worker`) serves: its health and metrics.
+pub const WORKER_ROUTES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
+
 /// JSON bodies other than uploads are small.
 const JSON_BODY_LIMIT: usize = 1 << 20;
 
@@ -161,7 +164,9 @@ pub fn route_table(test_jobs: bool) -> Vec<(String, String)> {
 pub fn router(state: AppState) -> Router {
     let mut app = Router::new();
     for (path, _, handler) in definitions(state.test_jobs) {
-        app = app.route(path, handler);
+        if state.api_routes || WORKER_ROUTES.contains(&path) {
+            app = app.route(path, handler);
+        }
     }
     let app = app
         .fallback(|| async { Problem::not_found("no such route; see /openapi.yaml") })

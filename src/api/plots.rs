@@ -104,7 +104,7 @@ pub async fn record_plot(
     let q = parse_record_query(raw.as_deref().unwrap_or(""))?;
     let r = super::records::load_record(&state, &asset, &id).await?;
     let (channel, path) = super::records::spectra_of(&r, q.channel.as_deref())?;
-    let path = path.to_string();
+    let text = super::records::read_shared(&state, path).await?;
     let title = format!(
         "{asset} · {} · {}: {}",
         r.label.as_deref().unwrap_or(&r.id),
@@ -119,8 +119,6 @@ pub async fn record_plot(
     };
     svg_response(
         tokio::task::spawn_blocking(move || {
-            let text = std::fs::read(&path)
-                .map_err(|e| PlotError::Drawing(format!("reading the spectra: {e}")))?;
             let data: Value = serde_json::from_slice(&text)
                 .map_err(|e| PlotError::Drawing(format!("the stored spectra: {e}")))?;
             record_figure(q.kind, &report, &data, &opts)
@@ -219,11 +217,11 @@ pub async fn simulation_plot(
         input.scenario.name,
         &id[..8.min(id.len())]
     );
+    let copy = super::simulations::series_copy(&state, &id, &input.upload_path).await?;
     svg_response(
         tokio::task::spawn_blocking(move || {
-            let path = std::path::Path::new(&input.upload_path);
             let table = read_columns(
-                path,
+                copy.path(),
                 "series",
                 &["time", &column],
                 &ReadOptions::default(),

@@ -115,7 +115,18 @@ impl IntoResponse for Problem {
 }
 
 impl From<crate::store::StoreError> for Problem {
+    /// The database not answering (a pool that finds no live connection, a cut one) is a
+    /// 503 to retry; anything else a 500.
     fn from(e: crate::store::StoreError) -> Problem {
-        Problem::internal(e)
+        if !e.is_unavailable() {
+            return Problem::internal(e);
+        }
+        tracing::warn!(error = %e, "the database does not answer");
+        Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "Database unavailable",
+            "the server cannot reach its database; nothing was changed, retry later",
+        )
+        .retry_after(5)
     }
 }

@@ -21,6 +21,7 @@ use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 use crate::analysis::{AnalysisError, AnalysisOptions, AngleSource};
+use crate::data_dir::shared;
 use crate::ingest::{read_header, read_header_from, ReadOptions};
 use crate::jobs::analyze::AnalyzeInput;
 use crate::jobs::JobKind;
@@ -58,6 +59,27 @@ impl Drop for UploadFiles {
         // while they are still wanted).
         self.locks.clear();
     }
+}
+
+/// Makes the upload's files readable by every process before the record that names them
+/// is committed (files not local only; [`shared::publish`]); returns their stored paths.
+async fn publish_upload(
+    state: &AppState,
+    files: &UploadFiles,
+    has_encoder: bool,
+) -> Result<Vec<String>, Problem> {
+    let mut paths = vec![&files.csv];
+    if has_encoder {
+        paths.push(&files.encoder);
+    }
+    let shared = state.store.shared_files();
+    for p in &paths {
+        shared::publish(shared, p).await?;
+    }
+    Ok(paths
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect())
 }
 
 /// What was received.
@@ -441,7 +463,16 @@ async fn submit(
             .has_encoder
             .then(|| files.encoder.to_string_lossy().into_owned()),
     };
-    match state.store.submit(&job, Some(&record), key.as_ref()).await? {
+    let published = publish_upload(state, files, r.has_encoder).await?;
+    let outcome = state
+        .store
+        .submit(&job, Some(&record), key.as_ref())
+        .await?;
+    if !matches!(outcome, SubmitOutcome::Created(_)) {
+        // Nothing of this request is kept.
+        shared::remove(state.store.shared_files(), &published).await;
+    }
+    match outcome {
         SubmitOutcome::Created(row) => {
             state.notify.notify_waiters();
             let body = ListedJob::of(&row).with_record(Some(record_id.to_string()));

@@ -8,6 +8,7 @@ use axum::Json;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::data_dir::shared::{self, SharedError};
 use crate::store::{ChannelRow, RecordOrder, RecordRow};
 
 use super::asset_name::check_asset;
@@ -262,10 +263,20 @@ pub async fn delete(
         .delete_record(&asset, &id)
         .await?
         .ok_or_else(|| no_record(&asset, &id))?;
-    for f in files {
-        let _ = tokio::fs::remove_file(f).await;
-    }
+    shared::remove(state.store.shared_files(), &files).await;
     Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+/// The content of a stored file, wherever the process that wrote it kept it.
+pub async fn read_shared(state: &AppState, stored: &str) -> Result<Vec<u8>, Problem> {
+    match shared::read(&state.store, &state.data, stored).await {
+        Ok(bytes) => Ok(bytes),
+        Err(SharedError::Missing(f)) => Err(Problem::not_found(format!(
+            "the stored file {f} is gone (deleted with its record?)"
+        ))),
+        Err(SharedError::Store(e)) => Err(e.into()),
+        Err(e) => Err(Problem::internal(e)),
+    }
 }
 
 /// Parameters of the spectra route.
@@ -289,7 +300,7 @@ pub async fn spectra(
     let Query(q) = q.map_err(|e| Problem::bad_request(e.body_text()))?;
     let r = load_record(&state, &asset, &id).await?;
     let (_, path) = spectra_of(&r, q.channel.as_deref())?;
-    let text = tokio::fs::read(path).await.map_err(Problem::internal)?;
+    let text = read_shared(&state, path).await?;
     match q.format.as_deref().unwrap_or("json") {
         "json" => Ok(([(header::CONTENT_TYPE, "application/json")], text).into_response()),
         "csv" => {

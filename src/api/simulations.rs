@@ -21,6 +21,7 @@ use super::query_options::check_priority;
 use super::state::AppState;
 use super::time_format::parse_rfc3339;
 use super::upload::hex;
+use crate::data_dir::shared::{self, LocalCopy, SharedError};
 use crate::field_error::FieldError;
 use crate::jobs::simulate::SimulateInput;
 use crate::jobs::JobKind;
@@ -242,15 +243,12 @@ pub async fn series(
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     let input = succeeded_simulation(&state, &id).await?;
-    let file = match tokio::fs::File::open(&input.upload_path).await {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(Problem::not_found(format!(
-                "the series of simulation {id} is gone (deleted with its record)"
-            )))
-        }
-        Err(e) => return Err(Problem::internal(format!("{}: {e}", input.upload_path))),
-    };
+    let copy = series_copy(&state, &id, &input.upload_path).await?;
+    // Open before the copy goes: the open file outlives a scratch copy's removal.
+    let file = tokio::fs::File::open(copy.path())
+        .await
+        .map_err(|e| Problem::internal(format!("{}: {e}", copy.path().display())))?;
+    drop(copy);
     let stream = tokio_util_stream(file);
     Ok((
         [
@@ -263,6 +261,18 @@ pub async fn series(
         Body::from_stream(stream),
     )
         .into_response())
+}
+
+/// The series of a simulation, readable here for as long as the copy lives.
+pub async fn series_copy(state: &AppState, id: &str, stored: &str) -> Result<LocalCopy, Problem> {
+    match shared::local_copy(&state.store, &state.data, stored).await {
+        Ok(c) => Ok(c),
+        Err(SharedError::Missing(_)) => Err(Problem::not_found(format!(
+            "the series of simulation {id} is gone (deleted with its record)"
+        ))),
+        Err(SharedError::Store(e)) => Err(e.into()),
+        Err(e) => Err(Problem::internal(e)),
+    }
 }
 
 /// A file as a stream of byte chunks.

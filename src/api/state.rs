@@ -60,6 +60,9 @@ pub struct AppShared {
     pub metrics_max_assets: usize,
     /// Origins allowed to call the API from a browser (CORS).
     pub cors_origins: Vec<axum::http::HeaderValue>,
+    /// Whether the API is served; a worker process (`serve --role worker`) serves only
+    /// [`super::WORKER_ROUTES`].
+    pub api_routes: bool,
 }
 
 /// The limits on new work ([`super::admission`]).

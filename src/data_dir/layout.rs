@@ -46,9 +46,20 @@ impl DataDir {
         self.root.join("campaigns")
     }
 
+    /// Copies of shared files fetched for one reader (`shared.rs`), when files are not
+    /// local.
+    pub fn scratch(&self) -> PathBuf {
+        self.root.join("scratch")
+    }
+
     /// Creates the directory and its sub-directories.
     pub fn create(&self) -> std::io::Result<()> {
-        for d in [self.uploads(), self.spectra(), self.simulations()] {
+        for d in [
+            self.uploads(),
+            self.spectra(),
+            self.simulations(),
+            self.scratch(),
+        ] {
             std::fs::create_dir_all(d)?;
         }
         Ok(())

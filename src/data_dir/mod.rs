@@ -8,7 +8,11 @@
 //! spectra/{record}-a{attempt}-{position}.json   a channel's spectra
 //! simulations/{job}.csv         a simulation's series (*.partial while it is written)
 //! campaigns/{job}/              left by earlier versions (a campaign writes no file)
+//! scratch/{uuid}/               a shared file fetched for one reader (PostgreSQL only)
 //! ```
+//!
+//! With PostgreSQL the files another process needs live in the database ([`shared`]), and
+//! this directory holds only scratch files: each is removed once published or read.
 //!
 //! [`sweep`] removes what no row references (left by `kill -9`, a crash, or a delete whose
 //! file removal failed); [`retention`] removes the uploads of records whose analysis failed
@@ -18,6 +22,8 @@ pub mod file_lock;
 pub mod free_space;
 mod layout;
 pub mod retention;
+pub mod shared;
+mod shared_sweep;
 pub mod sweep;
 
 pub use layout::DataDir;

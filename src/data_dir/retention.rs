@@ -9,6 +9,7 @@
 
 use std::time::Duration;
 
+use super::shared::key_of;
 use crate::store::{now_ms, Store, StoreError};
 
 /// Most uploads removed per pass (the next pass continues).
@@ -68,6 +69,11 @@ async fn purge_uploads(store: &Store, keep: Duration) -> Result<RetentionReport,
             let bytes = tokio::task::spawn_blocking(move || remove(&files))
                 .await
                 .unwrap_or(0);
+            let shared = store.shared_files();
+            if !shared.is_local() {
+                let keys: Vec<String> = upload.files.iter().filter_map(|f| key_of(f)).collect();
+                shared.remove(&keys).await?;
+            }
             report.records += 1;
             report.bytes += bytes;
         }

@@ -16,6 +16,10 @@
 //! - `campaigns/{job}/` (a campaign's scratch directory of earlier versions; a campaign now
 //!   writes no file): while the job is queued or running.
 //!
+//! - `scratch/{uuid}/` (a shared file fetched for one reader): while the reader holds its
+//!   `lock`; with PostgreSQL the shared files' keys are swept by the same rules
+//!   (`shared_sweep.rs`).
+//!
 //! A job that is not queued or running never writes again (a completion is fenced on the
 //! running state), so a file found dead on the second look stays dead. Names the sweep does
 //! not know are reported and left alone.
@@ -27,6 +31,7 @@ use crate::store::{JobState, Store, StoreError};
 
 use super::file_lock::try_lock_idle;
 use super::layout::DataDir;
+use super::shared_sweep;
 
 /// What a sweep did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -43,7 +48,7 @@ pub struct SweepReport {
 
 /// Why a file might be an orphan, from its place and name.
 #[derive(Debug, Clone, PartialEq)]
-enum Entry {
+pub(super) enum Entry {
     /// An upload being written (`uploads/*.part`).
     Partial,
     /// A record's upload.
@@ -67,7 +72,7 @@ fn spectra_record(name: &str) -> Option<&str> {
     (name.as_bytes().get(36) == Some(&b'-') && name.ends_with(".json")).then_some(id)
 }
 
-fn classify(dir: &str, name: &str, is_dir: bool) -> Option<Entry> {
+pub(super) fn classify(dir: &str, name: &str, is_dir: bool) -> Option<Entry> {
     match (dir, is_dir) {
         ("uploads", false) if name.ends_with(".part") => Some(Entry::Partial),
         ("uploads", false) if name.ends_with(".csv") => Some(Entry::Upload {
@@ -93,7 +98,7 @@ fn classify(dir: &str, name: &str, is_dir: bool) -> Option<Entry> {
 }
 
 /// Whether the snapshot already shows the entry alive (jobs' files are always looked up).
-fn alive_in(refs: &FileReferences, e: &Entry) -> bool {
+pub(super) fn alive_in(refs: &FileReferences, e: &Entry) -> bool {
     match e {
         Entry::Partial => false,
         Entry::Upload { record } => refs.live_uploads.contains(record),
@@ -105,7 +110,7 @@ fn alive_in(refs: &FileReferences, e: &Entry) -> bool {
 }
 
 /// The second look, just before removing.
-async fn alive_now(store: &Store, e: &Entry) -> Result<bool, StoreError> {
+pub(super) async fn alive_now(store: &Store, e: &Entry) -> Result<bool, StoreError> {
     let in_flight = |s: Option<JobState>| matches!(s, Some(JobState::Queued | JobState::Running));
     Ok(match e {
         Entry::Partial => false,
@@ -129,7 +134,8 @@ fn candidates(dir: &DataDir, refs: &FileReferences) -> (Vec<(PathBuf, Entry)>, V
     if let Ok(listing) = std::fs::read_dir(dir.root()) {
         for item in listing.flatten() {
             let name = item.file_name().to_string_lossy().into_owned();
-            let known = ["uploads", "spectra", "simulations", "campaigns"].contains(&name.as_str())
+            let known = ["uploads", "spectra", "simulations", "campaigns", "scratch"]
+                .contains(&name.as_str())
                 || name.starts_with("motorgear.db");
             if !known {
                 unknown.push(item.path());
@@ -196,6 +202,7 @@ fn remove_idle(path: &Path, e: &Entry) -> std::io::Result<Option<u64>> {
 /// Sweeps the data directory once.
 pub async fn sweep(store: &Store, dir: &DataDir) -> Result<SweepReport, StoreError> {
     let refs = store.file_references().await?;
+    let refs2 = refs.clone();
     let listing_dir = dir.clone();
     let (found, unknown) = tokio::task::spawn_blocking(move || candidates(&listing_dir, &refs))
         .await
@@ -204,6 +211,16 @@ pub async fn sweep(store: &Store, dir: &DataDir) -> Result<SweepReport, StoreErr
         unknown,
         ..SweepReport::default()
     };
+    let scratch = dir.scratch();
+    let (removed, failed) =
+        tokio::task::spawn_blocking(move || shared_sweep::idle_scratch(&scratch))
+            .await
+            .map_err(|e| {
+                StoreError::Batch(format!("the sweep of the scratch copies failed: {e}"))
+            })?;
+    report.removed.extend(removed);
+    report.failed += failed;
+    shared_sweep::shared_orphans(store, &refs2, &mut report).await?;
     for (path, entry) in found {
         if alive_now(store, &entry).await? {
             continue;

@@ -19,6 +19,11 @@ impl AttemptFiles {
         remove_files(self.own.iter().flatten().chain(self.shared.iter()));
     }
 
+    /// Every file of the attempt (to publish them once written).
+    pub fn all(&self) -> impl Iterator<Item = &String> {
+        self.own.iter().flatten().chain(self.shared.iter())
+    }
+
     /// Removes the files of this attempt only: the job belongs to another attempt, which
     /// owns the shared ones.
     pub fn remove_own(&self) {

@@ -13,6 +13,7 @@ pub mod finite;
 mod kind;
 mod output;
 mod record_result;
+pub mod relocate;
 pub mod simulate;
 pub mod test_kinds;
 

@@ -13,12 +13,14 @@
 //! counted in `motorgear_store_write_failures_total`. Files an attempt wrote for a result
 //! that was not stored are removed.
 
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Duration;
 
 use serde_json::json;
 use tokio::sync::mpsc;
 
+use crate::data_dir::shared;
 use crate::jobs::{AttemptFiles, Computed, FinishError, Finished, JobError, JobKind};
 use crate::metrics::{Metrics, OutcomeWrite};
 use crate::store::jobs::FailAction;
@@ -218,6 +220,14 @@ impl Settling<'_> {
     /// Finishes a computed output (its kind's finish step) and stores it.
     async fn settle_done(&self, job: &JobRow, kind: JobKind, c: Computed) -> &'static str {
         let Computed { output, files } = c;
+        // Readable by every process before any row names them.
+        for f in files.all() {
+            if let Err(e) = shared::publish(self.store.shared_files(), Path::new(f)).await {
+                return self
+                    .store_failed(job, &files, format!("publishing {f}: {e}"))
+                    .await;
+            }
+        }
         let finished = kind.finish(self.store, &job.input, output, &files).await;
         let Finished { result, channels } = match finished {
             Ok(f) => f,

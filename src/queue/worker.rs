@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::{watch, Notify};
 use tokio::task::JoinHandle;
 
+use crate::data_dir::DataDir;
 use crate::jobs::JobKind;
 use crate::metrics::Metrics;
 use crate::progress::Progress;
@@ -29,6 +30,7 @@ use crate::store::{ClaimLanes, JobRow, Store};
 
 use super::compute_pool::ComputePool;
 use super::config::{WorkerConfig, SETTLE_BACKLOG};
+use super::local_input::local_input;
 use super::outcome::{Attempt, Outcome, StopSignals};
 use super::settle::settler;
 
@@ -160,6 +162,7 @@ impl Worker {
             self.metrics.clone(),
             inbox,
         ));
+        let mut outage = false;
         loop {
             if *self.shutdown.borrow() {
                 break;
@@ -198,9 +201,23 @@ impl Worker {
                     }
                 }
                 Err(e) => {
-                    tracing::error!(error = %e, "claim failed");
-                    tokio::time::sleep(self.cfg.poll).await;
+                    // Once per outage, not once per poll: no job is claimed until the
+                    // database answers again.
+                    if !outage {
+                        tracing::error!(worker = %self.owner, error = %e, "claim failed; retrying until the database answers");
+                    }
+                    outage = true;
+                    let mut shutdown = self.shutdown.clone();
+                    tokio::select! {
+                        _ = tokio::time::sleep(self.cfg.poll.max(Duration::from_secs(1))) => {}
+                        _ = shutdown.changed() => {}
+                    }
+                    continue;
                 }
+            }
+            if outage {
+                tracing::info!(worker = %self.owner, "the database answers again; claiming jobs");
+                outage = false;
             }
         }
         // Every computed outcome is written before the worker stops.
@@ -228,7 +245,18 @@ impl Worker {
             sink.cancel.store(true, Ordering::Relaxed);
         }
         let beat = self.heartbeat(&job, sink.clone(), lost.clone(), user_cancel.clone());
-        let input = job.input.clone();
+        let dir = DataDir::new(&self.cfg.data_dir);
+        let (input, copies) = match local_input(&self.store, &dir, kind, &job.input).await {
+            Ok(l) => (l.input, l._copies),
+            Err(e) => {
+                return Attempt {
+                    job,
+                    seconds: started.elapsed().as_secs_f64(),
+                    outcome: Outcome::Failed(e),
+                    beat: Some(beat),
+                }
+            }
+        };
         let run_sink = sink.clone();
         let data_dir = self.cfg.data_dir.clone();
         let computation = self
@@ -259,6 +287,7 @@ impl Worker {
                 }
             }
         };
+        drop(copies);
         let seen = StopSignals {
             lost: lost.load(Ordering::Relaxed),
             user_cancel: user_cancel.load(Ordering::Relaxed),

@@ -5,6 +5,17 @@ use std::path::PathBuf;
 
 use crate::store::Durability;
 
+/// What a `serve` process does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Role {
+    /// The API and the workers.
+    All,
+    /// The API only: it enqueues, other processes run the jobs.
+    Api,
+    /// The workers only, with /healthz, /readyz and /metrics.
+    Worker,
+}
+
 /// Options of `serve`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ServeArgs {
@@ -19,8 +30,18 @@ pub struct ServeArgs {
         value_name = "DIR"
     )]
     pub data_dir: PathBuf,
+    /// The database: `sqlite://PATH` (default: `motorgear.db` in the data directory; one
+    /// host) or `postgres://USER@HOST:PORT/DB` (several API and worker processes, on any
+    /// hosts, share it; see docs/service.md).
+    #[arg(long, env = "MOTORGEAR_DATABASE_URL", value_name = "URL")]
+    pub database_url: Option<String>,
+    /// What this process does: `all` (the API and the workers), `api` (serves the API and
+    /// enqueues; runs no job) or `worker` (claims and runs jobs; serves only /healthz,
+    /// /readyz and /metrics).
+    #[arg(long, value_enum, default_value_t = Role::All)]
+    pub role: Role,
     /// Concurrent jobs (default: the number of cores; 0 = API only, jobs wait for another
-    /// process on the same data directory).
+    /// process on the same database).
     #[arg(long, value_name = "N")]
     pub workers: Option<usize>,
     /// Most workers that may run simulations and campaigns (the long lane) at once, so that

@@ -1,4 +1,5 @@
-//! `motorgear serve`: the HTTP service with its embedded SQLite store and workers.
+//! `motorgear serve`: the HTTP service with its store (embedded SQLite, or PostgreSQL shared
+//! by several processes) and workers, or one of the two (`--role`).
 
 mod args;
 mod fd_limit;
@@ -19,10 +20,10 @@ use crate::data_dir::retention::Retention;
 use crate::data_dir::{self, DataDir};
 use crate::metrics::Metrics;
 use crate::queue::{spawn_maintenance, spawn_workers, WorkerConfig};
-use crate::store::Store;
+use crate::store::{DatabaseUrl, Store};
 
 use args::seconds;
-pub use args::{parse_size, ServeArgs};
+pub use args::{parse_size, Role, ServeArgs};
 pub use http::ConnectionLimits;
 
 /// The checked settings of a run.
@@ -50,9 +51,19 @@ fn settings(args: &ServeArgs) -> Result<Settings, String> {
     if heartbeat >= lease {
         return Err("the heartbeat interval must be shorter than the lease".into());
     }
-    let workers = args
-        .workers
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+    let workers = match (args.role, args.workers) {
+        (Role::Api, Some(n)) if n > 0 => {
+            return Err(format!(
+                "--role api runs no jobs: drop --workers {n}, or use --role all or worker"
+            ))
+        }
+        (Role::Api, _) => 0,
+        (Role::Worker, Some(0)) => {
+            return Err("--role worker with --workers 0 would do nothing".into())
+        }
+        (_, Some(n)) => n,
+        (_, None) => std::thread::available_parallelism().map_or(2, |n| n.get()),
+    };
     if workers > 1024 {
         return Err(format!("--workers {workers}: at most 1024"));
     }
@@ -117,16 +128,33 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
             args.data_dir.display()
         )
     })?;
-    let db = dir.database();
-    let store = Store::open(&db, args.synchronous, (set.workers as u32 + 4).max(8))
+    let url: DatabaseUrl = match &args.database_url {
+        Some(u) => u
+            .parse()
+            .map_err(|e| format!("--database-url (or MOTORGEAR_DATABASE_URL): {e}"))?,
+        None => DatabaseUrl::Sqlite(dir.database()),
+    };
+    let store = Store::connect(&url, args.synchronous, (set.workers as u32 + 4).max(8))
         .await
-        .map_err(|e| format!("cannot open {}: {e}", db.display()))?;
+        .map_err(|e| format!("cannot open the database {url}: {e}"))?;
+    let notify = Arc::new(Notify::new());
+    // Other processes' submissions wake this one's workers (PostgreSQL's LISTEN/NOTIFY).
+    store
+        .wake_on_new_jobs(notify.clone())
+        .await
+        .map_err(|e| format!("cannot listen for new jobs on {url}: {e}"))?;
+    // Files on one disk: the in-process wake-ups cover every submission, the poll only
+    // retries' due times. Otherwise the poll is the fallback of a missed notification.
+    let poll = if store.shared_files().is_local() {
+        Duration::from_millis(250)
+    } else {
+        Duration::from_secs(1)
+    };
     // Before anything is served: what a crash left behind.
     match data_dir::sweep::sweep(&store, &dir).await {
         Ok(report) => data_dir::sweep::log_report(&report),
         Err(e) => tracing::error!(error = %e, "the start-up sweep of the data directory failed"),
     }
-    let notify = Arc::new(Notify::new());
     let metrics = Arc::new(Metrics::default());
     let ready = Arc::new(AtomicBool::new(true));
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
@@ -134,7 +162,7 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         owner_prefix: format!("{}-{}", std::process::id(), uuid::Uuid::now_v7().simple()),
         lease: set.lease,
         heartbeat: set.heartbeat,
-        poll: Duration::from_millis(250),
+        poll,
         backoff_base: Duration::from_secs(1),
         shutdown_grace: set.shutdown_grace,
         data_dir: args.data_dir.clone(),
@@ -181,6 +209,7 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
         ready: ready.clone(),
         metrics_max_assets: args.metrics_max_assets,
         cors_origins: args.cors_origins.clone(),
+        api_routes: args.role != Role::Worker,
     });
     let app = api::router(state);
     let listener = tokio::net::TcpListener::bind(args.listen)
@@ -189,6 +218,8 @@ pub async fn run(args: ServeArgs) -> Result<(), String> {
     let local = listener.local_addr().map_err(|e| e.to_string())?;
     tracing::info!(
         addr = %local,
+        role = ?args.role,
+        database = %url,
         workers = set.workers,
         long_workers = set.long_workers,
         max_connections = set.connections.max_connections,

@@ -16,7 +16,23 @@ pub enum StoreError {
     /// The database server cannot be reached (its address and the cause).
     #[error("{0}")]
     Connect(String),
+    /// A file the store reads or writes (a shared file's content).
+    #[error("file {0}")]
+    File(String),
     /// The group-commit task could not run the operation.
     #[error("database write failed: {0}")]
     Batch(String),
+}
+
+impl StoreError {
+    /// Whether the database did not answer (no live connection in time, a cut one), as
+    /// opposed to refusing the operation: worth a retry once it is back.
+    pub fn is_unavailable(&self) -> bool {
+        matches!(
+            self,
+            StoreError::Db(
+                sqlx::Error::PoolTimedOut | sqlx::Error::PoolClosed | sqlx::Error::Io(_)
+            )
+        )
+    }
 }

@@ -10,12 +10,16 @@ use super::database_url::DatabaseUrl;
 use super::durability::Durability;
 use super::error::StoreError;
 use super::postgres::PgBackend;
+use super::postgres_files::PgSharedFiles;
+use super::shared_files::{LocalFiles, SharedFiles};
 use super::sqlite::SqliteBackend;
 
 /// The store: a shared backend.
 #[derive(Clone)]
 pub struct Store {
     backend: Arc<dyn Backend>,
+    /// Where the files several processes need are kept (beside the rows that name them).
+    files: Arc<dyn SharedFiles>,
     /// The same backend, typed, for the tests that reach into SQLite.
     #[cfg(test)]
     sqlite: Option<Arc<SqliteBackend>>,
@@ -32,6 +36,7 @@ impl Store {
         let sqlite = Arc::new(SqliteBackend::open(path, durability, readers).await?);
         Ok(Store {
             backend: sqlite.clone(),
+            files: Arc::new(LocalFiles),
             #[cfg(test)]
             sqlite: Some(sqlite),
         })
@@ -51,18 +56,26 @@ impl Store {
             DatabaseUrl::Sqlite(path) => Store::open(path, durability, connections).await,
             DatabaseUrl::Postgres(url) => {
                 let pg = PgBackend::connect(url.expose(), durability, connections).await?;
-                Ok(Store::with_backend(Arc::new(pg)))
+                // The files share the store's pool: one set of connections per process.
+                let files = Arc::new(PgSharedFiles::new(pg.pool().clone()));
+                Ok(Store::with_backend(Arc::new(pg), files))
             }
         }
     }
 
-    /// A store over any backend.
-    pub fn with_backend(backend: Arc<dyn Backend>) -> Store {
+    /// A store over any backend, its shared files kept by `files`.
+    pub fn with_backend(backend: Arc<dyn Backend>, files: Arc<dyn SharedFiles>) -> Store {
         Store {
             backend,
+            files,
             #[cfg(test)]
             sqlite: None,
         }
+    }
+
+    /// Where the files several processes need are kept.
+    pub fn shared_files(&self) -> &dyn SharedFiles {
+        &*self.files
     }
 
     /// The SQLite backend, for tests that need its internals (a trigger that makes it

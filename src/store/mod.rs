@@ -28,7 +28,9 @@ pub mod files;
 mod handle;
 pub mod jobs;
 mod postgres;
+mod postgres_files;
 pub mod records;
+mod shared_files;
 mod sqlite;
 
 pub use backend::{Backend, StoreFuture};
@@ -41,10 +43,12 @@ pub use jobs::{
     CancelOutcome, ClaimLanes, Completion, FailAction, Heartbeat, JobFilter, JobRow, JobState,
     NewJob, QueueDepth,
 };
+pub use postgres_files::PgSharedFiles;
 pub use records::{
     AssetRow, BaselineRow, ChannelPlacement, ChannelRow, HistoryPoint, IdempotencyKey, NewRecord,
     Placement, RecordOrder, RecordRow, SubmitOutcome,
 };
+pub use shared_files::{LocalFiles, SharedFiles};
 
 #[cfg(test)]
 mod pg_test_db;

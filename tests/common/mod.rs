@@ -5,6 +5,7 @@
 
 pub mod browser;
 pub mod openapi_docs;
+pub mod pg;
 pub mod records;
 pub mod server;
 pub mod short_records;

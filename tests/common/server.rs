@@ -1,17 +1,59 @@
 //! A real `motorgear serve` process for the service tests: started on a free loopback
 //! port with its own data directory, killed when dropped.
+//!
+//! The store is SQLite in the data directory, except in the test binaries whose name ends
+//! in `_postgres` (`tests/service_postgres.rs`): they run the same test bodies with each
+//! data directory's servers on a PostgreSQL database of their own ([`super::pg`]), made at
+//! the first start and dropped when the last server of that directory goes.
 
+use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex, Weak};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
+
+use super::pg::Database;
+
+const fn ends_with(s: &str, end: &str) -> bool {
+    let (s, end) = (s.as_bytes(), end.as_bytes());
+    if end.len() > s.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < end.len() {
+        if s[s.len() - end.len() + i] != end[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// Whether this test binary's servers store on PostgreSQL.
+pub const ON_POSTGRES: bool = ends_with(env!("CARGO_CRATE_NAME"), "_postgres");
+
+/// The PostgreSQL database of a data directory, shared by its servers.
+fn database_of(data: &Path) -> Arc<Database> {
+    static DATABASES: Mutex<Option<HashMap<PathBuf, Weak<Database>>>> = Mutex::new(None);
+    let mut all = DATABASES.lock().unwrap();
+    let all = all.get_or_insert_with(HashMap::new);
+    if let Some(db) = all.get(data).and_then(Weak::upgrade) {
+        return db;
+    }
+    let db = Arc::new(Database::create());
+    all.insert(data.to_path_buf(), Arc::downgrade(&db));
+    db
+}
 
 pub struct Server {
     pub child: Child,
     pub base: String,
     pub data: PathBuf,
+    /// The database, on PostgreSQL (after `child` in drop order: the server goes first).
+    pub database: Option<Arc<Database>>,
 }
 
 impl Server {
@@ -44,6 +86,10 @@ impl Server {
         for (k, v) in env {
             cmd.env(k, v);
         }
+        let database = ON_POSTGRES.then(|| database_of(data));
+        if let Some(db) = &database {
+            cmd.arg("--database-url").arg(db.url());
+        }
         let mut child = cmd.spawn().expect("start the server");
         let stdout = child.stdout.take().expect("stdout");
         let mut line = String::new();
@@ -59,6 +105,7 @@ impl Server {
             child,
             base,
             data: data.to_path_buf(),
+            database,
         }
     }
 

@@ -54,8 +54,8 @@ impl PgBackend {
         })
     }
 
-    /// The operations' pool, for the tests that look at the rows themselves.
-    #[cfg(test)]
+    /// The operations' pool: the shared files' ([`crate::store::PgSharedFiles`]), and the
+    /// tests' that look at the rows themselves.
     pub(crate) fn pool(&self) -> &PgPool {
         &self.pool
     }
