@@ -122,7 +122,10 @@ async fn one_api_and_two_workers_share_one_database_and_no_disk() {
             .url(&format!("/v1/assets/gearbox-1/records/{id}/spectra")),
     )
     .await;
-    assert!(spectra["amplitude"].is_object(), "{spectra}");
+    assert!(
+        spectra["order"]["amplitude"].is_array(),
+        "no order spectrum"
+    );
     let r = c
         .get(f.api.url(&format!(
             "/v1/assets/gearbox-1/records/{id}/plot.svg?kind=order"

@@ -270,8 +270,7 @@ async fn idempotent_posts_and_key_reuse() {
         "a replay stores nothing new"
     );
     // No stray upload files either.
-    let files = std::fs::read_dir(s.data.join("uploads")).unwrap().count();
-    assert_eq!(files, 1);
+    assert_eq!(s.stored_uploads(), 1);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -483,10 +482,7 @@ async fn tokens_scopes_and_loopback_rule() {
         200,
         "health stays open"
     );
-    assert!(
-        std::fs::read_dir(s.data.join("uploads")).unwrap().count() == 1,
-        "rejected uploads leave no file"
-    );
+    assert!(s.stored_uploads() == 1, "rejected uploads leave no file");
     // Without tokens, a non-loopback bind is refused.
     let out = Command::new(env!("CARGO_BIN_EXE_motorgear"))
         .args(["serve", "--listen", "0.0.0.0:0", "--data-dir"])

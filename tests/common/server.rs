@@ -109,6 +109,26 @@ impl Server {
         }
     }
 
+    /// The uploaded files the store keeps: in the data directory on SQLite, in the
+    /// database's shared files on PostgreSQL.
+    pub fn stored_uploads(&self) -> usize {
+        match &self.database {
+            None => std::fs::read_dir(self.data.join("uploads")).map_or(0, |d| d.count()),
+            Some(db) => {
+                let out = Command::new("psql")
+                    .arg(db.url())
+                    .args(["-X", "-q", "-A", "-t", "-c"])
+                    .arg("SELECT count(*) FROM shared_files WHERE key LIKE 'uploads/%'")
+                    .output()
+                    .expect("psql");
+                String::from_utf8_lossy(&out.stdout)
+                    .trim()
+                    .parse()
+                    .unwrap_or(0)
+            }
+        }
+    }
+
     pub fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
