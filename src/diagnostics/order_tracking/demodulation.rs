@@ -12,6 +12,14 @@
 //! at the ends. The band's edges are tapered (raised cosine over a quarter of the band on each
 //! side) to keep the filter's ringing short.
 //!
+//! Two ways to the same analytic signal ([`Demodulator`]): at full rate (an FFT of the whole
+//! span, forward and back), or, when the band is narrow enough that the FFTs get at least
+//! four times shorter, through baseband and a decimation to [`OVERSAMPLING`] points per
+//! half-width of the band ([`super::baseband`]): the same bins, the same weights, the phase
+//! interpolated back to every point. On the tracker's long records (10 M grid points, 7 500
+//! to 30 000 bins of band) the full-rate FFTs were nearly all of the tracker's time and
+//! memory.
+//!
 //! Band SNR: the band's power over the power the noise floor would put in the band, the floor
 //! being the median bin power within four half-widths of the line divided by ln 2 (the median
 //! of an exponentially distributed power is ln 2 times its mean); robust to the line's
@@ -22,6 +30,9 @@ use std::f64::consts::TAU;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
+use super::baseband::demodulate_baseband;
+use super::decimation::LowPass;
+
 /// The angle error one line gives.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinePhase {
@@ -31,38 +42,184 @@ pub struct LinePhase {
     pub snr: f64,
 }
 
+/// Low-rate points per half-width of the band, for the fast path: the band sits well inside
+/// the low rate's Nyquist range, and the low-pass has room for a short transition (from five
+/// half-widths, the SNR's reach of four and a margin, to the low rate less that).
+pub const OVERSAMPLING: f64 = 32.0;
+
+/// Half-widths (of the band) kept flat by the fast path's low-pass: the band SNR's reach of
+/// four half-widths and one of margin.
+const PASS_HALF_WIDTHS: f64 = 5.0;
+
+/// The full-rate bins of a line's band in the first `n` points of a signal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bins {
+    /// Points the FFT spans: a whole number of the line's cycles.
+    pub n: usize,
+    /// First and last bins of the band.
+    pub k1: usize,
+    /// Last bin of the band.
+    pub k2: usize,
+    /// The line's bin (fractional).
+    pub centre: f64,
+    /// The band's half-width in bins.
+    pub half: f64,
+}
+
+impl Bins {
+    /// The band `order ± half_width` in a signal of `len` points at `per_rev` points per
+    /// revolution; `None` when it does not fit or the signal is too short to resolve it.
+    pub fn of(len: usize, per_rev: usize, order: f64, half_width: f64) -> Option<Self> {
+        let m = per_rev as f64;
+        let cycles = (len as f64 * order / m).floor();
+        let n = ((cycles * m / order).round() as usize).min(len);
+        let bin = |o: f64| o * n as f64 / m;
+        let (k1, k2) = (
+            bin(order - half_width).ceil() as usize,
+            bin(order + half_width).floor() as usize,
+        );
+        if n < 16 || k1 < 1 || k2 + 1 >= n / 2 || k2 < k1 + 2 {
+            return None;
+        }
+        let centre = bin(order);
+        Some(Self {
+            n,
+            k1,
+            k2,
+            centre,
+            half: bin(order + half_width) - centre,
+        })
+    }
+
+    /// The band-pass's gain at bin k: one over the band's middle half, a raised cosine over
+    /// a quarter of the band on each side.
+    pub fn weight(&self, k: usize) -> f64 {
+        let r = ((k as f64 - self.centre).abs() / self.half).min(1.0);
+        if r <= 0.5 {
+            1.0
+        } else {
+            0.5 + 0.5 * (std::f64::consts::PI * (r - 0.5) / 0.5).cos()
+        }
+    }
+
+    /// The band's SNR (see the module's docs) from the power of each full-rate bin.
+    pub fn snr(&self, power: impl Fn(usize) -> f64) -> f64 {
+        let (k1, k2, n) = (self.k1, self.k2, self.n);
+        let reach = 4.0 * (k2 - k1) as f64 / 2.0;
+        let lo = ((self.centre - reach).floor() as usize).max(1);
+        let hi = ((self.centre + reach).ceil() as usize).min(n / 2 - 1);
+        let mut around: Vec<f64> = (lo..=hi).map(&power).collect();
+        around.sort_by(f64::total_cmp);
+        let floor = around[around.len() / 2] / std::f64::consts::LN_2;
+        let count = (k2 - k1 + 1) as f64;
+        let power: f64 = (k1..=k2).map(power).sum();
+        if floor <= 0.0 {
+            return if power > 0.0 { f64::INFINITY } else { 0.0 };
+        }
+        ((power - count * floor) / (count * floor)).max(0.0)
+    }
+}
+
+/// The demodulation of the lines of one band half-width, at one grid density: at full rate,
+/// or through baseband and a decimation ([`super::baseband`]) when that makes the FFTs at
+/// least four times shorter; both give the same bins' analytic signal.
+#[derive(Debug, Clone)]
+pub struct Demodulator {
+    per_rev: usize,
+    half_width: f64,
+    low_pass: Option<LowPass>,
+}
+
+impl Demodulator {
+    /// For signals of `per_rev` points per revolution and bands of `half_width` orders.
+    pub fn new(per_rev: usize, half_width: f64) -> Self {
+        let unit = half_width / per_rev as f64;
+        let low_pass = (half_width > 0.0 && OVERSAMPLING * unit < 0.25).then(|| {
+            LowPass::new(
+                PASS_HALF_WIDTHS * unit,
+                (OVERSAMPLING - PASS_HALF_WIDTHS) * unit,
+            )
+        });
+        Self {
+            per_rev,
+            half_width,
+            low_pass,
+        }
+    }
+
+    /// The same, always at full rate (the reference the fast path is tested against).
+    pub fn full_rate(per_rev: usize, half_width: f64) -> Self {
+        Self {
+            per_rev,
+            half_width,
+            low_pass: None,
+        }
+    }
+
+    /// Demodulates the line of order `order` in `y` (see [`demodulate`]).
+    pub fn line(&self, y: &[f64], order: f64) -> Option<LinePhase> {
+        let bins = Bins::of(y.len(), self.per_rev, order, self.half_width)?;
+        if let (Some(lp), Some(n_low)) = (&self.low_pass, self.low_rate(&bins)) {
+            let (error, snr) = demodulate_baseband(y, order, &bins, n_low, lp);
+            return Some(finish(error, y.len(), snr));
+        }
+        Some(demodulate_full_rate(y, self.per_rev, order, &bins))
+    }
+
+    /// The low-rate points the fast path would use for `bins`, when it is used.
+    pub fn low_rate(&self, bins: &Bins) -> Option<usize> {
+        let lp = self.low_pass.as_ref()?;
+        let n_low = fft_size((OVERSAMPLING * bins.half).ceil().max(64.0) as usize);
+        (4 * n_low <= bins.n && 2 * lp.half() < bins.n).then_some(n_low)
+    }
+}
+
+/// The least 2^a·3^b·5^c ≥ `n`: a length rustfft transforms fast.
+fn fft_size(n: usize) -> usize {
+    (n.max(1)..)
+        .find(|&k| {
+            let mut r = k;
+            for p in [2, 3, 5] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            r == 1
+        })
+        .unwrap_or(n)
+}
+
 /// Demodulates the line of order `order` in `y` (an angle-domain signal of `per_rev` points
 /// per revolution) in the band `order ± half_width`. `None` when the band does not fit in the
 /// signal's order range or the signal is too short to resolve it.
 pub fn demodulate(y: &[f64], per_rev: usize, order: f64, half_width: f64) -> Option<LinePhase> {
+    Demodulator::new(per_rev, half_width).line(y, order)
+}
+
+/// The error over the FFT's span extended to `len` points (the last value held) with its
+/// mean removed.
+fn finish(mut error: Vec<f64>, len: usize, snr: f64) -> LinePhase {
+    let last = error.last().copied().unwrap_or(0.0);
+    error.resize(len, last);
+    let mean = error.iter().sum::<f64>() / error.len() as f64;
+    error.iter_mut().for_each(|e| *e -= mean);
+    LinePhase { error, snr }
+}
+
+/// The full-rate demodulation: the FFT of the whole span, the band's bins, the inverse FFT,
+/// the unwrapped phase.
+fn demodulate_full_rate(y: &[f64], per_rev: usize, order: f64, bins: &Bins) -> LinePhase {
     let m = per_rev as f64;
-    let cycles = (y.len() as f64 * order / m).floor();
-    let n = (cycles * m / order).round() as usize;
-    let n = n.min(y.len());
-    let bin = |o: f64| o * n as f64 / m;
-    let (k1, k2) = (
-        bin(order - half_width).ceil() as usize,
-        bin(order + half_width).floor() as usize,
-    );
-    if n < 16 || k1 < 1 || k2 + 1 >= n / 2 || k2 < k1 + 2 {
-        return None;
-    }
+    let n = bins.n;
     let mut planner = FftPlanner::<f64>::new();
     let mut spec: Vec<Complex<f64>> = y[..n].iter().map(|&v| Complex::new(v, 0.0)).collect();
     planner.plan_fft_forward(n).process(&mut spec);
-    let snr = band_snr(&spec, bin(order), k1, k2, n);
-    let centre = bin(order);
-    let half = bin(order + half_width) - centre;
+    let snr = bins.snr(|k| spec[k].norm_sqr());
     let mut band = vec![Complex::new(0.0, 0.0); n];
-    for (k, slot) in band.iter_mut().enumerate().take(k2 + 1).skip(k1) {
-        let r = ((k as f64 - centre).abs() / half).min(1.0);
-        let w = if r <= 0.5 {
-            1.0
-        } else {
-            0.5 + 0.5 * (std::f64::consts::PI * (r - 0.5) / 0.5).cos()
-        };
-        *slot = spec[k] * (2.0 * w / n as f64);
+    for k in bins.k1..=bins.k2 {
+        band[k] = spec[k] * (2.0 * bins.weight(k) / n as f64);
     }
+    drop(spec);
     planner.plan_fft_inverse(n).process(&mut band);
     let mut error = Vec::with_capacity(y.len());
     let mut previous = 0.0;
@@ -79,27 +236,7 @@ pub fn demodulate(y: &[f64], per_rev: usize, order: f64, half_width: f64) -> Opt
         previous = raw;
         error.push((unwrap - order * TAU * j as f64 / m) / order);
     }
-    let last = error.last().copied().unwrap_or(0.0);
-    error.resize(y.len(), last);
-    let mean = error.iter().sum::<f64>() / error.len() as f64;
-    error.iter_mut().for_each(|e| *e -= mean);
-    Some(LinePhase { error, snr })
-}
-
-/// The band's SNR (see the module's docs).
-fn band_snr(spec: &[Complex<f64>], centre: f64, k1: usize, k2: usize, n: usize) -> f64 {
-    let reach = 4.0 * (k2 - k1) as f64 / 2.0;
-    let lo = ((centre - reach).floor() as usize).max(1);
-    let hi = ((centre + reach).ceil() as usize).min(n / 2 - 1);
-    let mut around: Vec<f64> = spec[lo..=hi].iter().map(|c| c.norm_sqr()).collect();
-    around.sort_by(f64::total_cmp);
-    let floor = around[around.len() / 2] / std::f64::consts::LN_2;
-    let count = (k2 - k1 + 1) as f64;
-    let power: f64 = spec[k1..=k2].iter().map(|c| c.norm_sqr()).sum();
-    if floor <= 0.0 {
-        return if power > 0.0 { f64::INFINITY } else { 0.0 };
-    }
-    ((power - count * floor) / (count * floor)).max(0.0)
+    finish(error, y.len(), snr)
 }
 
 #[cfg(test)]

@@ -13,7 +13,10 @@
 //!    follows its instantaneous frequency.
 //! 3. [`demodulation`]: the analytic signal of one harmonic of the tracked order by FFT
 //!    (band-pass, negative orders zeroed), its unwrapped phase minus the phase it would have
-//!    at a perfect angle, divided by its order: the angle's error.
+//!    at a perfect angle, divided by its order: the angle's error. On long records the same
+//!    bins' analytic signal is computed at a low rate ([`baseband`], [`decimation`]): the
+//!    line brought to baseband, decimated by a zero-delay windowed-sinc low-pass, band-passed
+//!    there and its phase interpolated back to every grid point.
 //! 4. [`tracker`]: the iteration, first on the tracked order alone in a band bounded by the
 //!    planet-passing sidebands, then in a narrower band bounded by the carrier's sidebands with
 //!    several harmonics (and channels) combined by their SNR, until the correction of the
@@ -26,6 +29,8 @@
 //! needed.
 
 pub mod angle_domain;
+pub mod baseband;
+pub mod decimation;
 pub mod demodulation;
 pub mod failure;
 pub mod params;

@@ -27,7 +27,7 @@
 use std::f64::consts::TAU;
 
 use super::angle_domain::{at_samples, resample};
-use super::demodulation::{demodulate, LinePhase};
+use super::demodulation::{Demodulator, LinePhase};
 use super::failure::TrackFailure;
 use super::params::{
     TrackParams, CONVERGED_CYCLES, DIVERGED_CYCLES, HARMONICS, MAX_ITERATIONS, MIN_BAND_SNR_DB,
@@ -71,8 +71,9 @@ pub fn track_angle(channels: &[&[f64]], p: &TrackParams) -> Result<TrackedAngle,
     let mut iterations = 0;
     let mut last = Iteration::default();
     for (band, harmonics) in [(p.first_band(), 1), (p.final_band(), HARMONICS)] {
+        let demod = Demodulator::new(per_rev, band);
         for _ in 0..MAX_ITERATIONS {
-            last = iterate(channels, &mut angle, per_rev, p, band, harmonics);
+            last = iterate(channels, &mut angle, per_rev, p, &demod, band, harmonics);
             iterations += 1;
             if last.correction_cycles < CONVERGED_CYCLES {
                 break;
@@ -146,6 +147,7 @@ fn iterate(
     angle: &mut [f64],
     per_rev: usize,
     p: &TrackParams,
+    demod: &Demodulator,
     band: f64,
     harmonics: usize,
 ) -> Iteration {
@@ -159,7 +161,7 @@ fn iterate(
             if order + band > top {
                 break;
             }
-            let Some(line) = demodulate(y, per_rev, order, band) else {
+            let Some(line) = demod.line(y, order) else {
                 continue;
             };
             if h == 1 {
