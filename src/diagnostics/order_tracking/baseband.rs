@@ -171,10 +171,12 @@ mod tests {
             assert!((db(a.snr) - db(b.snr)).abs() < 0.01, "{} {}", a.snr, b.snr);
             assert!(worst < 2e-5, "{worst}");
             if against_truth {
-                // The ripple (±0.015 rad) is found to a few per cent, as at full rate.
+                // The ripple (±0.015 rad) is found to the line's phase noise, about
+                // 1/√(2·SNR) rad of the mesh, as at full rate.
+                let noise = 1.0 / (p.order * (2.0 * a.snr).sqrt());
                 assert!(
-                    fast_err < 1e-3 && fast_err < full_err * 1.01 + 1e-6,
-                    "{fast_err} {full_err}"
+                    fast_err < 1.5 * noise && fast_err < full_err * 1.01 + 1e-6,
+                    "{fast_err} {full_err} {noise}"
                 );
             }
         }
