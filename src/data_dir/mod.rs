@@ -21,6 +21,7 @@
 pub mod file_lock;
 pub mod free_space;
 mod layout;
+mod orphan_rules;
 pub mod retention;
 pub mod shared;
 mod shared_sweep;

@@ -9,7 +9,7 @@ use crate::store::files::FileReferences;
 use crate::store::{now_ms, Store, StoreError};
 
 use super::file_lock::try_lock_idle;
-use super::sweep::{alive_in, alive_now, classify, SweepReport};
+use super::orphan_rules::{alive_in, alive_now, classify};
 
 /// How old a kept file must be before the sweep may take it for an orphan: an upload is
 /// published just before the transaction that commits its record.
@@ -44,16 +44,15 @@ pub(super) fn idle_scratch(scratch: &Path) -> (Vec<PathBuf>, usize) {
     (removed, failed)
 }
 
-/// Removes the kept shared files that no row references (files not local only), adding
-/// them to the report under their keys.
+/// Removes the kept shared files that no row references (files not local only); returns
+/// them, named `shared:{key}`.
 pub(super) async fn shared_orphans(
     store: &Store,
     refs: &FileReferences,
-    report: &mut SweepReport,
-) -> Result<(), StoreError> {
+) -> Result<Vec<PathBuf>, StoreError> {
     let files = store.shared_files();
     if files.is_local() {
-        return Ok(());
+        return Ok(Vec::new());
     }
     let mut dead = Vec::new();
     for key in files.keys_before(now_ms() - GRACE_MS).await? {
@@ -69,10 +68,9 @@ pub(super) async fn shared_orphans(
     }
     if !dead.is_empty() {
         files.remove(&dead).await?;
-        report.removed.extend(
-            dead.into_iter()
-                .map(|k| PathBuf::from(format!("shared:{k}"))),
-        );
     }
-    Ok(())
+    Ok(dead
+        .into_iter()
+        .map(|k| PathBuf::from(format!("shared:{k}")))
+        .collect())
 }

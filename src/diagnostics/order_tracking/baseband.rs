@@ -27,8 +27,8 @@ use std::f64::consts::TAU;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
+use super::band::Bins;
 use super::decimation::{to_baseband, LowPass};
-use super::demodulation::Bins;
 
 /// The angle error (rad of the shaft) at each of the span's `bins.n` points, not yet
 /// centred, and the band SNR, of the line of order `order` in `y`, through `n_low` low-rate points and the low-pass `lp`.
@@ -106,7 +106,8 @@ fn cubic(p: &[f64], f: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::super::angle_domain::resample;
-    use super::super::demodulation::{Bins, Demodulator};
+    use super::super::band::Bins;
+    use super::super::demodulation::Demodulator;
     use super::super::synthetic::{paper_params, planetary, profiles};
     use super::*;
 

@@ -29,6 +29,7 @@
 //! needed.
 
 pub mod angle_domain;
+pub mod band;
 pub mod baseband;
 pub mod decimation;
 pub mod demodulation;
