@@ -2,8 +2,9 @@
 //! `GET /v1/jobs/{id}` latency while jobs run, on
 //! 1. SQLite: one `motorgear serve --workers 2` (synchronous=FULL);
 //! 2. PostgreSQL: one `--role api` process and two `--role worker --workers 1` processes,
-//!    each with its own data directory, on a fresh database of the local server (the
-//!    admin URL `postgres://postgres@127.0.0.1:5432/test`, or `MOTORGEAR_BENCH_PG_ADMIN_URL`).
+//!    each with its own data directory, on a fresh database of the local server (made as
+//!    the tests make theirs, `tests/common/pg.rs`: the admin URL
+//!    `postgres://postgres@127.0.0.1:5432/test`, or `MOTORGEAR_TEST_PG_ADMIN_URL`).
 //!
 //! For PostgreSQL it also measures the database's share of each job: transactions and rows
 //! written (`pg_stat_database`), and the CPU time of every `postgres` process
@@ -14,34 +15,18 @@
 //! printed, never asserted.
 
 mod common;
+#[path = "../tests/common/pg.rs"]
+#[allow(dead_code)]
+mod pg;
 
 use std::path::Path;
-use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use common::load::{poll_jobs, report_latency, small_csv, submit_many, submit_paced, succeeded};
 use common::server::Server;
-
-fn admin_url() -> String {
-    std::env::var("MOTORGEAR_BENCH_PG_ADMIN_URL")
-        .unwrap_or_else(|_| "postgres://postgres@127.0.0.1:5432/test".into())
-}
-
-fn psql(url: &str, sql: &str) -> String {
-    let out = Command::new("psql")
-        .arg(url)
-        .args(["-X", "-q", "-A", "-t", "-v", "ON_ERROR_STOP=1", "-c", sql])
-        .output()
-        .expect("psql");
-    assert!(
-        out.status.success(),
-        "{sql}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).trim().to_string()
-}
+use pg::{admin_url, psql_at, Database};
 
 /// CPU seconds (user + system) of the processes whose command name is `comm`, or of `pids`.
 fn cpu_seconds(comm: Option<&str>, pids: &[u32]) -> f64 {
@@ -79,7 +64,7 @@ fn cpu_seconds(comm: Option<&str>, pids: &[u32]) -> f64 {
 
 /// What the database did: transactions committed and rows written.
 fn db_counters(url: &str, name: &str) -> (f64, f64) {
-    let row = psql(
+    let row = psql_at(
         url,
         &format!("SELECT xact_commit, tup_inserted + tup_updated + tup_deleted FROM pg_stat_database WHERE datname = '{name}'"),
     );
@@ -148,12 +133,8 @@ async fn on_sqlite(dir: &Path, n: usize) {
 
 async fn on_postgres(dir: &Path, n: usize) {
     let admin = admin_url();
-    let name = format!("motorgear_bench_{}", std::process::id());
-    psql(&admin, &format!("CREATE DATABASE \"{name}\""));
-    let url = format!(
-        "{}/{name}",
-        admin.rsplit_once('/').map_or(admin.as_str(), |(b, _)| b)
-    );
+    let db = Database::create();
+    let (name, url) = (db.name.clone(), db.url());
     {
         let api = Server::start(
             &dir.join("api"),
@@ -218,10 +199,7 @@ async fn on_postgres(dir: &Path, n: usize) {
         }
         latency_while_running(&c, &api.base, 150.0).await;
     }
-    psql(
-        &admin,
-        &format!("DROP DATABASE IF EXISTS \"{name}\" WITH (FORCE)"),
-    );
+    // The database goes with `db`, after the servers.
 }
 
 fn main() {

@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use serde_json::{json, Value};
 
-use common::pg::{psql, Database};
+use common::pg::{psql, psql_at, Database};
 
 use common::server::*;
 
@@ -72,17 +72,7 @@ async fn upload_record(c: &reqwest::Client, s: &Server, asset: &str, k: usize) -
 }
 
 fn count(db: &Database, sql: &str) -> i64 {
-    let out = std::process::Command::new("psql")
-        .arg(db.url())
-        .args(["-X", "-q", "-A", "-t", "-c", sql])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+    psql_at(&db.url(), sql).parse().unwrap()
 }
 
 /// Every job ended once with one result; the uploads and spectra live in the database.

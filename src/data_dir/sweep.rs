@@ -125,7 +125,8 @@ fn remove_idle(path: &Path, e: &Entry) -> std::io::Result<Option<u64>> {
 /// Sweeps the data directory once.
 pub async fn sweep(store: &Store, dir: &DataDir) -> Result<SweepReport, StoreError> {
     let refs = store.file_references().await?;
-    let refs2 = refs.clone();
+    // The shared files first, while the snapshot is still here to borrow.
+    let shared = shared_sweep::shared_orphans(store, &refs).await?;
     let listing_dir = dir.clone();
     let (found, unknown) = tokio::task::spawn_blocking(move || candidates(&listing_dir, &refs))
         .await
@@ -142,10 +143,8 @@ pub async fn sweep(store: &Store, dir: &DataDir) -> Result<SweepReport, StoreErr
                 StoreError::Batch(format!("the sweep of the scratch copies failed: {e}"))
             })?;
     report.removed.extend(removed);
+    report.removed.extend(shared);
     report.failed += failed;
-    report
-        .removed
-        .extend(shared_sweep::shared_orphans(store, &refs2).await?);
     for (path, entry) in found {
         if alive_now(store, &entry).await? {
             continue;

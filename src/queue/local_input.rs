@@ -14,7 +14,8 @@ use crate::store::Store;
 /// The input to run, and the copies it reads (removed when dropped, after the attempt).
 pub(crate) struct LocalInput {
     pub input: String,
-    pub _copies: Vec<LocalCopy>,
+    /// Held for the attempt's duration.
+    pub copies: Vec<LocalCopy>,
 }
 
 /// The input of a job as this process runs it.
@@ -27,7 +28,7 @@ pub(crate) async fn local_input(
     if store.shared_files().is_local() {
         return Ok(LocalInput {
             input: input.to_string(),
-            _copies: Vec::new(),
+            copies: Vec::new(),
         });
     }
     let mut fetched = HashMap::new();
@@ -57,6 +58,6 @@ pub(crate) async fn local_input(
     };
     Ok(LocalInput {
         input: relocate(kind, input, &local)?,
-        _copies: copies,
+        copies,
     })
 }

@@ -247,7 +247,7 @@ impl Worker {
         let beat = self.heartbeat(&job, sink.clone(), lost.clone(), user_cancel.clone());
         let dir = DataDir::new(&self.cfg.data_dir);
         let (input, copies) = match local_input(&self.store, &dir, kind, &job.input).await {
-            Ok(l) => (l.input, l._copies),
+            Ok(l) => (l.input, l.copies),
             Err(e) => {
                 return Attempt {
                     job,

@@ -25,8 +25,13 @@ pub fn url_of(name: &str) -> String {
 
 /// Runs one statement on the admin connection; its output (tuples only).
 pub fn psql(sql: &str) -> String {
+    psql_at(&admin_url(), sql)
+}
+
+/// Runs one statement on the database of `url`; its output (tuples only, trimmed).
+pub fn psql_at(url: &str, sql: &str) -> String {
     let out = Command::new("psql")
-        .arg(admin_url())
+        .arg(url)
         .args(["-v", "ON_ERROR_STOP=1", "-X", "-q", "-A", "-t", "-c", sql])
         .output()
         .expect("run psql (PostgreSQL's client) for the PostgreSQL tests");
@@ -35,7 +40,7 @@ pub fn psql(sql: &str) -> String {
         "psql {sql:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
 }
 
 fn drop_stale() {

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-use super::pg::Database;
+use super::pg::{psql_at, Database};
 
 const fn ends_with(s: &str, end: &str) -> bool {
     let (s, end) = (s.as_bytes(), end.as_bytes());
@@ -114,18 +114,12 @@ impl Server {
     pub fn stored_uploads(&self) -> usize {
         match &self.database {
             None => std::fs::read_dir(self.data.join("uploads")).map_or(0, |d| d.count()),
-            Some(db) => {
-                let out = Command::new("psql")
-                    .arg(db.url())
-                    .args(["-X", "-q", "-A", "-t", "-c"])
-                    .arg("SELECT count(*) FROM shared_files WHERE key LIKE 'uploads/%'")
-                    .output()
-                    .expect("psql");
-                String::from_utf8_lossy(&out.stdout)
-                    .trim()
-                    .parse()
-                    .unwrap_or(0)
-            }
+            Some(db) => psql_at(
+                &db.url(),
+                "SELECT count(*) FROM shared_files WHERE key LIKE 'uploads/%'",
+            )
+            .parse()
+            .unwrap(),
         }
     }
 
