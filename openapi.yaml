@@ -234,7 +234,8 @@ paths:
       operationId: listJobs
       summary: List jobs
       description: |
-        Jobs newest first (by id, a UUIDv7), optionally filtered by state, kind and asset.
+        Jobs newest first (by id, a UUIDv7), optionally filtered by state, kind, asset and
+        parent (a campaign's scenario jobs).
         When there are more, `next_cursor` is set and a `Link: <...>; rel="next"` header
         gives the next page's URL (same filters and limit). Unknown query parameters are a
         400.
@@ -246,13 +247,18 @@ paths:
             $ref: '#/components/schemas/JobState'
         - name: kind
           in: query
-          description: Only jobs of this kind (`analyze`, `simulate`, `campaign`).
+          description: Only jobs of this kind (`analyze`, `simulate`, `campaign`, `campaign-scenario`).
           schema:
             type: string
           example: analyze
         - name: asset
           in: query
           description: Only jobs of this asset.
+          schema:
+            type: string
+        - name: parent
+          in: query
+          description: Only the children of this job (the scenario jobs of a campaign).
           schema:
             type: string
         - $ref: '#/components/parameters/JobCursor'
@@ -1150,10 +1156,17 @@ paths:
       operationId: submitCampaign
       summary: Run a fault campaign (the paper's tables 3-5)
       description: |
-        Queues a `campaign` job (3 attempts): several scenarios run in parallel on the job's
-        own threads (`threads`, default the available cores), each simulated and its faulty
+        Submits a `campaign` job fanned out into one `campaign-scenario` job per scenario
+        (3 attempts each), all in one transaction: any worker of any process claims the
+        scenario jobs (`GET /v1/jobs?parent={id}` lists them), each simulated and its faulty
         planet's sun-planet mesh force passed through the diagnostics pipeline unchanged (ASA
-        over planet revolutions). Answers 202 with the job and `Location: /v1/jobs/{id}`; the
+        over planet revolutions). The campaign's job waits `running` while they run, its
+        progress the mean of theirs; when the last succeeds it is queued and joins their
+        results. A scenario job that fails for good fails the campaign (its `error` is the
+        scenario's, naming it `scenarios[i] (name)`, with the scenario job's `job_id`), one
+        that is cancelled cancels it, and cancelling the campaign cancels its scenario jobs.
+        `threads` is accepted and ignored (each scenario runs on one worker's thread).
+        Answers 202 with the job and `Location: /v1/jobs/{id}`; the
         result (`GET /v1/jobs/{id}/result`) is a `CampaignResult`: FM4, M6A and Kurtosis per
         scenario with their IRatio (eq 14) against the group's healthy case (`b0g0` coupled,
         `g0` decoupled), the motor current signature of the coupled scenarios, and every
@@ -2169,9 +2182,9 @@ components:
       type: string
       enum: [queued, running, succeeded, failed, cancelled]
       description: |
-        `queued` waiting (possibly after a retry backoff), `running` claimed by a worker,
-        `succeeded` with a result, `failed` with an error, `cancelled` by a user. The last
-        three are final.
+        `queued` waiting (possibly after a retry backoff), `running` claimed by a worker (or,
+        for a campaign, waiting for its scenario jobs), `succeeded` with a result, `failed`
+        with an error, `cancelled` by a user (or with its campaign). The last three are final.
 
     JobError:
       type: object
@@ -2219,6 +2232,7 @@ components:
         - state
         - priority
         - asset
+        - parent_id
         - attempts
         - max_attempts
         - cancel_requested
@@ -2235,8 +2249,10 @@ components:
           description: Job id (UUIDv7).
         kind:
           type: string
-          description: Job kind.
-          enum: [analyze, simulate, campaign]
+          description: |
+            Job kind; a `campaign-scenario` is one scenario of a `campaign` (its
+            `parent_id`).
+          enum: [analyze, simulate, campaign, campaign-scenario]
         lane:
           type: string
           enum: [short, long]
@@ -2255,6 +2271,9 @@ components:
           description: |
             The asset of an analysis job or of a simulation attached to one; null for
             unattached simulations and campaigns.
+        parent_id:
+          type: [string, 'null']
+          description: The campaign job of a `campaign-scenario` job; null for the others.
         attempts:
           type: integer
           description: Attempts started so far.
@@ -3420,7 +3439,7 @@ components:
           minimum: 1
           maximum: 256
           default: null
-          description: Worker threads of the job; null = the available cores.
+          description: Accepted and ignored (each scenario is a job run on one worker's thread).
         spectrum_max_hz:
           type: [number, 'null']
           exclusiveMinimum: 0
@@ -3607,7 +3626,7 @@ components:
                   $ref: '#/components/schemas/CompactSpectrum'
         threads:
           type: integer
-          description: Worker threads used.
+          description: Worker threads used; the service's campaigns, the number of scenario jobs.
         wall_s:
           type: number
           description: Wall time (s).

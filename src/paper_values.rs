@@ -1,10 +1,10 @@
 //! The paper's published indicators (tables 3-5), to set beside a campaign's own: FM4, M6A
 //! and Kurtosis of each of the nine scenarios. Tables 3 and 4 share b0g0 and b1g0.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One scenario's values as the paper prints them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PaperValues {
     /// FM4 of the difference signal.
     pub fm4: f64,

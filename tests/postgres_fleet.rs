@@ -211,3 +211,50 @@ async fn a_worker_killed_mid_job_and_cut_connections_lose_no_job() {
     let r = c.get(f.workers[1].url("/readyz")).send().await.unwrap();
     assert_eq!(r.status(), 200);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_campaign_spreads_its_scenario_jobs_over_the_worker_processes() {
+    let db = Database::create();
+    let f = start(&db);
+    let c = client();
+    let r = c
+        .post(f.api.url("/v1/campaigns"))
+        .json(&json!({"presets": ["g0", "g25", "g75", "b0g25"], "duration_s": 0.6}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // The processes that held a scenario job's lease (the owner starts with its pid).
+    let mut processes = std::collections::BTreeSet::new();
+    let started = std::time::Instant::now();
+    let j = loop {
+        let j = get_json(&c, &f.api.url(&format!("/v1/jobs/{id}"))).await;
+        if ["succeeded", "failed", "cancelled"].contains(&j["state"].as_str().unwrap()) {
+            break j;
+        }
+        let held = psql_at(
+            &db.url(),
+            "SELECT DISTINCT split_part(lease_owner, '-', 1) FROM jobs WHERE kind = 'campaign-scenario' AND lease_owner IS NOT NULL",
+        );
+        processes.extend(held.lines().map(str::to_string));
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "campaign stuck: {j}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    assert_eq!(j["state"], "succeeded", "{j}");
+    assert_eq!(processes.len(), 2, "scenario jobs ran on {processes:?}");
+    let doc = get_json(&c, &f.api.url(&format!("/v1/jobs/{id}/result"))).await;
+    assert_eq!(doc["scenarios"].as_array().unwrap().len(), 4);
+    assert_eq!(doc["decoupled"][2]["iratio_reference"], "g0");
+    let once = count(
+        &db,
+        &format!("SELECT count(*) FROM jobs j JOIN job_results r ON r.job_id = j.id WHERE j.parent_id = '{id}' AND j.state = 'succeeded'"),
+    );
+    assert_eq!(once, 4, "one result per scenario job");
+}

@@ -1107,10 +1107,35 @@ async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
     assert!(r.headers().contains_key("location"));
     let body: Value = r.json().await.unwrap();
     assert_eq!(body["kind"], "campaign");
+    // It waits for its scenario jobs, one per scenario, in the long lane.
+    assert_eq!(body["state"], "running");
+    assert_eq!(body["lane"], "short");
     let id = body["id"].as_str().unwrap().to_string();
     let j = wait_job(&c, &s, &id, &["succeeded", "failed"]).await;
     assert_eq!(j["state"], "succeeded", "{j}");
+    assert_eq!(j["progress"]["fraction"], 1.0);
+    let children = get_json(&c, &s.url(&format!("/v1/jobs?parent={id}"))).await;
+    let children = children["jobs"].as_array().unwrap();
+    assert_eq!(children.len(), 4);
+    for child in children {
+        assert_eq!(
+            (
+                &child["kind"],
+                &child["lane"],
+                &child["state"],
+                &child["parent_id"]
+            ),
+            (
+                &json!("campaign-scenario"),
+                &json!("long"),
+                &json!("succeeded"),
+                &json!(id)
+            ),
+            "{child}"
+        );
+    }
     let doc = get_json(&c, &s.url(&format!("/v1/jobs/{id}/result"))).await;
+    assert_eq!(doc["threads"], 4);
     let coupled = doc["coupled"].as_array().unwrap();
     let decoupled = doc["decoupled"].as_array().unwrap();
     assert_eq!(
@@ -1160,6 +1185,34 @@ async fn campaigns_tabulate_coupled_and_decoupled_scenarios_as_jobs() {
         .ends_with(",i_a,i_b,i_c,torque_em,motor_speed_hz"));
     // A campaign writes no file: not even its scratch directory of earlier versions.
     assert!(!dir.path().join("campaigns").exists());
+
+    // Cancelling a campaign cancels its scenario jobs, the running one by request.
+    let r = submit(json!({"presets": ["g0", "g25", "g75"], "duration_s": 30})).await;
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let first = loop {
+        let page = get_json(&c, &s.url(&format!("/v1/jobs?parent={id}&state=running"))).await;
+        if let Some(j) = page["jobs"].as_array().unwrap().first() {
+            break j["id"].as_str().unwrap().to_string();
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    };
+    let r = c
+        .post(s.url(&format!("/v1/jobs/{id}/cancel")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let j: Value = r.json().await.unwrap();
+    assert_eq!(j["state"], "cancelled", "{j}");
+    let stopped = wait_job(&c, &s, &first, &["cancelled", "succeeded", "failed"]).await;
+    assert_eq!(stopped["state"], "cancelled", "{stopped}");
+    let page = get_json(&c, &s.url(&format!("/v1/jobs?parent={id}"))).await;
+    for child in page["jobs"].as_array().unwrap() {
+        assert_eq!(child["state"], "cancelled", "{child}");
+    }
 
     // Refused before any job exists.
     let p = problem(submit(json!({})).await, 422).await;

@@ -40,7 +40,7 @@
   const JOB_STATES = ['queued', 'running', 'succeeded', 'failed', 'cancelled'];
   // The public job kinds (a server run for its own tests has others: the address's `kind`
   // may name one, and the filter then offers it too).
-  const JOB_KINDS = ['analyze', 'simulate', 'campaign'];
+  const JOB_KINDS = ['analyze', 'simulate', 'campaign', 'campaign-scenario'];
   const FINAL = new Set(['succeeded', 'failed', 'cancelled']);
   const ASSET_RE = /^[A-Za-z0-9_-][A-Za-z0-9._-]{0,127}$/;
   const PAGE_SIZES = [25, 50, 100, 200];
@@ -1798,7 +1798,7 @@
     const limitSel = h('select', { id: 'job-limit', 'aria-label': 'Rows' }, [25, 50, 100, 200, 500].map((n) => h('option', { value: String(n), selected: n === st.limit }, `${n} rows`)));
     const tableBox = h('div', { class: 'table-wrap' });
     const more = h('div', { class: 'muted small' });
-    main.append(h('div', { class: 'page-head' }, h('div', null, h('h1', null, 'Jobs'), h('p', { class: 'subtitle' }, 'The analysis and simulation queue, newest first. Refreshes every 2 s.'))));
+    main.append(h('div', { class: 'page-head' }, h('div', null, h('h1', null, 'Jobs'), h('p', { class: 'subtitle' }, st.parent ? ['The scenario jobs of campaign ', h('a', { id: 'jobs-parent', href: jobHref(st.parent), class: 'mono' }, shortId(st.parent)), ', newest first. ', h('a', { href: '#/jobs' }, 'All jobs'), '. Refreshes every 2 s.'] : 'The analysis and simulation queue, newest first. Refreshes every 2 s.'))));
     const formsBox = h('div');
     main.append(formsBox);
     main.append(panel([h('h2', null, 'Queue'), h('div', { class: 'controls inline' },
@@ -1852,7 +1852,7 @@
       if (!ctx.alive) return;
       const frag = document.createDocumentFragment();
       for (const j of data.jobs) frag.append(row(j));
-      if (!data.jobs.length) frag.append(h('tr', null, h('td', { colSpan: 11, class: 'empty' }, st.state || st.kind ? 'No job matches the filters.' : 'No jobs yet.')));
+      if (!data.jobs.length) frag.append(h('tr', null, h('td', { colSpan: 11, class: 'empty' }, st.state || st.kind || st.parent ? 'No job matches the filters.' : 'No jobs yet.')));
       clear(tbody).append(frag);
       updated.textContent = `updated ${fmtTime(new Date().toISOString()).slice(11)} UTC`;
       more.textContent = data.next_cursor ? `Showing the newest ${data.jobs.length}; more exist (raise the row limit or filter).` : '';
@@ -1869,7 +1869,7 @@
     }
     const onFilter = () => {
       st.state = stateSel.value; st.kind = kindSel.value; st.limit = Number(limitSel.value);
-      setQuery({ state: st.state, kind: st.kind, limit: st.limit !== 25 ? st.limit : null });
+      setQuery({ state: st.state, kind: st.kind, parent: st.parent || null, limit: st.limit !== 25 ? st.limit : null });
       guard(ctx, refresh, 'Jobs')();
     };
     stateSel.addEventListener('change', onFilter);
@@ -1951,7 +1951,6 @@
     const sel = h('input', { type: 'radio', name: 'which', id: 'campaign-presets', value: 'presets' });
     const boxes = PRESETS.map(([k, , d]) => h('label', { class: 'chip', title: d }, h('input', { type: 'checkbox', name: 'presets', value: k, checked: ['b0g0', 'b1g0', 'b0g25'].includes(k) }), h('span', null, k)));
     const duration = h('input', { type: 'text', id: 'campaign-duration', name: 'duration_s', inputMode: 'decimal', placeholder: '8 (default)', autocomplete: 'off' });
-    const threads = h('input', { type: 'text', id: 'campaign-threads', name: 'threads', inputMode: 'numeric', placeholder: 'all cores', autocomplete: 'off' });
     const status = h('div', { id: 'campaign-status', class: 'upload-status', 'aria-live': 'polite' });
     const errors = h('div', { class: 'form-errors' });
     const btn = h('button', { type: 'submit', class: 'btn btn-primary' }, 'Run campaign');
@@ -1966,7 +1965,7 @@
         h('label', { class: 'check', for: 'campaign-paper' }, paper, h('span', null, 'The paper’s nine scenarios (tables 3-5)')),
         h('label', { class: 'check', for: 'campaign-presets' }, sel, h('span', null, 'Selected presets:'))),
       chips,
-      h('div', { class: 'grid grid-2' }, f('Duration per scenario (s)', duration, '≤ 60; 8 s resolves the (1 ± 2s)f₁ sidebands'), f('Threads', threads)),
+      h('div', { class: 'grid grid-2' }, f('Duration per scenario (s)', duration, '≤ 60; 8 s resolves the (1 ± 2s)f₁ sidebands'), h('p', { class: 'field-help' }, 'Each scenario runs as a job of its own, on any worker; the campaign joins them.')),
       errors, h('div', { class: 'form-actions' }, btn, status));
     form.addEventListener('submit', guard(ctx, async (ev) => {
       ev.preventDefault();
@@ -1980,8 +1979,6 @@
         }
         const d = duration.value.trim();
         if (d) { const n = Number(d); if (!(n > 0)) throw fieldError('duration_s', 'duration must be a positive number of seconds'); body.duration_s = n; }
-        const t = threads.value.trim();
-        if (t) { const n = Number(t); if (!Number.isInteger(n) || n < 1) throw fieldError('threads', 'threads must be a positive integer'); body.threads = n; }
       } catch (e) { errors.append(errorBox(e, 'Campaign')); return; }
       btn.disabled = true;
       let job;
@@ -2022,6 +2019,8 @@
       ['State', stateBadge(job.state)],
       ['Kind / lane', `${job.kind} / ${job.lane}`],
       ['Asset', job.asset ? h('a', { href: assetHref(job.asset) }, job.asset) : '—'],
+      job.parent_id ? ['Campaign', h('a', { id: 'job-parent', href: jobHref(job.parent_id), class: 'mono' }, shortId(job.parent_id))] : null,
+      job.kind === 'campaign' ? ['Scenario jobs', h('a', { id: 'job-children', href: `#/jobs?parent=${enc(job.id)}` }, 'list')] : null,
       ['Progress', `${pct} %${job.progress && job.progress.message ? ` · ${job.progress.message}` : ''}`],
       ['Attempts', `${job.attempts} of ${job.max_attempts}`],
       ['Priority', String(job.priority)],
@@ -2152,7 +2151,7 @@
           h('tbody', null, mrows)))));
       }
     }
-    wrap.append(h('p', { class: 'small muted' }, `${res.threads} threads, ${fmtDuration(res.wall_s)} wall time. The paper’s IRatios are computed here from its tabulated values against the same reference scenario.`));
+    wrap.append(h('p', { class: 'small muted' }, `${res.threads} scenario jobs, ${fmtDuration(res.wall_s)} from submission to result. The paper’s IRatios are computed here from its tabulated values against the same reference scenario.`));
     return wrap;
   }
 

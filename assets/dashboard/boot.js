@@ -107,13 +107,14 @@
   }
 
   function jobsFilter(query) {
-    return { state: query.get('state') || '', kind: query.get('kind') || '', limit: Number(query.get('limit')) || 25 };
+    return { state: query.get('state') || '', kind: query.get('kind') || '', parent: query.get('parent') || '', limit: Number(query.get('limit')) || 25 };
   }
 
   function jobsPath(st) {
     const q = new URLSearchParams({ limit: String(st.limit) });
     if (st.state) q.set('state', st.state);
     if (st.kind) q.set('kind', st.kind);
+    if (st.parent) q.set('parent', st.parent);
     return `/v1/jobs?${q}`;
   }
 

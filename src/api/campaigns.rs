@@ -1,5 +1,7 @@
 //! Campaign jobs: `POST /v1/campaigns` with `{"paper": true}`, a list of presets, or a list
-//! of scenarios -> 202 + the job, whose result (`GET /v1/jobs/{id}/result`) holds the tables
+//! of scenarios -> 202 + the campaign's job, fanned out into one `campaign-scenario` job per
+//! scenario (`GET /v1/jobs?parent={id}`), which any worker may claim; the campaign's job
+//! follows its children (progress, failure, cancellation) and then joins them. Its result (`GET /v1/jobs/{id}/result`) holds the tables
 //! (`coupled`, `decoupled`: FM4, M6A, Kurtosis, IRatio per scenario, the motor current
 //! signature) and every scenario's summary and spectra.
 
@@ -20,7 +22,7 @@ use super::simulations::MAX_SERVICE_DURATION_S;
 use super::state::AppState;
 use super::upload::hex;
 use crate::jobs::campaign::CampaignInput;
-use crate::jobs::JobKind;
+use crate::jobs::{JobKind, Lane};
 use crate::scenario::campaign::{CampaignSpec, PAPER_DURATION_S};
 use crate::scenario::document::Scenario;
 use crate::scenario::presets::{preset, PRESETS};
@@ -45,7 +47,8 @@ pub struct CampaignRequest {
     /// Recorded duration of every scenario (s); default 8 for `paper` and `presets`.
     #[serde(default)]
     duration_s: Option<f64>,
-    /// Worker threads of the job (default: the available cores).
+    /// Accepted for compatibility and ignored: each scenario is a job of its own, run on one
+    /// worker's thread (the CLI's `campaign --threads` still sets its threads).
     #[serde(default)]
     threads: Option<usize>,
     /// Upper frequency of the returned spectra (Hz, default 1000).
@@ -161,8 +164,11 @@ pub async fn submit(
         .map_err(Problem::internal)?
         .map_err(|e| Problem::unprocessable(e.to_string()).field(e.path.to_string()))?;
     admit(&state, None, 0).await?;
-    let job_id = uuid::Uuid::now_v7().to_string();
-    let input = CampaignInput { spec };
+    let input = CampaignInput {
+        spec,
+        fan_out: true,
+        joined: None,
+    };
     let fingerprint = hex(&Sha256::digest(
         format!(
             "{}|{}",
@@ -172,15 +178,41 @@ pub async fn submit(
         .as_bytes(),
     ));
     let key = idempotency_key(&headers, "POST /v1/campaigns", fingerprint)?;
-    let job = NewJob {
-        id: job_id,
-        kind: JobKind::Campaign.name().into(),
-        priority: req.priority,
-        asset: None,
-        input: serde_json::to_value(&input).map_err(Problem::internal)?,
-        max_attempts: 3,
-        lane: JobKind::Campaign.lane().name(),
-    };
-    let outcome = state.store.submit(&job, None, key.as_ref()).await?;
+    let (parent, children) = family(&input, req.priority)?;
+    let outcome = state
+        .store
+        .submit_family(&parent, &children, key.as_ref())
+        .await?;
     answer_submission(&state, outcome, "; use a new key for a new campaign")
+}
+
+/// The campaign's job and its scenario jobs. The campaign's own work is the join of its
+/// children's results, milliseconds, so it queues in the short lane; the scenarios in the
+/// long one, like simulations.
+fn family(input: &CampaignInput, priority: i64) -> Result<(NewJob, Vec<NewJob>), Problem> {
+    let parent = NewJob {
+        id: uuid::Uuid::now_v7().to_string(),
+        kind: JobKind::Campaign.name().into(),
+        priority,
+        asset: None,
+        input: serde_json::to_value(input).map_err(Problem::internal)?,
+        max_attempts: 3,
+        lane: Lane::Short.name(),
+    };
+    let children = input
+        .children()
+        .iter()
+        .map(|c| {
+            Ok(NewJob {
+                id: uuid::Uuid::now_v7().to_string(),
+                kind: JobKind::CampaignScenario.name().into(),
+                priority,
+                asset: None,
+                input: serde_json::to_value(c).map_err(Problem::internal)?,
+                max_attempts: 3,
+                lane: JobKind::CampaignScenario.lane().name(),
+            })
+        })
+        .collect::<Result<Vec<_>, Problem>>()?;
+    Ok((parent, children))
 }

@@ -29,6 +29,8 @@ pub struct JobView<'a> {
     state: &'static str,
     priority: i64,
     asset: Option<&'a str>,
+    /// The campaign job of a scenario job.
+    parent_id: Option<&'a str>,
     attempts: i64,
     max_attempts: i64,
     cancel_requested: bool,
@@ -66,6 +68,7 @@ impl<'a> JobView<'a> {
             state: j.state.as_str(),
             priority: j.priority,
             asset: j.asset.as_deref(),
+            parent_id: j.parent_id.as_deref(),
             attempts: j.attempts,
             max_attempts: j.max_attempts,
             cancel_requested: j.cancel_requested,
@@ -112,6 +115,7 @@ pub struct ListedJob<'a> {
     lane: &'a str,
     links: ListedLinks,
     max_attempts: i64,
+    parent_id: Option<&'a str>,
     priority: i64,
     progress: ProgressView<'a>,
     /// Uploads and simulations with an asset: the record the job fills (`Some(None)` is a
@@ -157,6 +161,7 @@ impl<'a> ListedJob<'a> {
                 this: v.links.this,
             },
             max_attempts: v.max_attempts,
+            parent_id: v.parent_id,
             priority: v.priority,
             progress: v.progress,
             record_id: None,
@@ -232,6 +237,8 @@ pub struct ListQuery {
     pub kind: Option<String>,
     /// Asset filter.
     pub asset: Option<String>,
+    /// Only the children of this job (a campaign's scenario jobs).
+    pub parent: Option<String>,
     /// Cursor (`next_cursor` of the previous page).
     pub cursor: Option<String>,
     /// Page size 1..=500 (default 50).
@@ -261,6 +268,7 @@ pub async fn list(
         state: st,
         kind: q.kind.clone(),
         asset: q.asset.clone(),
+        parent: q.parent.clone(),
     };
     let rows = state
         .store
@@ -276,7 +284,13 @@ pub async fn list(
     .into_response();
     if let Some(n) = &next {
         let mut link = format!("</v1/jobs?cursor={n}&limit={limit}");
-        for (k, v) in [("state", &q.state), ("kind", &q.kind), ("asset", &q.asset)] {
+        let filters = [
+            ("state", &q.state),
+            ("kind", &q.kind),
+            ("asset", &q.asset),
+            ("parent", &q.parent),
+        ];
+        for (k, v) in filters {
             if let Some(v) = v {
                 link.push_str(&format!(
                     "&{k}={}",
@@ -473,6 +487,7 @@ mod tests {
             started_at: Some(1_700_000_000_500),
             finished_at: None,
             updated_at: 1_700_000_000_500,
+            parent_id: None,
         }
     }
 

@@ -16,8 +16,12 @@ pub enum JobKind {
     Analyze,
     /// Simulation of a scenario, then the diagnostics pipeline on its series.
     Simulate,
-    /// A fault campaign: several scenarios, tabulated (paper tables 3-5).
+    /// A fault campaign: several scenarios, tabulated (paper tables 3-5). Fanned out, it
+    /// joins its `campaign-scenario` children's results (a short job, queued in the short
+    /// lane by its submission); stored by an earlier version, it runs them itself.
     Campaign,
+    /// One scenario of a fanned-out campaign: simulation and pipeline, its row and details.
+    CampaignScenario,
     /// Test only (enabled by `MOTORGEAR_TEST_JOBS=1`): sleeps cooperatively.
     TestSleep,
     /// Test only: panics, to show that a panicking job fails and the worker lives on.
@@ -50,7 +54,7 @@ impl JobKind {
     pub fn lane(self) -> Lane {
         match self {
             JobKind::Analyze | JobKind::TestSleep | JobKind::TestPanic => Lane::Short,
-            JobKind::Simulate | JobKind::Campaign => Lane::Long,
+            JobKind::Simulate | JobKind::Campaign | JobKind::CampaignScenario => Lane::Long,
         }
     }
 
@@ -60,6 +64,7 @@ impl JobKind {
             JobKind::Analyze => "analyze",
             JobKind::Simulate => "simulate",
             JobKind::Campaign => "campaign",
+            JobKind::CampaignScenario => "campaign-scenario",
             JobKind::TestSleep => "test-sleep",
             JobKind::TestPanic => "test-panic",
         }
@@ -71,6 +76,7 @@ impl JobKind {
             "analyze" => JobKind::Analyze,
             "simulate" => JobKind::Simulate,
             "campaign" => JobKind::Campaign,
+            "campaign-scenario" => JobKind::CampaignScenario,
             "test-sleep" => JobKind::TestSleep,
             "test-panic" => JobKind::TestPanic,
             _ => return None,
@@ -118,6 +124,11 @@ fn run_kind(kind: JobKind, input: &str, progress: &dyn Progress) -> Result<JobOu
             let input: campaign::CampaignInput = serde_json::from_str(input)
                 .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
             campaign::run(&input, progress)
+        }
+        JobKind::CampaignScenario => {
+            let input: campaign::ScenarioInput = serde_json::from_str(input)
+                .map_err(|e| JobError::Invalid(format!("invalid job input: {e}")))?;
+            campaign::run_child(&input, progress)
         }
         JobKind::TestSleep => test_kinds::sleep(input, progress).map(JobOutput::Document),
         JobKind::TestPanic => test_kinds::panic(input),

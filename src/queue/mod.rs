@@ -5,6 +5,7 @@
 
 mod compute_pool;
 mod config;
+mod joined_input;
 mod local_input;
 mod outcome;
 mod settle;

@@ -30,6 +30,7 @@ use crate::store::{ClaimLanes, JobRow, Store};
 
 use super::compute_pool::ComputePool;
 use super::config::{WorkerConfig, SETTLE_BACKLOG};
+use super::joined_input::joined_input;
 use super::local_input::local_input;
 use super::outcome::{Attempt, Outcome, StopSignals};
 use super::settle::settler;
@@ -246,7 +247,11 @@ impl Worker {
         }
         let beat = self.heartbeat(&job, sink.clone(), lost.clone(), user_cancel.clone());
         let dir = DataDir::new(&self.cfg.data_dir);
-        let (input, copies) = match local_input(&self.store, &dir, kind, &job.input).await {
+        let local = match joined_input(&self.store, kind, &job).await {
+            Ok(input) => local_input(&self.store, &dir, kind, &input).await,
+            Err(e) => Err(e),
+        };
+        let (input, copies) = match local {
             Ok(l) => (l.input, l.copies),
             Err(e) => {
                 return Attempt {

@@ -101,7 +101,7 @@ impl CampaignSpec {
 }
 
 /// IRatio (%) per indicator.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IRatios {
     /// FM4.
     pub fm4: Option<f64>,
@@ -112,7 +112,7 @@ pub struct IRatios {
 }
 
 /// One row of a table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignRow {
     /// Scenario name.
     pub scenario: String,
@@ -142,7 +142,7 @@ pub struct CampaignRow {
 }
 
 /// A spectral line.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Line {
     /// Frequency (Hz).
     pub frequency_hz: f64,
@@ -153,7 +153,7 @@ pub struct Line {
 }
 
 /// What the motor's signals show.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotorSignature {
     /// Mean rotor speed f_r (Hz).
     pub rotor_speed_hz: f64,
@@ -222,25 +222,38 @@ pub struct ScenarioDetail {
     pub spectra: ScenarioSpectra,
 }
 
-/// The campaign's result: the tables and the details.
+/// The campaign's result: the tables and the details (`D`: each scenario's
+/// [`ScenarioDetail`], or the same as JSON when the service joins its scenario jobs).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CampaignReport {
+pub struct CampaignReport<D = ScenarioDetail> {
     /// Coupled scenarios (tables 3-4 analogues).
     pub coupled: Vec<CampaignRow>,
     /// Decoupled scenarios (table 5 analogue).
     pub decoupled: Vec<CampaignRow>,
     /// Per scenario, in the given order.
-    pub scenarios: Vec<ScenarioDetail>,
-    /// Worker threads used.
+    pub scenarios: Vec<D>,
+    /// Worker threads used (the service: its scenario jobs, each run on one worker's
+    /// thread).
     pub threads: usize,
-    /// Wall time (s).
+    /// Wall time (s; the service: from the submission to the join).
     pub wall_s: f64,
 }
 
-struct Outcome {
-    row: CampaignRow,
-    detail: ScenarioDetail,
-    healthy: bool,
+/// What one scenario gives the campaign: its row before the IRatio, its details, and what
+/// the IRatio needs to know of it. A scenario job's result in the service (`D` is then
+/// read back as JSON by the job that joins them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioOutcome<D = ScenarioDetail> {
+    /// Its place in the campaign's list.
+    pub index: usize,
+    /// Its row, the IRatio not yet set.
+    pub row: CampaignRow,
+    /// Its summary and spectra.
+    pub detail: D,
+    /// Healthy gear and cage: a candidate reference X₀.
+    pub healthy: bool,
+    /// Coupled to the motor (tables 3-4) or not (table 5).
+    pub coupled: bool,
 }
 
 /// Per-scenario progress slots averaged into the caller's progress.
@@ -294,7 +307,7 @@ pub fn run_campaign(
         fractions: Mutex::new(vec![0.0; n]),
     };
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Outcome, SimulateError>>>> =
+    let results: Mutex<Vec<Option<Result<ScenarioOutcome, SimulateError>>>> =
         Mutex::new((0..n).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..threads {
@@ -309,7 +322,7 @@ pub fn run_campaign(
                     index: i,
                     name: scenario.name.clone(),
                 };
-                let out = run_one(scenario, spec.spectrum_max_hz, &slot);
+                let out = run_scenario(i, scenario, spec.spectrum_max_hz, &slot);
                 let failed = out.is_err();
                 results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(out);
                 if failed {
@@ -328,16 +341,7 @@ pub fn run_campaign(
     {
         match r {
             Some(Ok(o)) => outcomes.push(o),
-            Some(Err(SimulateError::Cancelled)) => return Err(SimulateError::Cancelled),
-            Some(Err(SimulateError::Invalid(e))) => {
-                return Err(SimulateError::Invalid(e.in_list("scenarios", i)))
-            }
-            Some(Err(SimulateError::Failed(m))) => {
-                return Err(SimulateError::Failed(format!(
-                    "scenarios[{i}] ({}): {m}",
-                    spec.scenarios[i].name
-                )))
-            }
+            Some(Err(e)) => return Err(in_campaign(i, &spec.scenarios[i].name, e)),
             None => {
                 if progress.cancelled() {
                     return Err(SimulateError::Cancelled);
@@ -348,24 +352,44 @@ pub fn run_campaign(
             }
         }
     }
-    let (mut coupled, mut decoupled) = (Vec::new(), Vec::new());
-    let mut details = Vec::with_capacity(n);
+    progress.report(1.0, "done");
+    Ok(assemble(outcomes, threads, started.elapsed().as_secs_f64()))
+}
+
+/// A scenario's error as the campaign reports it: its place and name in the list.
+pub fn in_campaign(index: usize, name: &str, e: SimulateError) -> SimulateError {
+    match e {
+        SimulateError::Cancelled => SimulateError::Cancelled,
+        SimulateError::Invalid(e) => SimulateError::Invalid(e.in_list("scenarios", index)),
+        SimulateError::Failed(m) => {
+            SimulateError::Failed(format!("scenarios[{index}] ({name}): {m}"))
+        }
+    }
+}
+
+/// The campaign's tables from its scenarios' outcomes (in list order): the rows of each
+/// group (coupled, decoupled) with their IRatio against the group's reference, and the
+/// details in list order. The one assembly of both ways to run a campaign (threads here,
+/// scenario jobs in the service), so both give the same result.
+pub fn assemble<D>(
+    outcomes: Vec<ScenarioOutcome<D>>,
+    threads: usize,
+    wall_s: f64,
+) -> CampaignReport<D> {
+    let mut details = Vec::with_capacity(outcomes.len());
     let mut groups: [Vec<(CampaignRow, bool)>; 2] = [Vec::new(), Vec::new()];
-    for (o, s) in outcomes.into_iter().zip(&spec.scenarios) {
-        groups[usize::from(s.motor.is_none())].push((o.row, o.healthy));
+    for o in outcomes {
+        groups[usize::from(!o.coupled)].push((o.row, o.healthy));
         details.push(o.detail);
     }
-    for (g, out) in groups.into_iter().zip([&mut coupled, &mut decoupled]) {
-        *out = with_iratios(g);
-    }
-    progress.report(1.0, "done");
-    Ok(CampaignReport {
+    let [coupled, decoupled] = groups.map(with_iratios);
+    CampaignReport {
         coupled,
         decoupled,
         scenarios: details,
         threads,
-        wall_s: started.elapsed().as_secs_f64(),
-    })
+        wall_s,
+    }
 }
 
 /// IRatio (eq 14) of every row against the group's first healthy row.
@@ -398,11 +422,15 @@ fn with_iratios(rows: Vec<(CampaignRow, bool)>) -> Vec<CampaignRow> {
         .collect()
 }
 
-fn run_one(
+/// Runs scenario `index` of a campaign: its simulation, the pipeline on the faulty planet's
+/// mesh force, its spectra and (coupled) its motor signature. Its errors are the
+/// scenario's own ([`in_campaign`] places them in the list).
+pub fn run_scenario(
+    index: usize,
     scenario: &Scenario,
     max_hz: f64,
     progress: &dyn Progress,
-) -> Result<Outcome, SimulateError> {
+) -> Result<ScenarioOutcome, SimulateError> {
     let sim = simulate(scenario, &Scaled::new(progress, 0.0, 0.85))?;
     let planet = faulty_planet(scenario);
     let force_col = format!("f_sp{planet}");
@@ -493,7 +521,8 @@ fn run_one(
         paper: crate::paper_values::paper_values(&scenario.name),
     };
     progress.report(1.0, "done");
-    Ok(Outcome {
+    Ok(ScenarioOutcome {
+        index,
         row,
         detail: ScenarioDetail {
             scenario: scenario.name.clone(),
@@ -501,6 +530,7 @@ fn run_one(
             spectra,
         },
         healthy,
+        coupled: scenario.motor.is_some(),
     })
 }
 

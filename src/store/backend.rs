@@ -47,6 +47,37 @@ pub trait Backend: Send + Sync + 'static {
         key: Option<&'a IdempotencyKey>,
     ) -> StoreFuture<'a, SubmitOutcome>;
 
+    /// Submits a parent job with its children, under an optional Idempotency-Key (for the
+    /// parent), in one transaction (a campaign fanned out into its scenarios).
+    ///
+    /// The parent is stored `running` without a lease: no claim takes it and no rescue
+    /// touches it while it waits ([`JobRow::waits_for_children`]). The children are queued
+    /// jobs naming it (`parent_id`). From then on every change of a child's state moves the
+    /// parent in the same transaction:
+    /// - its progress is the mean of the children's (a succeeded child counts 1), its
+    ///   message the latest child's;
+    /// - when the last child succeeds, the parent is queued, to be claimed like any job
+    ///   and join its children's results ([`Backend::children_results`]);
+    /// - when a child fails for good or ends cancelled, the parent ends the same way (a
+    ///   failure with the child's error and `job_id`), and its other children are
+    ///   cancelled (queued ones at once, running ones by request).
+    ///
+    /// Cancelling the waiting parent ([`Backend::request_cancel`]) cancels it at once, and
+    /// its children as above. A parent and its children are deleted together.
+    fn submit_family<'a>(
+        &'a self,
+        parent: &'a NewJob,
+        children: &'a [NewJob],
+        key: Option<&'a IdempotencyKey>,
+    ) -> StoreFuture<'a, SubmitOutcome>;
+
+    /// The inputs and results (JSON text; None for a child without a result) of the
+    /// children of `parent`, oldest first, read from one snapshot.
+    fn children_results<'a>(
+        &'a self,
+        parent: &'a str,
+    ) -> StoreFuture<'a, Vec<(String, Option<String>)>>;
+
     /// Claims the next due job of the allowed lanes (highest priority, then earliest due,
     /// then oldest) under a lease of `lease_ms` for `owner`, counting an attempt; no two
     /// claims get the same job.

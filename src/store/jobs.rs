@@ -134,6 +134,16 @@ pub struct JobRow {
     pub finished_at: Option<i64>,
     /// Last change (ms).
     pub updated_at: i64,
+    /// The job this one is a part of (a campaign's scenario job names its campaign).
+    pub parent_id: Option<String>,
+}
+
+impl JobRow {
+    /// Whether this is a parent waiting for its children: `running` without a lease (a
+    /// fan-out campaign's job while its scenario jobs run; see [`super::Backend::submit_family`]).
+    pub fn waits_for_children(&self) -> bool {
+        self.state == JobState::Running && self.lease_owner.is_none()
+    }
 }
 
 /// Filters of a job listing.
@@ -145,6 +155,8 @@ pub struct JobFilter {
     pub kind: Option<String>,
     /// Only this asset.
     pub asset: Option<String>,
+    /// Only the children of this job.
+    pub parent: Option<String>,
 }
 
 /// What a cancel request did.

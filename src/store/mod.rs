@@ -2,6 +2,8 @@
 //!
 //! - [`Backend`] (`backend.rs`) is every operation the rest of the program uses, as one
 //!   object-safe trait with boxed futures; a database backend implements it.
+//! - `family.rs` decides what a child job's change of state does to its parent (a
+//!   fanned-out campaign), for every backend.
 //! - [`Store`] (`handle.rs`) is a cheap `Clone` handle over `Arc<dyn Backend>` that
 //!   dereferences to the trait. Callers keep writing `store.claim(..).await`, and each
 //!   operation's signature and documentation are written once, in the trait, instead of a
@@ -24,6 +26,7 @@ mod clock;
 mod database_url;
 mod durability;
 mod error;
+mod family;
 pub mod files;
 mod handle;
 pub mod jobs;

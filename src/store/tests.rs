@@ -65,6 +65,8 @@ macro_rules! on_both_backends {
     };
 }
 
+mod family;
+
 on_both_backends!(
     submission_writes_job_record_asset_and_key_in_one_statement_run,
     completion_is_fenced_and_skips_the_channels_of_a_deleted_record,
@@ -767,6 +769,7 @@ async fn cancelling_a_queued_job_ends_it_and_listings_filter_and_page(store: Sto
         state: Some(JobState::Queued),
         asset: Some("rig".into()),
         kind: Some("analyze".into()),
+        parent: None,
     };
     assert_eq!(
         ids(store.list_jobs(&queued_rig, None, 10).await.unwrap()),

@@ -8,7 +8,9 @@ use sqlx::postgres::PgPool;
 use tokio::sync::Notify;
 use tokio::task::AbortHandle;
 
-use super::{claim, completion, connect, files, jobs, listener, placement, records, submission};
+use super::{
+    claim, completion, connect, family, files, jobs, listener, placement, records, submission,
+};
 use crate::store::backend::{Backend, StoreFuture};
 use crate::store::durability::Durability;
 use crate::store::error::StoreError;
@@ -69,6 +71,22 @@ impl Backend for PgBackend {
         key: Option<&'a IdempotencyKey>,
     ) -> StoreFuture<'a, SubmitOutcome> {
         Box::pin(submission::submit(&self.pool, job, record, key))
+    }
+
+    fn submit_family<'a>(
+        &'a self,
+        parent: &'a NewJob,
+        children: &'a [NewJob],
+        key: Option<&'a IdempotencyKey>,
+    ) -> StoreFuture<'a, SubmitOutcome> {
+        Box::pin(family::submit_family(&self.pool, parent, children, key))
+    }
+
+    fn children_results<'a>(
+        &'a self,
+        parent: &'a str,
+    ) -> StoreFuture<'a, Vec<(String, Option<String>)>> {
+        Box::pin(family::children_results(&self.pool, parent))
     }
 
     fn claim<'a>(

@@ -1,4 +1,5 @@
-//! The completion of a job with its result and its record's channels, in one transaction.
+//! The completion of a job with its result and its record's channels, in one transaction;
+//! a child's parent follows in it ([`super::family`]).
 //!
 //! The first statement locks the job row (the fence's `UPDATE`), as the deletion of a
 //! record does before it touches the record (`records::delete_record`): a completion and a
@@ -10,6 +11,7 @@
 
 use sqlx::postgres::PgPool;
 
+use super::family;
 use super::fence;
 use crate::store::clock::now_ms;
 use crate::store::error::StoreError;
@@ -54,6 +56,7 @@ pub(super) async fn complete(
         .execute(&mut *tx)
         .await?;
     if cancelled.rows_affected() == 1 {
+        family::after_child(&mut tx, id, now).await?;
         tx.commit().await?;
         return Ok(Completion::Cancelled);
     }
@@ -85,6 +88,7 @@ pub(super) async fn complete(
             .execute(&mut *tx)
             .await?;
     }
+    family::after_child(&mut tx, id, now).await?;
     tx.commit().await?;
     Ok(Completion::Stored)
 }

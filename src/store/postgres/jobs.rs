@@ -5,6 +5,7 @@
 use sqlx::postgres::PgPool;
 use sqlx::Row;
 
+use super::family;
 use super::fence;
 use super::job_row::{job_by_id, job_from_row};
 use crate::store::clock::now_ms;
@@ -31,11 +32,12 @@ pub(super) async fn job_state(pool: &PgPool, id: &str) -> Result<Option<JobState
     Ok(s.and_then(|s| JobState::parse(&s)))
 }
 
-/// [`list_jobs`]: $1 state, $2 kind, $3 asset (each NULL for any), $4 cursor, $5 limit.
+/// [`list_jobs`]: $1 state, $2 kind, $3 asset, $6 parent (each NULL for any), $4 cursor,
+/// $5 limit.
 const LIST_JOBS: &str = concat!(
     "SELECT ",
     job_columns!(),
-    " FROM jobs WHERE ($1::text IS NULL OR state = $1) AND ($2::text IS NULL OR kind = $2) AND ($3::text IS NULL OR asset = $3) AND ($4::text IS NULL OR id < $4) ORDER BY id DESC LIMIT $5"
+    " FROM jobs WHERE ($1::text IS NULL OR state = $1) AND ($2::text IS NULL OR kind = $2) AND ($3::text IS NULL OR asset = $3) AND ($4::text IS NULL OR id < $4) AND ($6::text IS NULL OR parent_id = $6) ORDER BY id DESC LIMIT $5"
 );
 
 /// Lists jobs newest first, after the cursor (an id), at most `limit`.
@@ -51,6 +53,7 @@ pub(super) async fn list_jobs(
         .bind(&filter.asset)
         .bind(before)
         .bind(limit(n))
+        .bind(&filter.parent)
         .fetch_all(pool)
         .await?;
     Ok(rows.iter().map(job_from_row).collect::<Result<_, _>>()?)
@@ -98,7 +101,7 @@ pub(super) async fn queue_depth(
 const HEARTBEAT: &str = concat!(
     "UPDATE jobs SET lease_until = $4, progress = COALESCE($5, progress), progress_message = COALESCE($6, progress_message), updated_at = $7 WHERE ",
     lease_fence!(),
-    " RETURNING cancel_requested"
+    " RETURNING cancel_requested, parent_id"
 );
 
 /// Extends the lease and records progress, fenced by owner and attempt; reports whether
@@ -119,12 +122,20 @@ pub(super) async fn heartbeat(
         .bind(now)
         .fetch_optional(pool)
         .await?;
-    Ok(match row {
-        Some(r) => Heartbeat::Alive {
-            cancel: r.try_get("cancel_requested")?,
-        },
-        None => Heartbeat::Lost,
-    })
+    let Some(r) = row else {
+        return Ok(Heartbeat::Lost);
+    };
+    let mut cancel: bool = r.try_get("cancel_requested")?;
+    // A child's progress moves its parent's (advisory: a statement of its own), and a child
+    // whose parent ended stops ([`family`]'s locks may have skipped it).
+    if let Some(parent) = r.try_get::<Option<String>, _>("parent_id")? {
+        if let Some((_, message)) = progress {
+            let mut conn = pool.acquire().await?;
+            family::progress(&mut conn, &parent, Some(message), now).await?;
+        }
+        cancel = cancel || family::parent_ended(pool, &parent).await?;
+    }
+    Ok(Heartbeat::Alive { cancel })
 }
 
 /// [`fail`] with a retry: after the fence, $4 the error, $5 now, $6 the earliest next
@@ -161,7 +172,13 @@ pub(super) async fn fail(
         FailAction::Retry { run_at } => q.bind(run_at),
         FailAction::Fail => q,
     };
-    Ok(q.execute(pool).await?.rows_affected() == 1)
+    let mut tx = pool.begin().await?;
+    if q.execute(&mut *tx).await?.rows_affected() != 1 {
+        return Ok(false);
+    }
+    family::after_child(&mut tx, id, now_ms()).await?;
+    tx.commit().await?;
+    Ok(true)
 }
 
 /// [`mark_cancelled`]: after the fence, $4 now.
@@ -177,8 +194,15 @@ pub(super) async fn mark_cancelled(
     owner: &str,
     attempt: i64,
 ) -> Result<bool, StoreError> {
-    let q = fence::bind(sqlx::query(MARK_CANCELLED), id, owner, attempt).bind(now_ms());
-    Ok(q.execute(pool).await?.rows_affected() == 1)
+    let now = now_ms();
+    let q = fence::bind(sqlx::query(MARK_CANCELLED), id, owner, attempt).bind(now);
+    let mut tx = pool.begin().await?;
+    if q.execute(&mut *tx).await?.rows_affected() != 1 {
+        return Ok(false);
+    }
+    family::after_child(&mut tx, id, now).await?;
+    tx.commit().await?;
+    Ok(true)
 }
 
 /// [`release`]: after the fence (which reads the attempt before it is given back), $4 now.
@@ -200,17 +224,17 @@ pub(super) async fn release(
 }
 
 /// [`requeue_expired`], first: expired jobs whose cancel was requested end cancelled.
-const EXPIRED_CANCEL: &str = "UPDATE jobs SET state = 'cancelled', finished_at = $1, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled (its worker stopped before it could stop the job)', updated_at = $1 WHERE state = 'running' AND lease_until < $1 AND cancel_requested";
+const EXPIRED_CANCEL: &str = "UPDATE jobs SET state = 'cancelled', finished_at = $1, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled (its worker stopped before it could stop the job)', updated_at = $1 WHERE state = 'running' AND lease_until < $1 AND cancel_requested RETURNING id, parent_id";
 
 /// [`requeue_expired`], second: expired jobs out of attempts fail, with $2 the error.
-const EXPIRED_FAIL: &str = "UPDATE jobs SET state = 'failed', finished_at = $1, lease_owner = NULL, lease_until = NULL, updated_at = $1, error = $2 WHERE state = 'running' AND lease_until < $1 AND attempts >= max_attempts";
+const EXPIRED_FAIL: &str = "UPDATE jobs SET state = 'failed', finished_at = $1, lease_owner = NULL, lease_until = NULL, updated_at = $1, error = $2 WHERE state = 'running' AND lease_until < $1 AND attempts >= max_attempts RETURNING id, parent_id";
 
 /// The error of a job whose lease expired on its last attempt: the text SQLite's
 /// `json_object` writes for it, so both backends store the same bytes.
 const LEASE_EXPIRED_ERROR: &str = r#"{"title":"lease expired","detail":"the worker stopped heartbeating on the last allowed attempt (crash or kill)","kind":"lease"}"#;
 
 /// [`requeue_expired`], last: the other expired jobs go back to the queue.
-const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_until = NULL, progress_message = 'requeued after an expired lease', updated_at = $1 WHERE state = 'running' AND lease_until < $1";
+const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_until = NULL, progress_message = 'requeued after an expired lease', updated_at = $1 WHERE state = 'running' AND lease_until < $1 RETURNING id, parent_id";
 
 /// Re-queues running jobs whose lease expired (their worker died), in one transaction;
 /// jobs out of attempts fail, and jobs whose cancel was requested are cancelled. Returns
@@ -218,7 +242,7 @@ const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = N
 pub(super) async fn requeue_expired(pool: &PgPool) -> Result<u64, StoreError> {
     let now = now_ms();
     let mut tx = pool.begin().await?;
-    let mut rescued = 0;
+    let mut rescued = Vec::new();
     let steps = [
         (EXPIRED_CANCEL, None),
         (EXPIRED_FAIL, Some(LEASE_EXPIRED_ERROR)),
@@ -230,14 +254,24 @@ pub(super) async fn requeue_expired(pool: &PgPool) -> Result<u64, StoreError> {
             Some(e) => q.bind(e),
             None => q,
         };
-        rescued += q.execute(&mut *tx).await?.rows_affected();
+        for r in q.fetch_all(&mut *tx).await? {
+            let parent: Option<String> = r.try_get("parent_id")?;
+            rescued.push((r.try_get::<String, _>("id")?, parent.is_some()));
+        }
+    }
+    for (id, _) in rescued.iter().filter(|(_, child)| *child) {
+        family::after_child(&mut tx, id, now).await?;
     }
     tx.commit().await?;
-    Ok(rescued)
+    Ok(rescued.len() as u64)
 }
 
-/// [`request_cancel`]: the job's state, its row locked until the end of the transaction.
-const LOCK_JOB_STATE: &str = "SELECT state FROM jobs WHERE id = $1 FOR UPDATE";
+/// [`request_cancel`]: the job, its row locked until the end of the transaction.
+const LOCK_JOB: &str = concat!(
+    "SELECT ",
+    job_columns!(),
+    " FROM jobs WHERE id = $1 FOR UPDATE"
+);
 
 /// [`request_cancel`] of a queued job: $1 now, $2 the job.
 const CANCEL_QUEUED: &str = "UPDATE jobs SET state = 'cancelled', cancel_requested = TRUE, finished_at = $1, updated_at = $1 WHERE id = $2";
@@ -246,29 +280,40 @@ const CANCEL_QUEUED: &str = "UPDATE jobs SET state = 'cancelled', cancel_request
 const CANCEL_RUNNING: &str =
     "UPDATE jobs SET cancel_requested = TRUE, updated_at = $1 WHERE id = $2";
 
-/// Cancels a queued job at once, or asks a running one to stop.
+/// Cancels a queued job (or a parent waiting for its children, with its children) at once,
+/// or asks a running one to stop. A child cancelled at once ends its parent.
 pub(super) async fn request_cancel(pool: &PgPool, id: &str) -> Result<CancelOutcome, StoreError> {
     let now = now_ms();
     let mut tx = pool.begin().await?;
-    let state: Option<String> = sqlx::query_scalar(LOCK_JOB_STATE)
+    let row = sqlx::query(LOCK_JOB)
         .bind(id)
         .fetch_optional(&mut *tx)
         .await?;
-    let Some(state) = state.and_then(|s| JobState::parse(&s)) else {
+    let Some(job) = row.map(|r| job_from_row(&r)).transpose()? else {
         return Ok(CancelOutcome::NotFound);
     };
-    let update = match state {
-        JobState::Queued => Some(CANCEL_QUEUED),
-        JobState::Running => Some(CANCEL_RUNNING),
-        _ => None,
+    let state = if job.waits_for_children() {
+        let message = "cancelled; its child jobs with it";
+        family::end(&mut tx, id, JobState::Cancelled, None, message, now).await?;
+        JobState::Queued
+    } else {
+        let update = match job.state {
+            JobState::Queued => Some(CANCEL_QUEUED),
+            JobState::Running => Some(CANCEL_RUNNING),
+            _ => None,
+        };
+        if let Some(sql) = update {
+            sqlx::query(sql)
+                .bind(now)
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
+        }
+        if job.state == JobState::Queued {
+            family::after_child(&mut tx, id, now).await?;
+        }
+        job.state
     };
-    if let Some(sql) = update {
-        sqlx::query(sql)
-            .bind(now)
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
-    }
     let job = job_by_id(&mut *tx, id)
         .await?
         .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;

@@ -28,7 +28,7 @@
 /// The job columns, as a literal for `concat!`.
 macro_rules! job_columns {
     () => {
-        "id, kind, lane, state, priority, asset, input, attempts, max_attempts, run_at, lease_owner, lease_until, cancel_requested, progress, progress_message, error, created_at, started_at, finished_at, updated_at"
+        "id, kind, lane, state, priority, asset, input, attempts, max_attempts, run_at, lease_owner, lease_until, cancel_requested, progress, progress_message, error, created_at, started_at, finished_at, updated_at, parent_id"
     };
 }
 
@@ -47,6 +47,7 @@ mod backend;
 mod claim;
 mod completion;
 mod connect;
+mod family;
 mod fence;
 mod files;
 mod job_row;

@@ -106,7 +106,10 @@ pub(super) async fn submit(
 
 /// What a key already stored answers: a replay of its job (same fingerprint) or a
 /// conflict; None when the key is new.
-async fn seen(pool: &PgPool, k: &IdempotencyKey) -> Result<Option<SubmitOutcome>, StoreError> {
+pub(super) async fn seen(
+    pool: &PgPool,
+    k: &IdempotencyKey,
+) -> Result<Option<SubmitOutcome>, StoreError> {
     let Some(seen) = sqlx::query(SEEN_KEY)
         .bind(&k.key)
         .bind(&k.route)

@@ -7,7 +7,7 @@ use futures_util::future::BoxFuture;
 
 use super::batch::Batcher;
 use super::pools::Pools;
-use super::{files, jobs, placement, records};
+use super::{family, files, jobs, placement, records};
 use crate::store::backend::{Backend, StoreFuture};
 use crate::store::durability::Durability;
 use crate::store::error::StoreError;
@@ -64,6 +64,22 @@ impl Backend for SqliteBackend {
         key: Option<&'a IdempotencyKey>,
     ) -> StoreFuture<'a, SubmitOutcome> {
         Box::pin(self.batcher.submit(job, record, key))
+    }
+
+    fn submit_family<'a>(
+        &'a self,
+        parent: &'a NewJob,
+        children: &'a [NewJob],
+        key: Option<&'a IdempotencyKey>,
+    ) -> StoreFuture<'a, SubmitOutcome> {
+        Box::pin(family::submit_family(&self.db, parent, children, key))
+    }
+
+    fn children_results<'a>(
+        &'a self,
+        parent: &'a str,
+    ) -> StoreFuture<'a, Vec<(String, Option<String>)>> {
+        Box::pin(family::children_results(&self.db, parent))
     }
 
     fn claim<'a>(

@@ -1,8 +1,10 @@
 //! The completion of a job with its result and its record's channels, inside a
-//! group-committed write transaction ([`super::batch`]).
+//! group-committed write transaction ([`super::batch`]); a child's parent follows in the
+//! same transaction ([`super::family`]).
 
 use sqlx::SqliteConnection;
 
+use super::family;
 use super::fence;
 use crate::store::clock::now_ms;
 use crate::store::error::StoreError;
@@ -68,10 +70,14 @@ pub(super) async fn complete_in(
             .bind(&c.record_id);
     }
     let done = q.execute(&mut *conn).await?;
-    Ok(match done.rows_affected() {
+    let completion = match done.rows_affected() {
         0 => Completion::LeaseLost,
         1 => Completion::Cancelled,
         // The update and the result row, plus the channels written.
         _ => Completion::Stored,
-    })
+    };
+    if completion != Completion::LeaseLost {
+        family::after_child(conn, id, now).await?;
+    }
+    Ok(completion)
 }

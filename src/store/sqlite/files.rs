@@ -106,10 +106,10 @@ pub(super) async fn purgeable_uploads(
 }
 
 /// [`delete_finished_jobs`]: ?1 the time, ?2 the limit.
-const DELETE_FINISHED_JOBS: &str = "DELETE FROM jobs WHERE id IN (SELECT j.id FROM jobs j WHERE j.finished_at IS NOT NULL AND j.finished_at < ?1 AND NOT EXISTS (SELECT 1 FROM records r WHERE r.job_id = j.id) LIMIT ?2)";
+const DELETE_FINISHED_JOBS: &str = "DELETE FROM jobs WHERE id IN (SELECT j.id FROM jobs j WHERE j.parent_id IS NULL AND j.finished_at IS NOT NULL AND j.finished_at < ?1 AND NOT EXISTS (SELECT 1 FROM records r WHERE r.job_id = j.id) LIMIT ?2)";
 
-/// Deletes jobs that finished before `before_ms` and have no record (their results and
-/// Idempotency-Keys go with them), at most `limit`; returns how many.
+/// Deletes jobs that finished before `before_ms` and have no record (their results,
+/// Idempotency-Keys and child jobs go with them; a child goes only with its parent), at most `limit`; returns how many.
 pub(super) async fn delete_finished_jobs(
     db: &Pools,
     before_ms: i64,

@@ -46,5 +46,6 @@ pub(super) fn job_from_row(r: &SqliteRow) -> Result<JobRow, sqlx::Error> {
         started_at: r.try_get("started_at")?,
         finished_at: r.try_get("finished_at")?,
         updated_at: r.try_get("updated_at")?,
+        parent_id: r.try_get("parent_id")?,
     })
 }

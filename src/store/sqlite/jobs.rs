@@ -4,6 +4,7 @@
 
 use sqlx::Row;
 
+use super::family;
 use super::fence;
 use super::job_row::{job_by_id, job_from_row};
 use super::pools::Pools;
@@ -18,7 +19,7 @@ pub(super) async fn get_job(db: &Pools, id: &str) -> Result<Option<JobRow>, Stor
     job_by_id(&mut *db.read().await?, id).await
 }
 
-/// The state of a job by id ([`job_state`], and [`request_cancel`] inside its transaction).
+/// The state of a job by id.
 const JOB_STATE: &str = "SELECT state FROM jobs WHERE id = ?1";
 
 /// The state of a job, if it exists.
@@ -30,11 +31,12 @@ pub(super) async fn job_state(db: &Pools, id: &str) -> Result<Option<JobState>, 
     Ok(s.and_then(|s| JobState::parse(&s)))
 }
 
-/// [`list_jobs`]: ?1 state, ?2 kind, ?3 asset (each NULL for any), ?4 cursor, ?5 limit.
+/// [`list_jobs`]: ?1 state, ?2 kind, ?3 asset, ?6 parent (each NULL for any), ?4 cursor,
+/// ?5 limit.
 const LIST_JOBS: &str = concat!(
     "SELECT ",
     job_columns!(),
-    " FROM jobs WHERE (?1 IS NULL OR state = ?1) AND (?2 IS NULL OR kind = ?2) AND (?3 IS NULL OR asset = ?3) AND (?4 IS NULL OR id < ?4) ORDER BY id DESC LIMIT ?5"
+    " FROM jobs WHERE (?1 IS NULL OR state = ?1) AND (?2 IS NULL OR kind = ?2) AND (?3 IS NULL OR asset = ?3) AND (?4 IS NULL OR id < ?4) AND (?6 IS NULL OR parent_id = ?6) ORDER BY id DESC LIMIT ?5"
 );
 
 /// Lists jobs newest first, after the cursor (an id), at most `limit`.
@@ -50,6 +52,7 @@ pub(super) async fn list_jobs(
         .bind(&filter.asset)
         .bind(before)
         .bind(limit)
+        .bind(&filter.parent)
         .fetch_all(&mut *db.read().await?)
         .await?;
     Ok(rows.iter().map(job_from_row).collect::<Result<_, _>>()?)
@@ -100,7 +103,7 @@ pub(super) async fn queue_depth(
 const HEARTBEAT: &str = concat!(
     "UPDATE jobs SET lease_until = ?, progress = COALESCE(?, progress), progress_message = COALESCE(?, progress_message), updated_at = ? WHERE ",
     lease_fence!(),
-    " RETURNING cancel_requested"
+    " RETURNING cancel_requested, parent_id"
 );
 
 /// Extends the lease and records progress, fenced by owner and attempt; reports whether
@@ -122,11 +125,18 @@ pub(super) async fn heartbeat(
     let row = fence::bind(q, id, owner, attempt)
         .fetch_optional(db.writer())
         .await?;
-    Ok(match row {
-        Some(r) => Heartbeat::Alive {
-            cancel: r.try_get::<i64, _>("cancel_requested")? != 0,
-        },
-        None => Heartbeat::Lost,
+    let Some(r) = row else {
+        return Ok(Heartbeat::Lost);
+    };
+    // A child's progress moves its parent's (advisory: a write of its own).
+    if let (Some(parent), Some((_, message))) =
+        (r.try_get::<Option<String>, _>("parent_id")?, progress)
+    {
+        let mut conn = db.writer().acquire().await?;
+        family::progress(&mut conn, &parent, Some(message), now).await?;
+    }
+    Ok(Heartbeat::Alive {
+        cancel: r.try_get::<i64, _>("cancel_requested")? != 0,
     })
 }
 
@@ -159,10 +169,14 @@ pub(super) async fn fail(
         FailAction::Fail => sqlx::query(FAIL),
     };
     let q = q.bind(error.to_string()).bind(now).bind(now);
-    let done = fence::bind(q, id, owner, attempt)
-        .execute(db.writer())
-        .await?;
-    Ok(done.rows_affected() == 1)
+    let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
+    let done = fence::bind(q, id, owner, attempt).execute(&mut *tx).await?;
+    if done.rows_affected() != 1 {
+        return Ok(false);
+    }
+    family::after_child(&mut tx, id, now).await?;
+    tx.commit().await?;
+    Ok(true)
 }
 
 /// [`mark_cancelled`]: now (finished), now (updated), then the fence.
@@ -180,10 +194,14 @@ pub(super) async fn mark_cancelled(
 ) -> Result<bool, StoreError> {
     let now = now_ms();
     let q = sqlx::query(MARK_CANCELLED).bind(now).bind(now);
-    let done = fence::bind(q, id, owner, attempt)
-        .execute(db.writer())
-        .await?;
-    Ok(done.rows_affected() == 1)
+    let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
+    let done = fence::bind(q, id, owner, attempt).execute(&mut *tx).await?;
+    if done.rows_affected() != 1 {
+        return Ok(false);
+    }
+    family::after_child(&mut tx, id, now).await?;
+    tx.commit().await?;
+    Ok(true)
 }
 
 /// [`release`]: now, then the fence (which reads the attempt before it is given back).
@@ -208,13 +226,13 @@ pub(super) async fn release(
 }
 
 /// [`requeue_expired`], first: expired jobs whose cancel was requested end cancelled.
-const EXPIRED_CANCEL: &str = "UPDATE jobs SET state = 'cancelled', finished_at = ?1, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled (its worker stopped before it could stop the job)', updated_at = ?1 WHERE state = 'running' AND lease_until < ?1 AND cancel_requested = 1";
+const EXPIRED_CANCEL: &str = "UPDATE jobs SET state = 'cancelled', finished_at = ?1, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled (its worker stopped before it could stop the job)', updated_at = ?1 WHERE state = 'running' AND lease_until < ?1 AND cancel_requested = 1 RETURNING id, parent_id";
 
 /// [`requeue_expired`], second: expired jobs out of attempts fail.
-const EXPIRED_FAIL: &str = "UPDATE jobs SET state = 'failed', finished_at = ?1, lease_owner = NULL, lease_until = NULL, updated_at = ?1, error = json_object('title', 'lease expired', 'detail', 'the worker stopped heartbeating on the last allowed attempt (crash or kill)', 'kind', 'lease') WHERE state = 'running' AND lease_until < ?1 AND attempts >= max_attempts";
+const EXPIRED_FAIL: &str = "UPDATE jobs SET state = 'failed', finished_at = ?1, lease_owner = NULL, lease_until = NULL, updated_at = ?1, error = json_object('title', 'lease expired', 'detail', 'the worker stopped heartbeating on the last allowed attempt (crash or kill)', 'kind', 'lease') WHERE state = 'running' AND lease_until < ?1 AND attempts >= max_attempts RETURNING id, parent_id";
 
 /// [`requeue_expired`], last: the other expired jobs go back to the queue.
-const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_until = NULL, progress_message = 'requeued after an expired lease', updated_at = ?1 WHERE state = 'running' AND lease_until < ?1";
+const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_until = NULL, progress_message = 'requeued after an expired lease', updated_at = ?1 WHERE state = 'running' AND lease_until < ?1 RETURNING id, parent_id";
 
 /// Re-queues running jobs whose lease expired (their worker died); jobs out of attempts
 /// fail, and jobs whose cancel was requested are cancelled. Returns how many jobs were
@@ -222,13 +240,18 @@ const EXPIRED_REQUEUE: &str = "UPDATE jobs SET state = 'queued', lease_owner = N
 pub(super) async fn requeue_expired(db: &Pools) -> Result<u64, StoreError> {
     let now = now_ms();
     let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
-    let mut rescued = 0;
+    let mut rescued = Vec::new();
     for sql in [EXPIRED_CANCEL, EXPIRED_FAIL, EXPIRED_REQUEUE] {
-        let done = sqlx::query(sql).bind(now).execute(&mut *tx).await?;
-        rescued += done.rows_affected();
+        for r in sqlx::query(sql).bind(now).fetch_all(&mut *tx).await? {
+            let parent: Option<String> = r.try_get("parent_id")?;
+            rescued.push((r.try_get::<String, _>("id")?, parent.is_some()));
+        }
+    }
+    for (id, _) in rescued.iter().filter(|(_, child)| *child) {
+        family::after_child(&mut tx, id, now).await?;
     }
     tx.commit().await?;
-    Ok(rescued)
+    Ok(rescued.len() as u64)
 }
 
 /// [`request_cancel`] of a queued job: ?1 now, ?2 the job.
@@ -237,29 +260,36 @@ const CANCEL_QUEUED: &str = "UPDATE jobs SET state = 'cancelled', cancel_request
 /// [`request_cancel`] of a running job: ?1 now, ?2 the job.
 const CANCEL_RUNNING: &str = "UPDATE jobs SET cancel_requested = 1, updated_at = ?1 WHERE id = ?2";
 
-/// Cancels a queued job at once, or asks a running one to stop.
+/// Cancels a queued job (or a parent waiting for its children, with its children) at once,
+/// or asks a running one to stop. A child cancelled at once ends its parent.
 pub(super) async fn request_cancel(db: &Pools, id: &str) -> Result<CancelOutcome, StoreError> {
     let now = now_ms();
     let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
-    let state: Option<String> = sqlx::query_scalar(JOB_STATE)
-        .bind(id)
-        .fetch_optional(&mut *tx)
-        .await?;
-    let Some(state) = state.and_then(|s| JobState::parse(&s)) else {
+    let Some(job) = job_by_id(&mut *tx, id).await? else {
         return Ok(CancelOutcome::NotFound);
     };
-    let update = match state {
-        JobState::Queued => Some(CANCEL_QUEUED),
-        JobState::Running => Some(CANCEL_RUNNING),
-        _ => None,
+    let state = if job.waits_for_children() {
+        let message = "cancelled; its child jobs with it";
+        family::end(&mut tx, id, JobState::Cancelled, None, message, now).await?;
+        JobState::Queued
+    } else {
+        let update = match job.state {
+            JobState::Queued => Some(CANCEL_QUEUED),
+            JobState::Running => Some(CANCEL_RUNNING),
+            _ => None,
+        };
+        if let Some(sql) = update {
+            sqlx::query(sql)
+                .bind(now)
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
+        }
+        if job.state == JobState::Queued {
+            family::after_child(&mut tx, id, now).await?;
+        }
+        job.state
     };
-    if let Some(sql) = update {
-        sqlx::query(sql)
-            .bind(now)
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
-    }
     tx.commit().await?;
     // Through the writer: it sees its own latest commit.
     let job = job_by_id(db.writer(), id)

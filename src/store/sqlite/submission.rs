@@ -37,21 +37,8 @@ pub(super) async fn submit_in(
 ) -> Result<SubmitOutcome, StoreError> {
     let now = now_ms();
     if let Some(k) = key {
-        let seen = sqlx::query(SEEN_KEY)
-            .bind(&k.key)
-            .bind(&k.route)
-            .fetch_optional(&mut *conn)
-            .await?;
-        if let Some(seen) = seen {
-            let fingerprint: String = seen.try_get("fingerprint")?;
-            let job_id: String = seen.try_get("job_id")?;
-            if fingerprint != k.fingerprint {
-                return Ok(SubmitOutcome::KeyConflict);
-            }
-            let job = job_by_id(&mut *conn, &job_id)
-                .await?
-                .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
-            return Ok(SubmitOutcome::Replayed(job));
+        if let Some(seen) = seen_key(&mut *conn, k).await? {
+            return Ok(seen);
         }
     }
     let record_id = record.map(|r| r.id.as_str());
@@ -96,4 +83,29 @@ pub(super) async fn submit_in(
         .await?
         .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
     Ok(SubmitOutcome::Created(job_from_row(&row)?))
+}
+
+/// What a key already stored answers: a replay of its job (same fingerprint) or a
+/// conflict; None when the key is new.
+pub(super) async fn seen_key(
+    conn: &mut SqliteConnection,
+    k: &IdempotencyKey,
+) -> Result<Option<SubmitOutcome>, StoreError> {
+    let Some(seen) = sqlx::query(SEEN_KEY)
+        .bind(&k.key)
+        .bind(&k.route)
+        .fetch_optional(&mut *conn)
+        .await?
+    else {
+        return Ok(None);
+    };
+    let fingerprint: String = seen.try_get("fingerprint")?;
+    if fingerprint != k.fingerprint {
+        return Ok(Some(SubmitOutcome::KeyConflict));
+    }
+    let job_id: String = seen.try_get("job_id")?;
+    let job = job_by_id(&mut *conn, &job_id)
+        .await?
+        .ok_or(StoreError::Db(sqlx::Error::RowNotFound))?;
+    Ok(Some(SubmitOutcome::Replayed(job)))
 }
