@@ -1,8 +1,9 @@
 //! Several processes on one PostgreSQL database: one API process and two worker processes,
 //! each with a data directory of its own (nothing on one's disk that another needs), as
 //! `docker/compose.yaml`'s postgres profile runs them. Every job ends exactly once with
-//! exactly one result, also when a worker is killed with -9 mid-job or the database cuts
-//! every connection, and nothing uploaded is lost.
+//! exactly one result, also when a worker is killed with -9 mid-job, the database cuts
+//! every connection or goes away for longer than a lease, and nothing uploaded is lost; a
+//! campaign's scenario jobs run on both workers.
 
 mod common;
 
@@ -257,4 +258,67 @@ async fn a_campaign_spreads_its_scenario_jobs_over_the_worker_processes() {
         &format!("SELECT count(*) FROM jobs j JOIN job_results r ON r.job_id = j.id WHERE j.parent_id = '{id}' AND j.state = 'succeeded'"),
     );
     assert_eq!(once, 4, "one result per scenario job");
+}
+
+/// Polls `url` until it answers `status` (the database's going away or coming back is seen
+/// within a few pool timeouts).
+async fn wait_status(c: &reqwest::Client, url: &str, status: u16) {
+    let started = std::time::Instant::now();
+    loop {
+        let got = c.get(url).send().await.unwrap().status().as_u16();
+        if got == status {
+            return;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "{url} still answers {got}, not {status}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+/// The database away while jobs run, as a restart looks to its clients (every connection
+/// cut, new ones refused) without restarting the server the other tests share: the test
+/// database refuses connections (`ALLOW_CONNECTIONS false`) for longer than a lease.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_database_away_turns_readyz_503_and_every_job_still_ends_once() {
+    let db = Database::create();
+    let f = start(&db);
+    let c = client();
+    let mut ids = Vec::new();
+    for k in 0..4 {
+        let input = json!({"kind": "test-sleep", "input": {"seconds": 0.8, "k": k}});
+        ids.push(test_job(&c, &f.api, input).await);
+    }
+    wait_job(&c, &f.api, &ids[0], &["running", "succeeded"]).await;
+    psql(&format!(
+        "ALTER DATABASE {0} ALLOW_CONNECTIONS false; SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE datname = '{0}'",
+        db.name
+    ));
+    for s in [&f.api, &f.workers[0], &f.workers[1]] {
+        wait_status(&c, &s.url("/readyz"), 503).await;
+    }
+    // The API says why, and when to come back.
+    let r = c
+        .get(f.api.url(&format!("/v1/jobs/{}", ids[1])))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 503);
+    assert_eq!(r.headers()["retry-after"], "5");
+    assert_eq!(r.headers()["content-type"], "application/problem+json");
+    let p: Value = r.json().await.unwrap();
+    assert_eq!(p["title"], "Database unavailable", "{p}");
+    // Away for longer than a lease (1 s), then back.
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    psql(&format!(
+        "ALTER DATABASE {} ALLOW_CONNECTIONS true",
+        db.name
+    ));
+    for s in [&f.api, &f.workers[0], &f.workers[1]] {
+        wait_status(&c, &s.url("/readyz"), 200).await;
+    }
+    let input = json!({"kind": "test-sleep", "input": {"seconds": 0.1, "k": 9}});
+    ids.push(test_job(&c, &f.api, input).await);
+    check_all_succeeded_once(&c, &f, &ids, &db).await;
 }
