@@ -336,6 +336,61 @@ async fn the_dashboard_in_headless_chromium() {
     .await;
     shot(&b, &shots, "upload").await;
 
+    // A campaign: its tables, and its scenario jobs, each linking back to it.
+    let r = c
+        .post(s.url("/v1/campaigns"))
+        .json(&json!({"presets": ["g0", "g25"], "duration_s": 0.4}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let campaign = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    b.goto(&format!("{base}/#/jobs/{campaign}")).await.unwrap();
+    until(
+        &b,
+        "the campaign's tables",
+        "return document.querySelector('#campaign-result table#campaign-decoupled') !== null",
+    )
+    .await;
+    shot(&b, &shots, "campaign").await;
+    b.find(Locator::Css("a#job-children"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    until(
+        &b,
+        "the campaign's scenario jobs",
+        "return document.querySelector('#jobs-parent') !== null && document.querySelectorAll('table#jobs tr[data-job]').length === 2",
+    )
+    .await;
+    let kinds = b
+        .execute(
+            "return [...document.querySelectorAll('table#jobs tr[data-job] td:nth-child(2)')].map((td) => td.textContent)",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert_eq!(kinds, json!(["campaign-scenario", "campaign-scenario"]));
+    shot(&b, &shots, "campaign-jobs").await;
+    b.find(Locator::Css("table#jobs tr[data-job] a.view"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let parent = until(
+        &b,
+        "the scenario job's campaign link",
+        "const a = document.querySelector('a#job-parent'); return a && a.getAttribute('href')",
+    )
+    .await;
+    assert_eq!(parent, json!(format!("#/jobs/{campaign}")));
+
     // Jobs: the queue.
     b.goto(&format!("{base}/#/jobs")).await.unwrap();
     until(
