@@ -15,6 +15,15 @@ use tokio::net::TcpStream;
 
 use common::server::*;
 
+/// True (and says so on stderr) in `hardening_postgres`, for a test about SQLite's file or
+/// the data directory's local layout, which the PostgreSQL deployment does not have.
+fn sqlite_only(why: &str) -> bool {
+    if ON_POSTGRES {
+        eprintln!("SQLite only: {why}");
+    }
+    ON_POSTGRES
+}
+
 const Q: &str = "signal=a1&period_samples=2151";
 
 /// The healthy real record with `cell` in column a1 of the given 0-based data rows.
@@ -157,6 +166,9 @@ async fn a_non_finite_result_fails_its_job_once_with_the_place() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_outcome_that_cannot_be_stored_counts_as_an_attempt() {
+    if sqlite_only("the failing write is a trigger put into the SQLite file") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let c = client();
@@ -529,6 +541,9 @@ async fn deleting_a_record_during_its_analysis_cancels_it_and_leaves_no_file() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn kill_9_leftovers_are_swept_at_start_up_and_live_files_kept() {
+    if sqlite_only("it checks the files of a data directory that holds the uploads (on PostgreSQL they live in the database: tests/postgres_fleet.rs)") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let mut s = Server::start(dir.path(), &["--workers", "1"], &[]);
     let c = client();
@@ -610,6 +625,9 @@ async fn kill_9_leftovers_are_swept_at_start_up_and_live_files_kept() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn failed_records_lose_their_upload_after_the_retention_period() {
+    if sqlite_only("it checks the upload files in the data directory (on PostgreSQL they live in the database, and the store tests check the retention's references)") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(
         dir.path(),

@@ -10,6 +10,7 @@
 //! deletion like any stored result.
 
 use sqlx::postgres::PgPool;
+use sqlx::Row;
 
 use super::family;
 use super::fence;
@@ -22,13 +23,14 @@ use crate::store::records::ChannelRow;
 const CANCEL_INSTEAD: &str = concat!(
     "UPDATE jobs SET state = 'cancelled', finished_at = $4, lease_owner = NULL, lease_until = NULL, progress_message = 'cancelled; its result was discarded', updated_at = $4 WHERE ",
     lease_fence!(),
-    " AND cancel_requested"
+    " AND cancel_requested RETURNING parent_id"
 );
 
 /// The fenced update to `succeeded`: `$4` now.
 const SUCCEED: &str = concat!(
     "UPDATE jobs SET state = 'succeeded', progress = 1, progress_message = 'done', finished_at = $4, lease_owner = NULL, lease_until = NULL, error = NULL, updated_at = $4 WHERE ",
-    lease_fence!()
+    lease_fence!(),
+    " RETURNING parent_id"
 );
 
 /// The result: `$1` the job, `$2` the result, `$3` now.
@@ -53,21 +55,24 @@ pub(super) async fn complete(
     let mut tx = pool.begin().await?;
     let cancelled = fence::bind(sqlx::query(CANCEL_INSTEAD), id, owner, attempt)
         .bind(now)
-        .execute(&mut *tx)
+        .fetch_optional(&mut *tx)
         .await?;
-    if cancelled.rows_affected() == 1 {
-        family::after_child(&mut tx, id, now).await?;
+    if let Some(row) = cancelled {
+        if row.try_get::<Option<String>, _>("parent_id")?.is_some() {
+            family::after_child(&mut tx, id, now).await?;
+        }
         tx.commit().await?;
         return Ok(Completion::Cancelled);
     }
     let succeeded = fence::bind(sqlx::query(SUCCEED), id, owner, attempt)
         .bind(now)
-        .execute(&mut *tx)
+        .fetch_optional(&mut *tx)
         .await?;
-    if succeeded.rows_affected() != 1 {
+    let Some(row) = succeeded else {
         tx.rollback().await?;
         return Ok(Completion::LeaseLost);
-    }
+    };
+    let child = row.try_get::<Option<String>, _>("parent_id")?.is_some();
     sqlx::query(INSERT_RESULT)
         .bind(id)
         .bind(result.to_string())
@@ -88,7 +93,9 @@ pub(super) async fn complete(
             .execute(&mut *tx)
             .await?;
     }
-    family::after_child(&mut tx, id, now).await?;
+    if child {
+        family::after_child(&mut tx, id, now).await?;
+    }
     tx.commit().await?;
     Ok(Completion::Stored)
 }

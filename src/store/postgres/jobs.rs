@@ -142,13 +142,15 @@ pub(super) async fn heartbeat(
 /// claim. A job whose cancel was requested ends cancelled instead.
 const FAIL_RETRY: &str = concat!(
     "UPDATE jobs SET run_at = $6, error = $4, finished_at = CASE WHEN cancel_requested THEN $5 ELSE finished_at END, updated_at = $5, state = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END, lease_owner = NULL, lease_until = NULL WHERE ",
-    lease_fence!()
+    lease_fence!(),
+    " RETURNING parent_id"
 );
 
 /// [`fail`] for good: after the fence, $4 the error, $5 now.
 const FAIL: &str = concat!(
     "UPDATE jobs SET error = $4, finished_at = $5, updated_at = $5, state = 'failed', lease_owner = NULL, lease_until = NULL WHERE ",
-    lease_fence!()
+    lease_fence!(),
+    " RETURNING parent_id"
 );
 
 /// Fails an attempt (fenced): retried later or failed for good. A job whose cancel was
@@ -173,18 +175,34 @@ pub(super) async fn fail(
         FailAction::Fail => q,
     };
     let mut tx = pool.begin().await?;
-    if q.execute(&mut *tx).await?.rows_affected() != 1 {
-        return Ok(false);
-    }
-    family::after_child(&mut tx, id, now_ms()).await?;
+    let row = q.fetch_optional(&mut *tx).await?;
+    let held = settle_child(&mut tx, row, id, now_ms()).await?;
     tx.commit().await?;
+    Ok(held)
+}
+
+/// After a fenced write that returned the job's `parent_id` (no row: the fence failed), in
+/// its transaction: a child's parent follows. True when the fence held.
+async fn settle_child(
+    tx: &mut sqlx::PgTransaction<'_>,
+    row: Option<sqlx::postgres::PgRow>,
+    id: &str,
+    now: i64,
+) -> Result<bool, StoreError> {
+    let Some(row) = row else {
+        return Ok(false);
+    };
+    if row.try_get::<Option<String>, _>("parent_id")?.is_some() {
+        family::after_child(tx, id, now).await?;
+    }
     Ok(true)
 }
 
 /// [`mark_cancelled`]: after the fence, $4 now.
 const MARK_CANCELLED: &str = concat!(
     "UPDATE jobs SET finished_at = $4, updated_at = $4, state = 'cancelled', lease_owner = NULL, lease_until = NULL WHERE ",
-    lease_fence!()
+    lease_fence!(),
+    " RETURNING parent_id"
 );
 
 /// Marks a running job cancelled (fenced), after its worker stopped it.
@@ -197,12 +215,10 @@ pub(super) async fn mark_cancelled(
     let now = now_ms();
     let q = fence::bind(sqlx::query(MARK_CANCELLED), id, owner, attempt).bind(now);
     let mut tx = pool.begin().await?;
-    if q.execute(&mut *tx).await?.rows_affected() != 1 {
-        return Ok(false);
-    }
-    family::after_child(&mut tx, id, now).await?;
+    let row = q.fetch_optional(&mut *tx).await?;
+    let held = settle_child(&mut tx, row, id, now).await?;
     tx.commit().await?;
-    Ok(true)
+    Ok(held)
 }
 
 /// [`release`]: after the fence (which reads the attempt before it is given back), $4 now.
