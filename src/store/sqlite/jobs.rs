@@ -169,9 +169,19 @@ pub(super) async fn fail(
         FailAction::Fail => sqlx::query(FAIL),
     };
     let q = q.bind(error.to_string()).bind(now).bind(now);
+    fenced_with_family(db, fence::bind(q, id, owner, attempt), id, now).await
+}
+
+/// Runs a fenced write of job `id`'s outcome and, when the fence held, its parent's step
+/// ([`family::after_child`]), in one write transaction. False when the fence failed.
+async fn fenced_with_family(
+    db: &Pools,
+    q: fence::SqliteQuery<'_>,
+    id: &str,
+    now: i64,
+) -> Result<bool, StoreError> {
     let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
-    let done = fence::bind(q, id, owner, attempt).execute(&mut *tx).await?;
-    if done.rows_affected() != 1 {
+    if q.execute(&mut *tx).await?.rows_affected() != 1 {
         return Ok(false);
     }
     family::after_child(&mut tx, id, now).await?;
@@ -194,14 +204,7 @@ pub(super) async fn mark_cancelled(
 ) -> Result<bool, StoreError> {
     let now = now_ms();
     let q = sqlx::query(MARK_CANCELLED).bind(now).bind(now);
-    let mut tx = db.writer().begin_with("BEGIN IMMEDIATE").await?;
-    let done = fence::bind(q, id, owner, attempt).execute(&mut *tx).await?;
-    if done.rows_affected() != 1 {
-        return Ok(false);
-    }
-    family::after_child(&mut tx, id, now).await?;
-    tx.commit().await?;
-    Ok(true)
+    fenced_with_family(db, fence::bind(q, id, owner, attempt), id, now).await
 }
 
 /// [`release`]: now, then the fence (which reads the attempt before it is given back).
