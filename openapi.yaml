@@ -314,13 +314,16 @@ paths:
       description: |
         A queued job is cancelled at once (200, `state` = `cancelled`). A running job is
         asked to stop (202, `cancel_requested` = true); it ends `cancelled` when its worker
-        notices, or in its final state if it finishes first. A job that has already finished
-        (succeeded, failed or cancelled) gives 409. No request body.
+        notices, or in its final state if it finishes first. A campaign waiting for its
+        scenario jobs is cancelled at once (200), and its scenario jobs with it (the running
+        ones by request); cancelling one scenario job cancels its campaign and the other
+        scenario jobs. A job that has already finished (succeeded, failed or cancelled)
+        gives 409. No request body.
       parameters:
         - $ref: '#/components/parameters/JobId'
       responses:
         '200':
-          description: The job was queued and is now cancelled.
+          description: The job was queued (or was a campaign waiting for its scenario jobs) and is now cancelled.
           content:
             application/json:
               schema:
