@@ -810,6 +810,14 @@ paths:
             type: string
             enum: [json, csv]
             default: json
+        - name: na4
+          in: query
+          description: |
+            `false` leaves the JSON's `na4` series out (the dashboard's trend does not
+            read it; on a long history it is about a fifth of the answer). Default `true`.
+          schema:
+            type: boolean
+            default: true
       responses:
         '200':
           description: The trend.
@@ -2623,7 +2631,7 @@ components:
     Trend:
       type: object
       additionalProperties: false
-      required: [asset, channel, channels, indicator, indicators, baseline, baselines, points, na4]
+      required: [asset, channel, channels, indicator, indicators, baseline, baselines, points]
       properties:
         asset:
           type: string
@@ -2661,7 +2669,9 @@ components:
             $ref: '#/components/schemas/TrendPoint'
         na4:
           type: array
-          description: NA4 of each record over the history up to it (dimensionless).
+          description: |
+            NA4 of each record over the history up to it (dimensionless). Always present
+            unless the request says `na4=false`.
           items:
             type: object
             additionalProperties: false

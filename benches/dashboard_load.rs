@@ -15,6 +15,10 @@
 //! - record `#/assets/{asset}/records/{id}`: `table#indicators` and every `img.plot` decoded;
 //! - jobs `#/jobs`: rows in `table#jobs`.
 //!
+//! With each page's times: the document, `app.js`, DOM ready, the first and last API
+//! responses, and the time spent in frames over 50 ms (Chromium's `long-animation-frame`
+//! entries), in script and in style and layout.
+//!
 //! Also timed: switching the asset page's indicator (select → new trend drawn), and each API
 //! call the pages make (app.js), back to back with the headers Chromium sends (so responses
 //! are compressed as the browser gets them), median of 20.
@@ -168,15 +172,37 @@ async fn load_ms(b: &Client, url: &str, cond: &str) -> Value {
             const res = performance.getEntriesByType('resource');
             const api = res.filter((r) => new URL(r.name).pathname.startsWith('/v1/'));
             const js = res.find((r) => r.name.endsWith('/ui/app.js')) || {{}};
-            done({{
+            // The long animation frames (over 50 ms, Chromium's LoAF entries) up to now:
+            // their script time, their style and layout time and the first one's start.
+            const loaf = {{ script: 0, layout: 0, frames: 0, first: 0 }};
+            const report = (entries) => {{
+                for (const f of entries) {{
+                    if (f.startTime > ms) continue;
+                    loaf.frames += 1;
+                    if (!loaf.first) loaf.first = f.startTime;
+                    for (const sc of f.scripts || []) loaf.script += sc.duration;
+                    if (f.styleAndLayoutStart) loaf.layout += f.startTime + f.duration - f.styleAndLayoutStart;
+                }}
+                send();
+            }};
+            let sent = false;
+            const send = () => {{ if (sent) return; sent = true; done({{
                 ms,
+                loaf_script: loaf.script,
+                loaf_layout: loaf.layout,
+                loaf_frames: loaf.frames,
                 doc: nav.responseEnd || 0,
                 js: js.responseEnd || 0,
                 dcl: nav.domContentLoadedEventEnd || 0,
                 api_start: api.length ? Math.min(...api.map((r) => r.startTime)) : 0,
                 api_end: api.length ? Math.max(...api.map((r) => r.responseEnd)) : 0,
                 api_n: api.length,
-            }});
+            }}); }};
+            try {{
+                new PerformanceObserver((l, o) => {{ o.disconnect(); report(l.getEntries()); }})
+                    .observe({{ type: 'long-animation-frame', buffered: true }});
+            }} catch (_) {{ /* no LoAF in this browser */ }}
+            setTimeout(send, 50);
         }}"#
     );
     let v = b.execute_async(&script, vec![]).await.unwrap();
@@ -351,6 +377,8 @@ async fn run(dir: &Path) {
                 med("api_start"),
                 med("api_end"),
                 median,
+                med("loaf_script"),
+                med("loaf_layout"),
             ],
             timings[0]["api_n"].as_u64().unwrap_or(0),
         ));
@@ -392,19 +420,29 @@ async fn run(dir: &Path) {
     }
 
     println!();
-    println!("where the time goes (medians, ms from navigation start):");
+    println!("where the time goes (medians, ms from navigation start; the last two: time in");
+    println!("frames over 50 ms (Chromium's long-animation-frame entries), in scripts and in style and layout):");
     println!(
-        "| {:<38} | {:>8} | {:>8} | {:>8} | {:>9} | {:>9} | {:>4} | {:>8} |",
-        "page", "document", "app.js", "DOM ready", "1st API", "last API", "APIs", "rendered"
+        "| {:<38} | {:>8} | {:>8} | {:>8} | {:>9} | {:>9} | {:>4} | {:>8} | {:>6} | {:>6} |",
+        "page",
+        "document",
+        "app.js",
+        "DOM ready",
+        "1st API",
+        "last API",
+        "APIs",
+        "rendered",
+        "script",
+        "layout"
     );
     println!(
-        "|{:-<40}|{:->10}|{:->10}|{:->10}|{:->11}|{:->11}|{:->6}|{:->10}|",
-        "", "", "", "", "", "", "", ""
+        "|{:-<40}|{:->10}|{:->10}|{:->10}|{:->11}|{:->11}|{:->6}|{:->10}|{:->8}|{:->8}|",
+        "", "", "", "", "", "", "", "", "", ""
     );
     for (name, t, n) in &breakdown {
         println!(
-            "| {name:<38} | {:>8.1} | {:>8.1} | {:>9.1} | {:>9.1} | {:>9.1} | {n:>4} | {:>8.1} |",
-            t[0], t[1], t[2], t[3], t[4], t[5]
+            "| {name:<38} | {:>8.1} | {:>8.1} | {:>9.1} | {:>9.1} | {:>9.1} | {n:>4} | {:>8.1} | {:>6.1} | {:>6.1} |",
+            t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7]
         );
     }
 
@@ -434,11 +472,11 @@ async fn run(dir: &Path) {
         ),
         (
             "asset",
-            format!("/v1/assets/{a}/trend?indicator=fm4&indicator=m6a"),
+            format!("/v1/assets/{a}/trend?indicator=fm4&indicator=m6a&na4=false"),
         ),
         (
             "asset (switch)",
-            format!("/v1/assets/{a}/trend?indicator=m6a&indicator=fm4&channel=a1"),
+            format!("/v1/assets/{a}/trend?indicator=m6a&indicator=fm4&channel=a1&na4=false"),
         ),
         ("record", rec.clone()),
         ("record", format!("/v1/jobs/{job_id}")),

@@ -86,6 +86,16 @@ async fn trends_plots_status_and_metrics_for_dashboards() {
     let fm4_ratio = broken["iratios_percent"]["fm4"].as_f64().unwrap();
     assert!(broken["values"]["m6a"].as_f64().is_some(), "{broken}");
     assert_eq!(broken["label"], SCRIPT_LABEL);
+    assert_eq!(t["na4"].as_array().map(Vec::len), Some(3), "{t}");
+    // The dashboard's request leaves the NA4 series out and changes nothing else.
+    let mut lean = get_json(
+        &c,
+        &s.url("/v1/assets/gb-1/trend?indicator=fm4&indicator=m6a&na4=false"),
+    )
+    .await;
+    assert!(lean.get("na4").is_none(), "{lean}");
+    lean["na4"] = t["na4"].clone();
+    assert_eq!(lean, t);
     // CSV: a header, then one row per record with value and IRatio per indicator.
     let (status, csv) = text(
         &c,

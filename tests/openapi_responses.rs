@@ -350,6 +350,8 @@ async fn records(t: &Tour) {
         200,
     )
     .await;
+    t.get("/v1/assets/rig/trend?indicator=fm4&na4=false", trend, 200)
+        .await;
     t.get("/v1/assets/rig/trend?indicator=nope", trend, 400)
         .await;
     let trend_svg = "/v1/assets/{asset}/trend.svg";

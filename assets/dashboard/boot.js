@@ -95,6 +95,8 @@
     const q = new URLSearchParams();
     for (const k of [indicator, 'fm4', 'm6a'].filter((x, i, arr) => arr.indexOf(x) === i)) q.append('indicator', k);
     if (channel) q.set('channel', channel);
+    // The page draws the points and reads no NA4 series.
+    q.set('na4', 'false');
     for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
     return `/v1/assets/${enc(asset)}/trend?${q}`;
   }

@@ -3,7 +3,9 @@
 //! the first K as baseline) and the service (an asset's stored records and their baseline
 //! flags), so both compute them the same way.
 
-use crate::diagnostics::baseline::{baseline_stats, iratio_percent, BaselineStats};
+use crate::diagnostics::baseline::{
+    baseline_stats, iratio_percent, BaselineStats, IRatioUndefined,
+};
 use crate::diagnostics::indicators::{na4_at, na4_series, Indicators, Moments, INDICATOR_KEYS};
 
 use super::report::Keyed;
@@ -90,6 +92,16 @@ impl EvaluatedHistory {
     /// the undefined ones.
     pub fn iratios(&self, indicators: &Indicators) -> (Keyed<Option<f64>>, Keyed<String>) {
         iratios_against(&self.baseline, self.baseline_records, indicators)
+    }
+
+    /// IRatio (eq 14) of the one indicator `key` of `indicators`, or why it is undefined: as
+    /// [`Self::iratios`] gives it, for a caller that needs a few keys of many records.
+    pub fn iratio(&self, key: &str, indicators: &Indicators) -> Result<f64, IRatioUndefined> {
+        match self.baseline.get(key) {
+            Some(stats) => iratio_percent(indicators.get(key), stats, self.baseline_records),
+            None if self.baseline_records == 0 => Err(IRatioUndefined::NoBaseline),
+            None => Err(IRatioUndefined::BaselineUndefined),
+        }
     }
 }
 
@@ -198,6 +210,37 @@ mod tests {
             },
             baseline,
         }
+    }
+
+    #[test]
+    fn one_indicators_iratio_is_the_one_of_the_whole_table() {
+        // Defined (fm4), undefined values (the others), and a history without a baseline.
+        for flags in [[true, false, true], [false, false, false]] {
+            let h = [
+                entry(2.0, 1.0, 3.0, flags[0]),
+                entry(9.0, 1.0, 3.0, flags[1]),
+                entry(4.0, 1.0, 3.0, flags[2]),
+            ];
+            let e = evaluate(&h);
+            for ind in &e.indicators {
+                let (values, undefined) = e.iratios(ind);
+                for k in INDICATOR_KEYS {
+                    let one = e.iratio(k, ind);
+                    assert_eq!(one.ok(), values.get(k).copied().flatten(), "{k}");
+                    assert_eq!(one.err().map(|w| w.to_string()).as_ref(), undefined.get(k));
+                }
+            }
+        }
+        assert_eq!(
+            evaluate(&[entry(2.0, 1.0, 3.0, true)]).iratio(
+                "fm4",
+                &Indicators {
+                    fm4: Some(3.0),
+                    ..Default::default()
+                }
+            ),
+            Ok(50.0)
+        );
     }
 
     #[test]

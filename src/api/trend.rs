@@ -35,6 +35,9 @@ pub struct TrendRequest {
     pub to: Option<i64>,
     /// CSV instead of JSON.
     pub csv: bool,
+    /// The JSON's `na4` series (`na4=false` leaves it out: a dashboard drawing the points
+    /// does not read it, and on a long history it is a fifth of the answer).
+    pub na4: bool,
 }
 
 fn indicator_key(v: &str) -> Result<&'static str, Problem> {
@@ -52,7 +55,7 @@ fn indicator_key(v: &str) -> Result<&'static str, Problem> {
 }
 
 /// Parses the query: `indicator` (repeatable or comma-separated), `channel`, `from`, `to`,
-/// `format` (`json`, `csv`; not for the plot).
+/// `format` (`json`, `csv`) and `na4` (`true`, `false`), the last two not for the plot.
 pub fn parse_trend_query(raw: &str, plot: bool) -> Result<TrendRequest, Problem> {
     let pairs: Vec<(String, String)> = serde_urlencoded::from_str(raw)
         .map_err(|e| Problem::bad_request(format!("malformed query string: {e}")))?;
@@ -62,6 +65,7 @@ pub fn parse_trend_query(raw: &str, plot: bool) -> Result<TrendRequest, Problem>
         from: None,
         to: None,
         csv: false,
+        na4: true,
     };
     for (k, v) in &pairs {
         match k.as_str() {
@@ -84,6 +88,18 @@ pub fn parse_trend_query(raw: &str, plot: bool) -> Result<TrendRequest, Problem>
                         return Err(bad(
                             format!("format must be json or csv, got {other:?}"),
                             "format",
+                        ))
+                    }
+                }
+            }
+            "na4" if !plot => {
+                r.na4 = match v.as_str() {
+                    "true" => true,
+                    "false" => false,
+                    other => {
+                        return Err(bad(
+                            format!("na4 must be true or false, got {other:?}"),
+                            "na4",
                         ))
                     }
                 }
@@ -232,7 +248,9 @@ struct TrendJson<'a> {
     channels: &'a [String],
     indicator: &'static str,
     indicators: &'a [&'static str],
-    na4: Vec<Na4Json<'a>>,
+    /// Left out with `na4=false`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    na4: Option<Vec<Na4Json<'a>>>,
     points: Vec<PointJson<'a>>,
 }
 
@@ -253,7 +271,7 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
             channels: &[],
             indicator: first,
             indicators: &r.indicators,
-            na4: Vec::new(),
+            na4: r.na4.then(Vec::new),
             points: Vec::new(),
         })
         .into_response();
@@ -262,12 +280,14 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
     let points: Vec<PointJson> = t
         .selected(r)
         .map(|(p, ind)| {
-            let (values, undefined) = t.evaluated.iratios(ind);
-            let per = |k: &str| values.get(k).copied().flatten();
+            // Only the indicators asked for, not all ten with a reason text for each
+            // undefined one: a thousand points per request.
+            let per = |k: &str| t.evaluated.iratio(k, ind).ok();
+            let firsts = t.evaluated.iratio(first, ind);
             PointJson {
                 baseline: p.baseline,
-                iratio_percent: per(first),
-                iratio_undefined: undefined.get(first).cloned(),
+                iratio_percent: firsts.ok(),
+                iratio_undefined: firsts.err().map(|why| why.to_string()),
                 iratios_percent: many.then(|| r.indicators.iter().map(|k| (*k, per(k))).collect()),
                 label: p.label.as_deref(),
                 measured_at: rfc3339(p.measured_at),
@@ -277,14 +297,15 @@ fn trend_json(asset: &str, r: &TrendRequest, t: Option<&ChannelTrend>) -> Respon
             }
         })
         .collect();
-    let na4: Vec<Na4Json> = t
-        .selected(r)
-        .map(|(p, ind)| Na4Json {
-            measured_at: rfc3339(p.measured_at),
-            record_id: &p.record_id,
-            value: ind.na4,
-        })
-        .collect();
+    let na4: Option<Vec<Na4Json>> = r.na4.then(|| {
+        t.selected(r)
+            .map(|(p, ind)| Na4Json {
+                measured_at: rfc3339(p.measured_at),
+                record_id: &p.record_id,
+                value: ind.na4,
+            })
+            .collect()
+    });
     Json(TrendJson {
         asset,
         baseline: t.baseline_json(first),
@@ -315,7 +336,6 @@ fn trend_csv(r: &TrendRequest, t: Option<&ChannelTrend>) -> String {
     };
     let cell = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
     for (p, ind) in t.selected(r) {
-        let (values, _) = t.evaluated.iratios(ind);
         out.push_str(&format!(
             "{},{},{},{}",
             rfc3339(p.measured_at),
@@ -327,7 +347,7 @@ fn trend_csv(r: &TrendRequest, t: Option<&ChannelTrend>) -> String {
             out.push_str(&format!(
                 ",{},{}",
                 cell(ind.get(k)),
-                cell(values.get(k).copied().flatten())
+                cell(t.evaluated.iratio(k, ind).ok())
             ));
         }
         out.push('\n');
@@ -402,6 +422,7 @@ mod tests {
             from: None,
             to: None,
             csv: false,
+            na4: true,
         };
         let body = trend_json("gb-1", &r, None).into_body();
         let text = axum::body::to_bytes(body, 1 << 16).await.unwrap();
@@ -412,6 +433,15 @@ mod tests {
             "baselines": {},
         });
         assert_eq!(text, serde_json::to_vec(&before).unwrap());
+        // Without the NA4 series the member is absent, not an empty list.
+        let r = TrendRequest { na4: false, ..r };
+        let body = trend_json("gb-1", &r, None).into_body();
+        let v: serde_json::Value =
+            serde_json::from_slice(&axum::body::to_bytes(body, 1 << 16).await.unwrap()).unwrap();
+        assert!(
+            v.get("na4").is_none() && v["points"] == serde_json::json!([]),
+            "{v}"
+        );
     }
 
     #[test]
@@ -422,13 +452,19 @@ mod tests {
         assert_eq!(r.channel.as_deref(), Some("a1"));
         let r =
             parse_trend_query("indicator=fm4&format=csv&from=2026-01-01T00:00:00Z", false).unwrap();
-        assert!(r.csv && r.from.is_some());
+        assert!(r.csv && r.from.is_some() && r.na4);
+        assert!(
+            !parse_trend_query("indicator=fm4&na4=false", false)
+                .unwrap()
+                .na4
+        );
         for (q, field) in [
             ("indicator=nope", "indicator"),
             ("", "indicator"),
             ("indicator=fm4&format=xml", "format"),
             ("indicator=fm4&from=yesterday", "from"),
             ("indicator=fm4&bogus=1", "bogus"),
+            ("indicator=fm4&na4=no", "na4"),
             (
                 "indicator=fm4&from=2026-02-01T00:00:00Z&to=2026-01-01T00:00:00Z",
                 "from",
@@ -439,5 +475,6 @@ mod tests {
         }
         assert!(parse_trend_query("indicator=fm4&indicator=m6a", true).is_err());
         assert!(parse_trend_query("indicator=fm4&format=csv", true).is_err());
+        assert!(parse_trend_query("indicator=fm4&na4=false", true).is_err());
     }
 }

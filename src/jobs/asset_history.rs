@@ -3,8 +3,6 @@
 //! entries. The job that places a new record, the trend route and the store's tests convert
 //! alike through here, so a record is judged against the same history wherever it is read.
 
-use serde::Deserialize;
-
 use crate::analysis::trend::{EvaluatedRecord, HistoryEntry, StoredBaseline, VariancePrefix};
 use crate::diagnostics::indicators::{Indicators, Moments};
 use crate::store::{BaselineRow, ChannelPlacement, HistoryPoint};
@@ -13,7 +11,7 @@ use crate::store::{BaselineRow, ChannelPlacement, HistoryPoint};
 /// indicator document reads as all-undefined: one corrupted row must not hide the trend).
 pub fn history_entry(p: &HistoryPoint) -> HistoryEntry {
     HistoryEntry {
-        indicators: Indicators::deserialize(&p.indicators).unwrap_or_default(),
+        indicators: p.indicators,
         residual: Moments {
             n: p.residual_n.max(0) as usize,
             mean: 0.0,

@@ -3,6 +3,7 @@
 //! finished needs of its asset's history. Every backend reads and writes these.
 
 use super::jobs::JobRow;
+use crate::diagnostics::indicators::Indicators;
 
 /// A record to insert with its analysis job.
 #[derive(Debug, Clone)]
@@ -108,14 +109,26 @@ pub struct HistoryPoint {
     pub label: Option<String>,
     /// Baseline flag.
     pub baseline: bool,
-    /// Indicators (JSON object).
-    pub indicators: serde_json::Value,
+    /// Indicators, decoded from the stored JSON object straight into their struct (no
+    /// `serde_json::Value` tree per point: a trend reads a thousand of them per request). A
+    /// stored object of another shape reads as all-undefined, as it always has.
+    pub indicators: Indicators,
     /// Residual variance.
     pub residual_m2: f64,
     /// Residual fourth moment.
     pub residual_m4: f64,
     /// Residual length.
     pub residual_n: i64,
+}
+
+/// The indicators of a stored JSON object: malformed JSON is an error of the store, a
+/// well-formed object of another shape reads as all-undefined.
+pub fn stored_indicators(text: &str) -> Result<Indicators, serde_json::Error> {
+    match serde_json::from_str::<Indicators>(text) {
+        Ok(i) => Ok(i),
+        Err(e) if e.is_data() => Ok(Indicators::default()),
+        Err(e) => Err(e),
+    }
 }
 
 /// A stored baseline record of one channel, as a record being finished sees it.

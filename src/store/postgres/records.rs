@@ -8,7 +8,9 @@ use sqlx::Row;
 use super::jobs::limit;
 use crate::store::clock::now_ms;
 use crate::store::error::StoreError;
-use crate::store::records::{AssetRow, ChannelRow, HistoryPoint, RecordOrder, RecordRow};
+use crate::store::records::{
+    stored_indicators, AssetRow, ChannelRow, HistoryPoint, RecordOrder, RecordRow,
+};
 
 /// Every asset with its record counts and latest measurement.
 const LIST_ASSETS: &str = "SELECT a.name, a.created_at, COUNT(r.id) AS n, COUNT(r.id) FILTER (WHERE r.baseline) AS nb, MAX(r.measured_at) AS last FROM assets a LEFT JOIN records r ON r.asset = a.name GROUP BY a.name, a.created_at ORDER BY a.name";
@@ -370,7 +372,7 @@ fn history_point(r: &PgRow) -> Result<HistoryPoint, StoreError> {
         measured_at: r.try_get("measured_at")?,
         label: r.try_get("label")?,
         baseline: r.try_get("baseline")?,
-        indicators: serde_json::from_str(ind)?,
+        indicators: stored_indicators(ind)?,
         residual_m2: r.try_get("residual_m2")?,
         residual_m4: r.try_get("residual_m4")?,
         residual_n: r.try_get("residual_n")?,
