@@ -814,7 +814,7 @@ paths:
           in: query
           description: |
             `false` leaves the JSON's `na4` series out (the dashboard's trend does not
-            read it; on a long history it is about a fifth of the answer). Default `true`.
+            read it; on a long history it is about a quarter of the answer). Default `true`.
           schema:
             type: boolean
             default: true

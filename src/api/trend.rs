@@ -36,7 +36,7 @@ pub struct TrendRequest {
     /// CSV instead of JSON.
     pub csv: bool,
     /// The JSON's `na4` series (`na4=false` leaves it out: a dashboard drawing the points
-    /// does not read it, and on a long history it is a fifth of the answer).
+    /// does not read it, and on a long history it is a quarter of the answer).
     pub na4: bool,
 }
 
