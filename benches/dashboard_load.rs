@@ -7,8 +7,9 @@
 //! 20 marked baseline, one hour apart) are uploaded to one asset and analysed. Then each page
 //! is loaded cold (from `about:blank`, so the document, its script and every API call are
 //! fetched again) 10 times, and the time from navigation start (`performance.now()` in the
-//! page) to "rendered" is taken: the page's DOM is complete (a 5 ms poll inside the page)
-//! and the next frame (its style, layout and paint) has been produced. "Rendered" is:
+//! page) to "rendered" is taken: the page's DOM is complete (a 5 ms poll inside the page,
+//! installed over CDP so that it runs from the document's first moment) and the next frame
+//! (its style, layout and paint) has been produced. "Rendered" is:
 //! - assets `#/`: the asset's row in `table#assets`;
 //! - asset `#/assets/{asset}`: the trend with its 1000 points (`svg#trend[data-points]`,
 //!   drawn as paths beyond 300) and the records table's first page (25 rows);
@@ -25,7 +26,9 @@
 //!
 //! `cargo bench --bench dashboard_load`. Figures are printed, never asserted (the PASS/FAIL
 //! column compares the median with the target). `MOTORGEAR_BENCH_DASHBOARD_DIR=dir` serves the
-//! dashboard's files from `dir` instead of the embedded ones (to compare versions).
+//! dashboard's files from `dir` instead of the embedded ones (to compare versions);
+//! `MOTORGEAR_BENCH_CPU_THROTTLE=2` slows the page's renderer down twice (Chromium's CPU
+//! throttling), to see whether the target holds on a machine half as fast.
 
 #[path = "../tests/common/browser.rs"]
 #[allow(dead_code)]
@@ -37,6 +40,7 @@ mod short_records;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use fantoccini::wd::WebDriverCompatibleCommand;
 use fantoccini::Client;
 use serde_json::{json, Value};
 
@@ -146,23 +150,62 @@ async fn upload_all(c: &reqwest::Client, base: &str) -> Vec<(String, String)> {
     all.into_iter().map(|(_, j, r)| (j, r)).collect()
 }
 
-/// Navigates to `url` from `about:blank` and polls `cond` (a function body returning a
-/// truthy value when rendered) every 5 ms inside the page; returns the ms from navigation
-/// start to the end of the frame after the first poll that saw it (that frame's style,
-/// layout and paint), with the page's navigation and resource timings (ms from navigation
-/// start).
+/// A Chrome DevTools Protocol command, sent through chromedriver's `goog/cdp/execute`.
+#[derive(Debug)]
+struct Cdp {
+    cmd: &'static str,
+    params: Value,
+}
+
+impl WebDriverCompatibleCommand for Cdp {
+    fn endpoint(
+        &self,
+        base: &url::Url,
+        session: Option<&str>,
+    ) -> Result<url::Url, url::ParseError> {
+        base.join(&format!(
+            "session/{}/goog/cdp/execute",
+            session.unwrap_or_default()
+        ))
+    }
+
+    fn method_and_body(&self, _: &url::Url) -> (http::Method, Option<String>) {
+        let body = json!({ "cmd": self.cmd, "params": self.params });
+        (http::Method::POST, Some(body.to_string()))
+    }
+}
+
+async fn cdp(b: &Client, cmd: &'static str, params: Value) -> Value {
+    b.issue_cmd(Cdp { cmd, params }).await.unwrap()
+}
+
+/// Navigates to `url` from `about:blank` and returns the ms from navigation start to the end
+/// of the frame after the page's DOM first satisfied `cond` (a function body returning a
+/// truthy value when rendered; that frame's style, layout and paint), with the page's
+/// navigation and resource timings (ms from navigation start).
+///
+/// The poll (every 5 ms) and the clock run inside the page from its first moment: the script
+/// is installed over CDP (`Page.addScriptToEvaluateOnNewDocument`) and runs before the page's
+/// own. A poll started after WebDriver's `navigate` returns would add WebDriver's round trips
+/// to the figure: on a 2-core machine with the browser busy they were 100 to 250 ms.
 async fn load_ms(b: &Client, url: &str, cond: &str) -> Value {
     b.goto("about:blank").await.unwrap();
-    b.goto(url).await.unwrap();
-    let script = format!(
-        r#"const done = arguments[arguments.length - 1];
+    let source = format!(
+        r#"(() => {{
+        if (location.protocol === 'about:') return;
         const cond = () => {{ {cond} }};
-        const t0 = performance.now();
+        window.__benchLoad = null;
+        // The long animation frames, observed from the document's first moment.
+        const frames = [];
+        try {{
+            new PerformanceObserver((l) => {{ for (const f of l.getEntries()) frames.push(f); }})
+                .observe({{ type: 'long-animation-frame', buffered: true }});
+        }} catch (_) {{ /* no LoAF in this browser */ }}
         (function tick() {{
             let ok = false;
             try {{ ok = cond(); }} catch (_) {{ ok = false; }}
             if (ok) {{ requestAnimationFrame(() => setTimeout(finish, 0)); return; }}
-            if (performance.now() - t0 > 20000) {{ done({{ timeout: true, href: location.href }}); return; }}
+            if (performance.now() > 20000) {{ window.__benchLoad = {{ timeout: true, href: location.href }}; return; }}
             setTimeout(tick, 5);
         }})();
         // After the next frame was produced.
@@ -172,40 +215,53 @@ async fn load_ms(b: &Client, url: &str, cond: &str) -> Value {
             const res = performance.getEntriesByType('resource');
             const api = res.filter((r) => new URL(r.name).pathname.startsWith('/v1/'));
             const js = res.find((r) => r.name.endsWith('/ui/app.js')) || {{}};
-            // The long animation frames (over 50 ms, Chromium's LoAF entries) up to now:
-            // their script time, their style and layout time and the first one's start.
-            const loaf = {{ script: 0, layout: 0, frames: 0, first: 0 }};
-            const report = (entries) => {{
-                for (const f of entries) {{
+            // The long animation frames (over 50 ms, Chromium's LoAF entries) up to the
+            // rendered frame (their entries arrive after the frame: 50 ms later): their
+            // script time, their style and layout time.
+            setTimeout(() => {{
+                const loaf = {{ script: 0, layout: 0, frames: 0 }};
+                for (const f of frames) {{
                     if (f.startTime > ms) continue;
                     loaf.frames += 1;
-                    if (!loaf.first) loaf.first = f.startTime;
                     for (const sc of f.scripts || []) loaf.script += sc.duration;
                     if (f.styleAndLayoutStart) loaf.layout += f.startTime + f.duration - f.styleAndLayoutStart;
                 }}
-                send();
-            }};
-            let sent = false;
-            const send = () => {{ if (sent) return; sent = true; done({{
-                ms,
-                loaf_script: loaf.script,
-                loaf_layout: loaf.layout,
-                loaf_frames: loaf.frames,
-                doc: nav.responseEnd || 0,
-                js: js.responseEnd || 0,
-                dcl: nav.domContentLoadedEventEnd || 0,
-                api_start: api.length ? Math.min(...api.map((r) => r.startTime)) : 0,
-                api_end: api.length ? Math.max(...api.map((r) => r.responseEnd)) : 0,
-                api_n: api.length,
-            }}); }};
-            try {{
-                new PerformanceObserver((l, o) => {{ o.disconnect(); report(l.getEntries()); }})
-                    .observe({{ type: 'long-animation-frame', buffered: true }});
-            }} catch (_) {{ /* no LoAF in this browser */ }}
-            setTimeout(send, 50);
-        }}"#
+                window.__benchLoad = {{
+                    ms,
+                    loaf_script: loaf.script,
+                    loaf_layout: loaf.layout,
+                    loaf_frames: loaf.frames,
+                    doc: nav.responseEnd || 0,
+                    js: js.responseEnd || 0,
+                    dcl: nav.domContentLoadedEventEnd || 0,
+                    api_start: api.length ? Math.min(...api.map((r) => r.startTime)) : 0,
+                    api_end: api.length ? Math.max(...api.map((r) => r.responseEnd)) : 0,
+                    api_n: api.length,
+                }};
+            }}, 50);
+        }}
+    }})();"#
     );
-    let v = b.execute_async(&script, vec![]).await.unwrap();
+    let added = cdp(
+        b,
+        "Page.addScriptToEvaluateOnNewDocument",
+        json!({ "source": source }),
+    )
+    .await;
+    b.goto(url).await.unwrap();
+    let wait = r#"const done = arguments[arguments.length - 1];
+        (function wait() {
+            if (window.__benchLoad) { done(window.__benchLoad); return; }
+            if (window.__benchLoad === undefined && performance.now() > 20000) { done({ timeout: true, reason: 'the timing script did not run' }); return; }
+            setTimeout(wait, 20);
+        })();"#;
+    let v = b.execute_async(wait, vec![]).await.unwrap();
+    cdp(
+        b,
+        "Page.removeScriptToEvaluateOnNewDocument",
+        json!({ "identifier": added["identifier"] }),
+    )
+    .await;
     assert!(v["timeout"].is_null(), "{url} did not render: {v}");
     v
 }
@@ -272,6 +328,15 @@ async fn time_api(c: &reqwest::Client, base: &str, path: &str) -> (f64, f64, usi
     (median, max, bytes, encoding)
 }
 
+/// `MOTORGEAR_BENCH_CPU_THROTTLE`: the renderer's slow-down factor (at least 1), when set.
+fn cpu_throttle() -> Option<f64> {
+    let v = std::env::var("MOTORGEAR_BENCH_CPU_THROTTLE").ok()?;
+    match v.parse::<f64>() {
+        Ok(r) if r >= 1.0 && r.is_finite() => Some(r),
+        _ => panic!("MOTORGEAR_BENCH_CPU_THROTTLE={v:?}: want a factor of at least 1, e.g. 2"),
+    }
+}
+
 /// The uncompressed size of `GET path`.
 async fn raw_size(c: &reqwest::Client, base: &str, path: &str) -> usize {
     c.get(format!("{base}{path}"))
@@ -310,8 +375,18 @@ async fn run(dir: &Path) {
     let (job_id, record_id) = ids.last().unwrap().clone();
 
     let driver = start_driver();
-    // goto returns at DOMContentLoaded, so the in-page poll starts as early as it can.
     let b = browser(&driver, json!({"pageLoadStrategy": "eager"})).await;
+    if let Some(rate) = cpu_throttle() {
+        // Chromium slows the page's renderer down `rate` times (DevTools' CPU throttling):
+        // a stand-in for a slower machine's browser (the server keeps this machine's speed).
+        cdp(
+            &b,
+            "Emulation.setCPUThrottlingRate",
+            json!({ "rate": rate }),
+        )
+        .await;
+        println!("renderer CPU throttled {rate}x (MOTORGEAR_BENCH_CPU_THROTTLE)");
+    }
     let base = &s.base;
     let n = RECORDS;
     let pages: Vec<(&str, String, String)> = vec![

@@ -939,13 +939,56 @@
       }
     } else if (missing()) main.append(errorBox(new ApiError(404, { title: 'Not found', detail: `no asset "${asset}"` })));
 
-    let resizeTimer = null;
-    const onResize = () => {
-      clearTimeout(resizeTimer);
-      resizeTimer = setTimeout(() => { if (ctx.alive) renderTrend(); }, 150);
-    };
-    window.addEventListener('resize', onResize);
-    ctx.cleanups.push(() => { window.removeEventListener('resize', onResize); clearTimeout(resizeTimer); });
+    watchTrendWidth(ctx, trendPanelBody, renderTrend);
+  }
+
+  // The trend plot's width in CSS px. drawTrend is given it instead of reading the
+  // container's clientWidth: that read, in the middle of building the page, forced a
+  // layout of the half-built document (25 ms of a 330 ms load on a slow machine,
+  // docs/bench-dashboard.md). The width is the one measured last in this tab for this
+  // window width (sessionStorage, which boot.js reads anyway), else an estimate from the
+  // window's width and the page's CSS (main: max-width 1480 px, 20 px padding; panel: 1 px
+  // border, 14 px padding; no scrollbar). watchTrendWidth measures the real width once
+  // layout has happened and redraws when the estimate was off.
+  const WIDTH_KEY = 'motorgear.trendWidth';
+  function trendWidth() {
+    const vw = window.innerWidth || 1200;
+    if (app.trendWidth && app.trendWidth.vw === vw) return app.trendWidth.w;
+    try {
+      const m = JSON.parse(sessionStorage.getItem(WIDTH_KEY) || 'null');
+      if (m && m.vw === vw && m.w > 0) { app.trendWidth = m; return m.w; }
+    } catch (_) { /* storage off: estimate */ }
+    return Math.min(vw, 1480) - 2 * 20 - 2 * (1 + 14);
+  }
+
+  // Redraws the trend (`redraw`) when its container's width changes. At the first
+  // observation (the width the plot was drawn for was a guess): at once when it is off by
+  // more than 3 % (in the same frame, before it is painted), else in the next idle moment
+  // (the SVG scales with its viewBox meanwhile: a 1 % change is not visible). Later
+  // changes (the window resized) redraw once the resizing has paused for 150 ms.
+  function watchTrendWidth(ctx, container, redraw) {
+    if (!window.ResizeObserver) return;
+    let timer = null;
+    let idle = null;
+    let first = true;
+    const ro = new ResizeObserver((entries) => {
+      const w = Math.floor(entries[entries.length - 1].contentRect.width);
+      if (w <= 0) return;
+      const vw = window.innerWidth;
+      app.trendWidth = { vw, w };
+      try { sessionStorage.setItem(WIDTH_KEY, JSON.stringify(app.trendWidth)); } catch (_) { /* storage full or off */ }
+      const svg = container.querySelector('svg#trend');
+      const drawn = svg ? +svg.getAttribute('width') : Math.max(520, w);
+      const wasFirst = first;
+      first = false;
+      if (drawn === Math.max(520, w)) return;
+      clearTimeout(timer);
+      if (!wasFirst) timer = setTimeout(() => { if (ctx.alive) redraw(); }, 150);
+      else if (Math.abs(drawn - w) > 0.03 * w || !window.requestIdleCallback) redraw();
+      else idle = requestIdleCallback(() => { if (ctx.alive) redraw(); }, { timeout: 1000 });
+    });
+    ro.observe(container);
+    ctx.cleanups.push(() => { ro.disconnect(); clearTimeout(timer); if (idle !== null) cancelIdleCallback(idle); });
   }
 
   function channelList(chs) {
@@ -1048,7 +1091,7 @@
   }
 
   function drawTrend(ctx, container, trend, opts) {
-    const W = Math.max(520, Math.floor(container.clientWidth || 900));
+    const W = Math.max(520, Math.floor(opts.width || trendWidth()));
     const H = 340;
     const M = { l: 70, r: 72, t: 18, b: 56 };
     const pw = W - M.l - M.r;
@@ -1057,12 +1100,14 @@
     const base = trend.baseline || {};
     const mean = base.mean;
     const std = base.std;
-    const pts = [];
+    // The points with a value: { p: the API's point, t: its time (ms), value }. Plain
+    // objects (not ones inheriting from the point: their property reads were a tenth of
+    // the asset page's script time for 1000 points).
+    const valued = [];
     for (const p of trend.points) {
       const t = Date.parse(p.measured_at);
-      if (Number.isFinite(t)) pts.push(Object.assign(Object.create(p), { t }));
+      if (Number.isFinite(t) && p.value !== null && Number.isFinite(p.value)) valued.push({ p, t, value: p.value });
     }
-    const valued = pts.filter((p) => p.value !== null && Number.isFinite(p.value));
 
     const wrap = h('div', { class: 'chart' });
     container.append(wrap);
@@ -1146,23 +1191,25 @@
         }
       }
     }
-    // connecting line
-    gData.append(s('polyline', { class: 'trend-line', points: valued.map((p) => `${X(p.t).toFixed(1)},${Y(p.value).toFixed(1)}`).join(' ') }));
     // Points: one focusable circle each up to DENSE_POINTS; beyond, one path per kind of
     // point (a thousand elements to style, lay out and hit-test made most of the asset
     // page's time), with the hover and the keyboard working on the coordinates instead.
     const band = mean !== null && mean !== undefined && std !== null && std !== undefined ? [mean - 3 * std, mean + 3 * std] : null;
     const rPt = valued.length > 300 ? 2.5 : valued.length > 100 ? 3 : 4;
-    const marks = valued.map((p) => {
-      const out = band && (p.value < band[0] || p.value > band[1]);
+    const round1 = (v) => Math.round(v * 10) / 10;
+    const marks = valued.map((v) => {
+      const out = band && (v.value < band[0] || v.value > band[1]);
+      const base = v.p.baseline;
       return {
-        p,
-        x: Number(X(p.t).toFixed(1)),
-        y: Number(Y(p.value).toFixed(1)),
-        r: p.baseline ? rPt + 1.5 : rPt,
-        cls: p.baseline ? (out ? 'point baseline outside' : 'point baseline') : (out ? 'point outside' : 'point'),
+        p: v.p,
+        x: round1(X(v.t)),
+        y: round1(Y(v.value)),
+        r: base ? rPt + 1.5 : rPt,
+        cls: base ? (out ? 'point baseline outside' : 'point baseline') : (out ? 'point outside' : 'point'),
       };
     });
+    // connecting line
+    gData.append(s('polyline', { class: 'trend-line', points: marks.map((m) => `${m.x},${m.y}`).join(' ') }));
     const dense = marks.length > DENSE_POINTS;
     const gPts = s('g', { class: 'points' });
     if (dense) {
@@ -1233,8 +1280,9 @@
         h('div', { class: 'tt-hint' }, 'click to open the record')]);
       tip.hidden = false;
       const box = svg.getBoundingClientRect();
-      const cx = box.left + window.scrollX + m.x;
-      const cy = box.top + window.scrollY + m.y;
+      const k = box.width > 0 ? box.width / W : 1; // scaled by its viewBox while resizing
+      const cx = box.left + window.scrollX + m.x * k;
+      const cy = box.top + window.scrollY + m.y * k;
       const tw = tip.offsetWidth;
       const th = tip.offsetHeight;
       let left = cx + 14;
@@ -1248,8 +1296,9 @@
     function nearest(ev) {
       if (ev.target.__m) return ev.target.__m;
       const box = svg.getBoundingClientRect();
-      const mx = ev.clientX - box.left;
-      const my = ev.clientY - box.top;
+      const k = box.width > 0 ? W / box.width : 1;
+      const mx = (ev.clientX - box.left) * k;
+      const my = (ev.clientY - box.top) * k;
       let best = null;
       let bd = 18 * 18;
       for (const m of marks) {
