@@ -27,8 +27,9 @@
 //! `cargo bench --bench dashboard_load`. Figures are printed, never asserted (the PASS/FAIL
 //! column compares the median with the target). `MOTORGEAR_BENCH_DASHBOARD_DIR=dir` serves the
 //! dashboard's files from `dir` instead of the embedded ones (to compare versions);
-//! `MOTORGEAR_BENCH_CPU_THROTTLE=2` slows the page's renderer down twice (Chromium's CPU
-//! throttling), to see whether the target holds on a machine half as fast.
+//! `MOTORGEAR_BENCH_CPU_THROTTLE=2` applies Chromium's CPU throttling to the page's renderer
+//! (factor 2). It is no stand-in for a machine half as fast: the throttled page times came
+//! out 3.1 to 3.6 times the unthrottled ones (docs/bench-dashboard.md, 2026-12-25).
 
 #[path = "../tests/common/browser.rs"]
 #[allow(dead_code)]
@@ -377,8 +378,9 @@ async fn run(dir: &Path) {
     let driver = start_driver();
     let b = browser(&driver, json!({"pageLoadStrategy": "eager"})).await;
     if let Some(rate) = cpu_throttle() {
-        // Chromium slows the page's renderer down `rate` times (DevTools' CPU throttling):
-        // a stand-in for a slower machine's browser (the server keeps this machine's speed).
+        // DevTools' CPU throttling of the page's renderer (the server keeps this machine's
+        // speed). It pauses the renderer in slices, which also delays its network and IPC
+        // events, so the page slows down more than `rate` times.
         cdp(
             &b,
             "Emulation.setCPUThrottlingRate",

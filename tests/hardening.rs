@@ -492,17 +492,12 @@ async fn deleting_a_record_during_its_analysis_cancels_it_and_leaves_no_file() {
     // The cancelled state is committed first and the attempt's files are removed right
     // after it (removing them before would lose them had the result been stored): they
     // may still be going when the state is seen.
-    let left = || -> Vec<_> {
+    eventually("the cancelled attempt's files removed", async || {
         ["spectra", "simulations", "uploads"]
             .iter()
-            .flat_map(|d| files_under(&dir.path().join(d)))
-            .collect()
-    };
-    let start = Instant::now();
-    while !left().is_empty() && start.elapsed() < Duration::from_secs(30) {
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    assert!(left().is_empty(), "left after 30 s: {:?}", left());
+            .all(|d| files_under(&dir.path().join(d)).is_empty())
+    })
+    .await;
     let r = c
         .get(s.url(&format!("/v1/jobs/{job}/result")))
         .send()

@@ -951,6 +951,8 @@
   // border, 14 px padding; no scrollbar). watchTrendWidth measures the real width once
   // layout has happened and redraws when the estimate was off.
   const WIDTH_KEY = 'motorgear.trendWidth';
+  // Narrower containers get this width, scaled down by the SVG's viewBox.
+  const TREND_MIN_WIDTH = 520;
   function trendWidth() {
     const vw = window.innerWidth || 1200;
     if (app.trendWidth && app.trendWidth.vw === vw) return app.trendWidth.w;
@@ -978,10 +980,11 @@
       app.trendWidth = { vw, w };
       try { sessionStorage.setItem(WIDTH_KEY, JSON.stringify(app.trendWidth)); } catch (_) { /* storage full or off */ }
       const svg = container.querySelector('svg#trend');
-      const drawn = svg ? +svg.getAttribute('width') : Math.max(520, w);
+      const want = Math.max(TREND_MIN_WIDTH, w);
+      const drawn = svg ? +svg.getAttribute('width') : want;
       const wasFirst = first;
       first = false;
-      if (drawn === Math.max(520, w)) return;
+      if (drawn === want) return;
       clearTimeout(timer);
       if (!wasFirst) timer = setTimeout(() => { if (ctx.alive) redraw(); }, 150);
       else if (Math.abs(drawn - w) > 0.03 * w || !window.requestIdleCallback) redraw();
@@ -1091,7 +1094,7 @@
   }
 
   function drawTrend(ctx, container, trend, opts) {
-    const W = Math.max(520, Math.floor(opts.width || trendWidth()));
+    const W = Math.max(TREND_MIN_WIDTH, Math.floor(trendWidth()));
     const H = 340;
     const M = { l: 70, r: 72, t: 18, b: 56 };
     const pw = W - M.l - M.r;
@@ -1101,8 +1104,8 @@
     const mean = base.mean;
     const std = base.std;
     // The points with a value: { p: the API's point, t: its time (ms), value }. Plain
-    // objects (not ones inheriting from the point: their property reads were a tenth of
-    // the asset page's script time for 1000 points).
+    // objects (not ones inheriting from the point: their property reads were about a
+    // tenth of the asset page's script time for 1000 points, in one profiled load).
     const valued = [];
     for (const p of trend.points) {
       const t = Date.parse(p.measured_at);
