@@ -1282,12 +1282,13 @@ paths:
         - name: crack_depth_ratio
           in: query
           description: |
-            Crack depth at the cracked face relative to the deepest possible, q_max = h_root /
-            sin ν (fraction; 0 is healthy).
+            Crack depth at the cracked face relative to q_max = h_root / sin ν, the crack tip
+            on the centre-line (fraction; 0 is healthy): below 1 for the `section` model, up
+            to 1.8 for `fracture`.
           schema:
             type: number
             minimum: 0
-            exclusiveMaximum: 1
+            maximum: 1.8
             default: 0.5
         - name: crack_angle_deg
           in: query
@@ -1297,6 +1298,25 @@ paths:
             exclusiveMinimum: 0
             exclusiveMaximum: 90
             default: 45
+        - name: crack_model
+          in: query
+          description: |
+            How the crack softens the tooth: `section` (Tian's cut section) or `fracture`
+            (the edge crack's flexibility from fracture mechanics; it opens under the sun
+            mesh's load only, so the ring-planet mesh stays healthy).
+          schema:
+            type: string
+            enum: [section, fracture]
+            default: section
+        - name: crack_profile
+          in: query
+          description: |
+            The crack's depth along the cracked width: `parabolic` (q₀ √(1 − z/W_c), deepest
+            at the cracked face) or `uniform` (q₀ over the whole cracked width).
+          schema:
+            type: string
+            enum: [parabolic, uniform]
+            default: parabolic
         - name: crack_tooth
           in: query
           description: The cracked planet tooth (0-based, below Z_p = 24).
@@ -1360,12 +1380,13 @@ paths:
         - name: crack_depth_ratio
           in: query
           description: |
-            Crack depth at the cracked face relative to the deepest possible, q_max = h_root /
-            sin ν (fraction; 0 is healthy).
+            Crack depth at the cracked face relative to q_max = h_root / sin ν, the crack tip
+            on the centre-line (fraction; 0 is healthy): below 1 for the `section` model, up
+            to 1.8 for `fracture`.
           schema:
             type: number
             minimum: 0
-            exclusiveMaximum: 1
+            maximum: 1.8
             default: 0.5
         - name: crack_angle_deg
           in: query
@@ -1375,6 +1396,25 @@ paths:
             exclusiveMinimum: 0
             exclusiveMaximum: 90
             default: 45
+        - name: crack_model
+          in: query
+          description: |
+            How the crack softens the tooth: `section` (Tian's cut section) or `fracture`
+            (the edge crack's flexibility from fracture mechanics; it opens under the sun
+            mesh's load only, so the ring-planet mesh stays healthy).
+          schema:
+            type: string
+            enum: [section, fracture]
+            default: section
+        - name: crack_profile
+          in: query
+          description: |
+            The crack's depth along the cracked width: `parabolic` (q₀ √(1 − z/W_c), deepest
+            at the cracked face) or `uniform` (q₀ over the whole cracked width).
+          schema:
+            type: string
+            enum: [parabolic, uniform]
+            default: parabolic
         - name: crack_tooth
           in: query
           description: The cracked planet tooth (0-based, below Z_p = 24).
@@ -4366,8 +4406,9 @@ components:
       type: object
       description: |
         A root crack on one planet tooth: a straight crack from the root at angle ν to the
-        tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) over the cracked part W_c = level ·
-        L of the face width, q₀ = depth_ratio · q_max, q_max = h_root / sin ν. Every member
+        tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) (or q₀, `profile: uniform`) over the
+        cracked part W_c = level · L of the face width, q₀ = depth_ratio · q_max, q_max =
+        h_root / sin ν. Every member
         has a default; unknown members are errors. Effective when level > 0 and depth_ratio
         > 0.
       additionalProperties: false
@@ -4391,15 +4432,34 @@ components:
         depth_ratio:
           type: number
           minimum: 0
-          exclusiveMaximum: 1
+          maximum: 1.8
           default: 0.5
-          description: Crack depth at the cracked face relative to q_max (fraction).
+          description: |
+            Crack depth at the cracked face relative to q_max (fraction; 1 puts the tip on
+            the centre-line): below 1 for the `section` model, up to 1.8 for `fracture`
+            (the tip at 90 % of the root thickness).
         angle_deg:
           type: number
           exclusiveMinimum: 0
           exclusiveMaximum: 90
           default: 45
           description: ν, the crack's angle to the tooth centre-line (degrees).
+        model:
+          type: string
+          enum: [section, fracture]
+          default: section
+          description: |
+            How the crack softens the tooth. `section`: the remaining section of Tian's
+            model (A and I cut at the crack), both meshes of the planet. `fracture`: the
+            edge crack's local flexibility from fracture mechanics (Tada's factors, plane
+            strain), open under the sun mesh's load and closed under the ring mesh's.
+        profile:
+          type: string
+          enum: [parabolic, uniform]
+          default: parabolic
+          description: |
+            The depth along the cracked part of the width: `parabolic`, q₀ √(1 − z/W_c)
+            (Chen & Shao 2011), or `uniform`, q₀ over all of W_c.
 
     StiffnessStats:
       type: object

@@ -10,7 +10,7 @@ use serde::Deserialize;
 use super::problem::Problem;
 use super::state::AppState;
 use crate::field_error::FieldError;
-use crate::gear::crack::ToothCrack;
+use crate::gear::crack::{CrackModel, CrackProfile, ToothCrack};
 use crate::gear::geometry::GearParams;
 use crate::gear::mesh_stiffness::MeshKind;
 use crate::gear::mesh_stiffness_report::report;
@@ -47,6 +47,12 @@ pub struct MeshStiffnessQuery {
     /// Crack angle to the tooth centre-line (degrees).
     #[serde(default = "default_angle")]
     crack_angle_deg: f64,
+    /// The crack's compliance model: `section` (default) or `fracture`.
+    #[serde(default)]
+    crack_model: CrackModel,
+    /// The crack's depth along the cracked width: `parabolic` (default) or `uniform`.
+    #[serde(default)]
+    crack_profile: CrackProfile,
     /// Cracked planet tooth (0-based).
     #[serde(default)]
     crack_tooth: usize,
@@ -68,6 +74,8 @@ pub fn parse_request(q: &MeshStiffnessQuery) -> Result<(MeshKind, ToothCrack, us
         level: q.crack_level,
         depth_ratio: q.crack_depth_ratio,
         angle_deg: q.crack_angle_deg,
+        model: q.crack_model,
+        profile: q.crack_profile,
     };
     Ok((pair, crack, q.points))
 }

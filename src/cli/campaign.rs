@@ -27,6 +27,11 @@ pub struct CampaignArgs {
     /// Recorded duration of every scenario (s); default 8 for presets.
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
+    /// Override a field of every scenario, after --duration, as `simulate --set` does:
+    /// `--set physics.mesh_damping_ratio=0.1 --set crack.model=fracture` (a crack field set
+    /// on a healthy preset makes a crack of level 0, which stays healthy).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Worker threads (default: available cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -72,6 +77,11 @@ fn spec_of(args: &CampaignArgs) -> Result<CampaignSpec, String> {
     };
     if args.threads.is_some() {
         spec.threads = args.threads;
+    }
+    for scenario in &mut spec.scenarios {
+        *scenario = scenario
+            .with_overrides(args.set.iter().map(String::as_str))
+            .map_err(|e| format!("{}: {e}", scenario.name))?;
     }
     spec.validate().map_err(|e| e.to_string())?;
     Ok(spec)

@@ -6,7 +6,8 @@
 //!
 //! - Shape (Chen & Shao 2011, partial-width form): a straight crack from the root of the
 //!   cantilever at angle ν to the tooth centre-line, depth q(z) = q₀ √(1 − z/W_c) for
-//!   z < W_c = level · L and none beyond; q₀ = `depth_ratio` · q_max with
+//!   z < W_c = level · L and none beyond (or q₀ over all of W_c, `profile: uniform`);
+//!   q₀ = `depth_ratio` · q_max with
 //!   q_max = h_root / sin ν (the crack tip reaching the centre-line).
 //! - Section (Tian 2004 / Wu 2008): a section of healthy half-thickness h ≥ h_q keeps
 //!   h_q = h_root − q sin ν on its cracked side: A = (h + h_q) dz, I = (h + h_q)³ dz/12
@@ -21,9 +22,15 @@
 //! The section model is symmetric in the two flanks (the moment stays referred to the original
 //! centre-line), so one cracked planet tooth weakens both its sun mesh and its ring mesh, at
 //! their own engagement times (Liang, Zuo & Pandey 2014).
+//!
+//! The `fracture` model ([`CrackModel::Fracture`], [`super::crack_fracture`]) replaces the
+//! section rule by the crack's local flexibility from fracture mechanics, with the same
+//! depth profile and slices; it reaches past the centre-line (depth_ratio up to 1.8, the crack
+//! tip at 90 % of the root thickness) and opens only under the sun mesh's load.
 
 use serde::{Deserialize, Serialize};
 
+use super::crack_fracture::{added_compliance_m_per_n, EdgeCrack, MAX_DEPTH_FRACTION};
 use super::geometry::StageGeometry;
 use super::tooth_compliance::{CrackedSection, ExternalTooth, Material, PreparedCrack};
 use crate::field_error::FieldError;
@@ -39,11 +46,57 @@ pub struct ToothCrack {
     pub tooth: usize,
     /// Crack level 0..=1: cracked fraction of the face width, W_c / L (the paper's measure).
     pub level: f64,
-    /// Crack depth at the cracked face relative to q_max = h_root / sin ν, in [0, 1).
-    /// Default 0.5.
+    /// Crack depth at the cracked face relative to q_max = h_root / sin ν: in [0, 1) for
+    /// the section model, [0, 1.8] for the fracture model (1 reaches the centre-line, 2
+    /// would cut the root through). Default 0.5.
     pub depth_ratio: f64,
     /// ν, the crack's angle to the tooth centre-line (degrees, in (0, 90)). Default 45.
     pub angle_deg: f64,
+    /// How the crack softens the tooth. Default `section`.
+    pub model: CrackModel,
+    /// How the depth varies over the cracked part of the width. Default `parabolic`.
+    pub profile: CrackProfile,
+}
+
+/// The crack's depth along the cracked part of the face width.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrackProfile {
+    /// q(z) = q₀ √(1 − z/W_c): deepest at the cracked face, none at the crack's end
+    /// (Chen & Shao 2011).
+    #[default]
+    Parabolic,
+    /// q(z) = q₀ over the whole cracked part: a crack whose front has crossed W_c at full
+    /// depth (the through-width crack of Wu 2008 when level = 1).
+    Uniform,
+}
+
+/// The cracked tooth's compliance model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrackModel {
+    /// Tian's cut section (A and I of the remaining section up to the crack's reach), as
+    /// in the paper's refs \[8\], \[27\]; both meshes of the planet see it.
+    #[default]
+    Section,
+    /// The edge crack's local flexibility from fracture mechanics
+    /// ([`super::crack_fracture`]); open under the sun mesh's load, closed under the ring's.
+    Fracture,
+}
+
+impl CrackModel {
+    /// Largest depth_ratio the model takes (inclusive for `fracture`).
+    pub fn max_depth_ratio(self) -> f64 {
+        match self {
+            CrackModel::Section => 1.0,
+            CrackModel::Fracture => 2.0 * MAX_DEPTH_FRACTION,
+        }
+    }
+
+    /// Whether the crack weakens the planet's ring mesh (the other flank's load).
+    pub fn acts_in_ring_mesh(self) -> bool {
+        self == CrackModel::Section
+    }
 }
 
 impl Default for ToothCrack {
@@ -54,6 +107,8 @@ impl Default for ToothCrack {
             level: 0.0,
             depth_ratio: 0.5,
             angle_deg: 45.0,
+            model: CrackModel::Section,
+            profile: CrackProfile::Parabolic,
         }
     }
 }
@@ -68,6 +123,11 @@ pub enum DepthProfile {
     },
     /// Uniform depth over the whole width (Wu 2008 through-width crack).
     Uniform,
+    /// Depth q₀ for z < W_c = fraction · L, none beyond.
+    UniformPart {
+        /// W_c / L, the crack level.
+        cracked_fraction: f64,
+    },
 }
 
 impl DepthProfile {
@@ -82,6 +142,13 @@ impl DepthProfile {
                 }
             }
             DepthProfile::Uniform => 1.0,
+            DepthProfile::UniformPart { cracked_fraction } => {
+                if z_over_width < cracked_fraction {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
         }
     }
 }
@@ -95,6 +162,8 @@ pub struct CrackShape {
     pub angle_rad: f64,
     /// Depth along the width.
     pub profile: DepthProfile,
+    /// The compliance model.
+    pub model: CrackModel,
 }
 
 impl CrackShape {
@@ -105,10 +174,30 @@ impl CrackShape {
             remaining_half_thickness_m: tooth.root_half_thickness_m() - q * self.angle_rad.sin(),
         })
     }
+
+    /// The crack's depth normal to the centre-line over the root thickness, a/W =
+    /// q sin ν / (2 h_root), at z/L (`None`: no crack there).
+    pub fn depth_fraction_at(&self, tooth: &ExternalTooth, z_over_width: f64) -> Option<f64> {
+        let q = self.depth_m * self.profile.relative_depth(z_over_width);
+        (q > 0.0).then(|| q * self.angle_rad.sin() / (2.0 * tooth.root_half_thickness_m()))
+    }
+
+    /// This slice's crack as its model resolves it (`None`: no crack there).
+    fn slice_at(&self, tooth: &ExternalTooth, z_over_width: f64) -> Option<SliceCrack> {
+        match self.model {
+            CrackModel::Section => self
+                .section_at(tooth, z_over_width)
+                .map(|s| SliceCrack::Section(tooth.prepare_crack(s))),
+            CrackModel::Fracture => self
+                .depth_fraction_at(tooth, z_over_width)
+                .map(|a| SliceCrack::Fracture(EdgeCrack::new(a))),
+        }
+    }
 }
 
 impl ToothCrack {
-    /// Checks the ranges: level ∈ [0, 1], depth_ratio ∈ [0, 1), angle_deg ∈ (0, 90).
+    /// Checks the ranges: level ∈ [0, 1], depth_ratio ∈ [0, 1) (section) or [0, 1.8]
+    /// (fracture), angle_deg ∈ (0, 90).
     pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.level.is_finite() && (0.0..=1.0).contains(&self.level)) {
             return Err(FieldError::new(
@@ -116,10 +205,19 @@ impl ToothCrack {
                 format!("must lie in [0, 1], got {}", self.level),
             ));
         }
-        if !(self.depth_ratio.is_finite() && self.depth_ratio >= 0.0 && self.depth_ratio < 1.0) {
+        let max = self.model.max_depth_ratio();
+        let below_max = match self.model {
+            CrackModel::Section => self.depth_ratio < max,
+            CrackModel::Fracture => self.depth_ratio <= max,
+        };
+        if !(self.depth_ratio.is_finite() && self.depth_ratio >= 0.0 && below_max) {
+            let (range, why) = match self.model {
+                CrackModel::Section => ("[0, 1)", "the section model ends at the centre-line"),
+                CrackModel::Fracture => ("[0, 1.8]", "the fracture model leaves 10 % of the root"),
+            };
             return Err(FieldError::new(
                 "depth_ratio",
-                format!("must lie in [0, 1), got {}", self.depth_ratio),
+                format!("must lie in {range} ({why}), got {}", self.depth_ratio),
             ));
         }
         if !(self.angle_deg.is_finite() && self.angle_deg > 0.0 && self.angle_deg < 90.0) {
@@ -165,14 +263,17 @@ impl ToothCrack {
         tooth.root_half_thickness_m() / self.angle_deg.to_radians().sin()
     }
 
-    /// The crack resolved on `tooth` with its parabolic width profile.
+    /// The crack resolved on `tooth` with its width profile.
     pub fn shape(&self, tooth: &ExternalTooth) -> CrackShape {
+        let cracked_fraction = self.level;
         CrackShape {
             depth_m: self.depth_ratio * self.max_depth_m(tooth),
             angle_rad: self.angle_deg.to_radians(),
-            profile: DepthProfile::Parabolic {
-                cracked_fraction: self.level,
+            profile: match self.profile {
+                CrackProfile::Parabolic => DepthProfile::Parabolic { cracked_fraction },
+                CrackProfile::Uniform => DepthProfile::UniformPart { cracked_fraction },
             },
+            model: self.model,
         }
     }
 }
@@ -203,11 +304,21 @@ pub fn sliced_beam_compliance_m_per_n(
     let mut stiffness = 0.0;
     for slice in &crack.slices {
         let c = match slice {
-            Some(prepared) => {
+            Some(SliceCrack::Section(prepared)) => {
                 healthy
                     + tooth
                         .crack_added_compliance(material, dz, contact_pressure_angle_rad, prepared)?
                         .beam_m_per_n()
+            }
+            Some(SliceCrack::Fracture(edge)) => {
+                healthy
+                    + added_compliance_m_per_n(
+                        tooth,
+                        material,
+                        dz,
+                        contact_pressure_angle_rad,
+                        edge,
+                    )?
             }
             None => healthy,
         };
@@ -216,12 +327,21 @@ pub fn sliced_beam_compliance_m_per_n(
     Some(1.0 / stiffness)
 }
 
-/// A crack cut into slices along the face width, each slice's section resolved on the tooth
-/// once (see [`PreparedCrack`]), for every contact point of a mesh table.
+/// A crack cut into slices along the face width, each slice's crack resolved on the tooth
+/// once (see [`PreparedCrack`], [`EdgeCrack`]), for every contact point of a mesh table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlicedCrack {
-    /// Per slice (centre at z/L = (i + ½)/n): its cracked section, or none.
-    pub slices: Vec<Option<PreparedCrack>>,
+    /// Per slice (centre at z/L = (i + ½)/n): its crack, or none.
+    pub slices: Vec<Option<SliceCrack>>,
+}
+
+/// One slice's crack, as its model resolves it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SliceCrack {
+    /// The cut section (section model).
+    Section(PreparedCrack),
+    /// The edge crack (fracture model).
+    Fracture(EdgeCrack),
 }
 
 impl SlicedCrack {
@@ -231,7 +351,7 @@ impl SlicedCrack {
             slices: (0..slices)
                 .map(|i| {
                     let z = (i as f64 + 0.5) / slices as f64;
-                    shape.section_at(tooth, z).map(|s| tooth.prepare_crack(s))
+                    shape.slice_at(tooth, z)
                 })
                 .collect(),
         }
@@ -300,6 +420,14 @@ mod tests {
             ),
             (ToothCrack { planet: 4, ..d() }, "planet"),
             (ToothCrack { tooth: 24, ..d() }, "tooth"),
+            (
+                ToothCrack {
+                    depth_ratio: 1.81,
+                    model: CrackModel::Fracture,
+                    ..d()
+                },
+                "depth_ratio",
+            ),
         ];
         for (c, field) in cases {
             assert_eq!(
@@ -322,6 +450,34 @@ mod tests {
             serde_json::from_str(r#"{"level": 0.25}"#).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!((c.depth_ratio, c.angle_deg, c.level), (0.5, 45.0, 0.25));
         assert!(serde_json::from_str::<ToothCrack>(r#"{"lvl": 0.25}"#).is_err());
+    }
+
+    #[test]
+    fn the_fracture_model_reaches_past_the_centre_line() {
+        let (g, t) = planet_tooth();
+        let deep = ToothCrack {
+            level: 0.75,
+            depth_ratio: 1.8,
+            model: CrackModel::Fracture,
+            ..ToothCrack::default()
+        };
+        assert!(deep.validate_for(&g).is_ok());
+        // a/W at the cracked face is depth_ratio / 2 (q_max puts the tip on the centre-line).
+        let a = deep.shape(&t).depth_fraction_at(&t, 0.0).unwrap();
+        assert!((a - 0.9).abs() < 1e-12, "{a}");
+        let msg = ToothCrack {
+            depth_ratio: 1.0,
+            ..ToothCrack::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(msg.contains("centre-line"), "{msg}");
+        // The uniform profile keeps the face depth over the cracked width, none beyond.
+        let u = CrackProfile::Uniform;
+        let shape = ToothCrack { profile: u, ..deep }.shape(&t);
+        assert_eq!(shape.profile.relative_depth(0.7), 1.0);
+        assert_eq!(shape.profile.relative_depth(0.76), 0.0);
     }
 
     #[test]
@@ -408,6 +564,7 @@ mod tests {
                 depth_m: ratio * t.root_half_thickness_m() / 45f64.to_radians().sin(),
                 angle_rad: 45f64.to_radians(),
                 profile: DepthProfile::Uniform,
+                model: CrackModel::Section,
             };
             let sliced = SlicedCrack::new(&t, &shape, 40);
             let s = sliced_beam_compliance_m_per_n(&t, &STEEL, 0.025, 0.35, mate, &sliced)

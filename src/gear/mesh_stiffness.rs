@@ -573,8 +573,10 @@ impl MeshStiffness {
         };
         let pitch_position_m =
             (mesh.pitch_point_planet_roll_m - mesh.start_planet_roll_m) * pair.direction;
+        // A fracture-model crack opens under the sun mesh's load only (crack_fracture.rs).
         let crack = crack
             .filter(|c| c.planet == planet && c.is_effective())
+            .filter(|c| kind == MeshKind::SunPlanet || c.model.acts_in_ring_mesh())
             .map(|c| (c, c.shape(&pair.planet)));
         let mut mesh = Self::from_pair(
             pair,
@@ -1015,7 +1017,7 @@ pub fn kinematic_planet_roll_rad(
 
 #[cfg(test)]
 mod tests {
-    use super::super::crack::DepthProfile;
+    use super::super::crack::{CrackModel, CrackProfile, DepthProfile};
     use super::super::geometry::{
         external_half_tooth_angle_base, fillet_half_angle, involute, GearParams,
     };
@@ -1343,6 +1345,7 @@ mod tests {
                 depth_m: ratio * qmax,
                 angle_rad: 45f64.to_radians(),
                 profile: DepthProfile::Uniform,
+                model: CrackModel::Section,
             };
             let m = spur_mesh(pair.clone(), Some((&crack, shape)));
             let Some(r) = m.summary().crack else {
@@ -1478,6 +1481,79 @@ mod tests {
                 last = r;
             }
         }
+    }
+
+    /// Largest sun-mesh stiffness reduction of a 75 % crack of the given model, profile and
+    /// depth.
+    fn sun_reduction_75(model: CrackModel, profile: CrackProfile, depth_ratio: f64) -> f64 {
+        let g = stage(&GearParams::default());
+        let c = ToothCrack {
+            level: 0.75,
+            depth_ratio,
+            model,
+            profile,
+            ..ToothCrack::default()
+        };
+        mesh(&g, MeshKind::SunPlanet, Some(&c))
+            .summary()
+            .crack
+            .map_or(0.0, |r| r.max_reduction)
+    }
+
+    #[test]
+    fn section_and_fracture_models_agree_where_both_hold() {
+        // Two independent derivations (Tian's cut section; the edge crack's energy release
+        // with Tada's factors) of the same crack, up to the centre-line where the section
+        // rule ends: within a fifth of each other in the largest stiffness reduction, and
+        // within 5 % at the centre-line.
+        for profile in [CrackProfile::Parabolic, CrackProfile::Uniform] {
+            for (depth, tolerance) in [(0.5, 0.2), (0.99, 0.05)] {
+                let s = sun_reduction_75(CrackModel::Section, profile, depth);
+                let f = sun_reduction_75(CrackModel::Fracture, profile, depth);
+                assert!(
+                    (f / s - 1.0).abs() < tolerance,
+                    "{profile:?} depth {depth}: {s} vs {f}"
+                );
+            }
+        }
+        // Past the centre-line only the fracture model goes on, and softens further; a uniform
+        // crack softens more than a parabolic one of the same face depth.
+        let mut last = 0.0;
+        for depth in [0.99, 1.4, 1.8] {
+            let p = sun_reduction_75(CrackModel::Fracture, CrackProfile::Parabolic, depth);
+            let u = sun_reduction_75(CrackModel::Fracture, CrackProfile::Uniform, depth);
+            assert!(p > last && u > p, "depth {depth}: {p}, {u}");
+            last = p;
+        }
+    }
+
+    #[test]
+    fn a_fracture_crack_is_closed_under_the_ring_mesh() {
+        let g = stage(&GearParams::default());
+        let c = ToothCrack {
+            level: 0.75,
+            depth_ratio: 1.5,
+            model: CrackModel::Fracture,
+            ..ToothCrack::default()
+        };
+        let ring = mesh(&g, MeshKind::RingPlanet, Some(&c));
+        let healthy = mesh(&g, MeshKind::RingPlanet, None);
+        assert!(ring.summary().crack.is_none());
+        assert_eq!(ring.healthy, healthy.healthy);
+        assert!(mesh(&g, MeshKind::SunPlanet, Some(&c))
+            .summary()
+            .crack
+            .is_some());
+        // The section model's crack weakens both meshes.
+        let s = ToothCrack {
+            model: CrackModel::Section,
+            depth_ratio: 0.9,
+            ..c
+        };
+        assert!(mesh(&g, MeshKind::RingPlanet, Some(&s))
+            .summary()
+            .crack
+            .is_some());
     }
 
     #[test]
@@ -1872,6 +1948,7 @@ mod tests {
                 depth_m: ratio * qmax,
                 angle_rad: 45f64.to_radians(),
                 profile: DepthProfile::Uniform,
+                model: CrackModel::Section,
             };
             if let Some(r) = spur_mesh(pair.clone(), Some((&crack, shape)))
                 .summary()

@@ -4,6 +4,7 @@
 //!
 //! - [`geometry`]: the profile-shifted stage; [`tooth_compliance`], [`crack`],
 //!   [`mesh_stiffness`]: the potential energy method with a root crack (eqs 6-7);
+//!   [`crack_fracture`]: the crack's flexibility from fracture mechanics instead;
 //! - [`lin_parker`], [`modal`]: the linear model at mean mesh stiffness (Lin & Parker 1999)
 //!   and its natural modes;
 //! - [`lateral_torsional`]: the non-linear equations of motion used in the time domain;
@@ -20,6 +21,7 @@
 
 pub mod anti_alias;
 pub mod crack;
+pub mod crack_fracture;
 pub mod geometry;
 pub mod lateral_torsional;
 pub mod lin_parker;

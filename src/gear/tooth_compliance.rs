@@ -238,7 +238,7 @@ impl std::ops::AddAssign for BeamSums {
 }
 
 /// Nodes and weights of Gauss-Legendre on [−1, 1], computed once (Newton on P_n).
-fn gauss_legendre() -> &'static ([f64; GL_ORDER], [f64; GL_ORDER]) {
+pub(crate) fn gauss_legendre() -> &'static ([f64; GL_ORDER], [f64; GL_ORDER]) {
     static NODES: OnceLock<([f64; GL_ORDER], [f64; GL_ORDER])> = OnceLock::new();
     NODES.get_or_init(|| {
         let n = GL_ORDER;
@@ -567,6 +567,23 @@ impl ExternalTooth {
             material,
             width_m,
         ))
+    }
+
+    /// The root section's load for a unit normal force at a contact of pressure angle α_k:
+    /// the bending moment arm cos α₁ (y_c − y_root) − h_c sin α₁ (m) about the section where
+    /// the cantilever starts (the root circle, or the base circle when the root is above it)
+    /// and the compression sin α₁. `None` if the contact is not on the involute.
+    pub fn root_moment_arm(&self, contact_pressure_angle_rad: f64) -> Option<(f64, f64)> {
+        let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
+        let (s1, c1) = (tau_c - self.half_angle_base_rad).sin_cos();
+        let contact = self.section(tau_c);
+        let y_root = if self.has_root_segment() {
+            let hb = self.base_radius_m * self.half_angle_base_rad.sin();
+            (self.root_radius_m.powi(2) - hb * hb).max(0.0).sqrt()
+        } else {
+            self.section(self.tau_start()).y
+        };
+        Some((c1 * (contact.y - y_root) - contact.h * s1, s1))
     }
 
     /// Resolves a cracked section on this tooth: its reaches over the whole involute, up to

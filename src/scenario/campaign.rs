@@ -498,7 +498,7 @@ pub fn run_scenario(
         spectra.torque_n_m = Some(compact(torque)?);
         spectra.speed_hz = Some(compact(speed)?);
     }
-    let healthy = scenario.crack.is_none()
+    let healthy = scenario.crack.as_ref().is_none_or(|c| !c.is_effective())
         && scenario
             .motor
             .as_ref()
