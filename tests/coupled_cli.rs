@@ -149,8 +149,8 @@ fn campaign_tabulates_iratio_against_the_healthy_case() {
 
 #[test]
 fn campaign_overrides_apply_to_every_scenario_and_keep_the_healthy_reference() {
-    let fm4 = |extra: &[&str]| -> Vec<f64> {
-        let mut args = vec![
+    let campaign = |extra: &[&str]| {
+        let base = [
             "campaign",
             "--presets",
             "g0,g75",
@@ -158,45 +158,28 @@ fn campaign_overrides_apply_to_every_scenario_and_keep_the_healthy_reference() {
             "0.6",
             "--json",
         ];
-        args.extend_from_slice(extra);
-        let doc = json(&motorgear(&args));
-        doc["decoupled"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| r["fm4"].as_f64().unwrap())
-            .collect()
+        let doc = json(&motorgear(&[&base[..], extra].concat()));
+        doc["decoupled"].as_array().unwrap().clone()
     };
-    let plain = fm4(&[]);
-    let deep = [
+    let fm4 = |rows: &[serde_json::Value]| {
+        rows.iter()
+            .map(|r| r["fm4"].as_f64().unwrap())
+            .collect::<Vec<_>>()
+    };
+    let plain = campaign(&[]);
+    let deep = campaign(&[
         "--set",
         "crack.model=fracture",
         "--set",
         "crack.profile=uniform",
         "--set",
         "crack.depth_ratio=1.8",
-    ];
-    let fracture = fm4(&deep);
+    ]);
     // g0 gets a crack of level 0: still healthy, the same record, still the IRatio reference.
-    assert_eq!(plain[0], fracture[0]);
-    assert_ne!(plain[1], fracture[1]);
-    let doc = json(&motorgear(
-        &[
-            &[
-                "campaign",
-                "--presets",
-                "g0,g75",
-                "--duration",
-                "0.6",
-                "--json",
-            ][..],
-            &deep[..],
-        ]
-        .concat(),
-    ));
-    let rows = doc["decoupled"].as_array().unwrap();
-    assert_eq!(rows[0]["iratio_percent"]["fm4"].as_f64(), Some(0.0));
-    assert_eq!(rows[1]["iratio_reference"], "g0");
+    assert_eq!(fm4(&plain)[0], fm4(&deep)[0]);
+    assert_ne!(fm4(&plain)[1], fm4(&deep)[1]);
+    assert_eq!(deep[0]["iratio_percent"]["fm4"].as_f64(), Some(0.0));
+    assert_eq!(deep[1]["iratio_reference"], "g0");
     // A bad override names the scenario and the key.
     let run = motorgear(&[
         "campaign",
