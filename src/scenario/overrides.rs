@@ -41,9 +41,13 @@ impl Scenario {
                 serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
             set_path(&mut doc, key, value)?;
         }
-        serde_json::from_value(doc).map_err(|e| OverrideError {
-            key: last_key,
-            reason: e.to_string(),
+        // Name the field the value does not fit (`crack.model`), not the last key given.
+        serde_path_to_error::deserialize(doc).map_err(|e| {
+            let path = e.path().to_string();
+            OverrideError {
+                key: if path == "." { last_key } else { path },
+                reason: e.into_inner().to_string(),
+            }
         })
     }
 }
@@ -95,6 +99,16 @@ fn set_path(doc: &mut Value, key: &str, value: Value) -> Result<(), OverrideErro
 #[cfg(test)]
 mod tests {
     use crate::scenario::presets::preset;
+
+    #[test]
+    fn a_value_of_the_wrong_kind_names_its_own_field() {
+        let g = preset("g75").unwrap();
+        let e = g
+            .with_overrides(["crack.model=frac", "duration_s=2"])
+            .unwrap_err();
+        assert_eq!(e.key, "crack.model", "{e}");
+        assert!(e.reason.contains("fracture"), "{e}");
+    }
 
     #[test]
     fn overrides_set_nested_fields_and_reject_unknown_ones() {
