@@ -23,6 +23,10 @@
 //!   compliance along the line of action is
 //!   Δc = (2 b/E') ∫₀^a (K_I/F)² da = (2π/(E' b)) ∫₀^α α' [6 (m/W) F_b − sin α₁ F_t]² dα'.
 //!
+//! Δc enters eq 6 per slice of the face width, added to the cracked tooth's intact beam
+//! terms (bending, shear, axial), with Hertz and the fillets in series as for the section
+//! model ([`super::crack::sliced_beam_compliance_m_per_n`]).
+//!
 //! The crack sits at the root of the flank the sun mesh loads, so that mesh opens it; the
 //! ring mesh loads the other flank, which puts the cracked fillet in compression: the crack
 //! is closed there and the ring mesh sees a healthy tooth.
