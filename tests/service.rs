@@ -1287,4 +1287,32 @@ async fn mesh_stiffness_route_matches_the_cli_contract() {
         .await
         .unwrap();
     problem(r, 400).await;
+    // The fracture model reaches past the centre-line and softens the sun mesh further; it
+    // leaves the ring mesh healthy (the crack is closed under that flank's load).
+    let deep = "crack_level=0.75&crack_model=fracture&crack_profile=uniform&crack_depth_ratio=1.8";
+    let sun = get_json(&c, &s.url(&format!("/v1/mesh-stiffness?{deep}&points=48"))).await;
+    let reduction = sun["summary"]["crack"]["max_reduction"].as_f64().unwrap();
+    assert!(reduction > 0.3, "{reduction}");
+    assert_eq!(sun["summary"]["crack"]["crack"]["model"], "fracture");
+    let ring = get_json(
+        &c,
+        &s.url(&format!(
+            "/v1/mesh-stiffness?pair=ring-planet&{deep}&points=48"
+        )),
+    )
+    .await;
+    assert!(ring["summary"]["crack"].is_null(), "{}", ring["summary"]);
+    let r = c
+        .get(s.url("/v1/mesh-stiffness?crack_level=0.5&crack_depth_ratio=1.5"))
+        .send()
+        .await
+        .unwrap();
+    let p = problem(r, 422).await;
+    assert!(p["detail"].as_str().unwrap().contains("centre-line"), "{p}");
+    let r = c
+        .get(s.url("/v1/mesh-stiffness?crack_model=cut"))
+        .send()
+        .await
+        .unwrap();
+    problem(r, 400).await;
 }
