@@ -6,38 +6,6 @@ use motorgear::gear::crack::{CrackModel, CrackProfile, ToothCrack};
 use motorgear::gear::geometry::GearParams;
 use motorgear::gear::mesh_stiffness::MeshKind;
 
-/// `--crack-model` (clap's names for [`CrackModel`]).
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum CrackModelArg {
-    Section,
-    Fracture,
-}
-
-impl From<CrackModelArg> for CrackModel {
-    fn from(m: CrackModelArg) -> CrackModel {
-        match m {
-            CrackModelArg::Section => CrackModel::Section,
-            CrackModelArg::Fracture => CrackModel::Fracture,
-        }
-    }
-}
-
-/// `--crack-profile` (clap's names for [`CrackProfile`]).
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum CrackProfileArg {
-    Parabolic,
-    Uniform,
-}
-
-impl From<CrackProfileArg> for CrackProfile {
-    fn from(p: CrackProfileArg) -> CrackProfile {
-        match p {
-            CrackProfileArg::Parabolic => CrackProfile::Parabolic,
-            CrackProfileArg::Uniform => CrackProfile::Uniform,
-        }
-    }
-}
-
 /// Arguments of `mesh-stiffness`.
 #[derive(clap::Args)]
 pub struct MeshStiffnessArgs {
@@ -55,12 +23,12 @@ pub struct MeshStiffnessArgs {
     crack_angle_deg: f64,
     /// The crack's compliance model: section (Tian's cut section, depth ratio below 1) or
     /// fracture (the edge crack's flexibility, depth ratio up to 1.8; sun mesh only).
-    #[arg(long, value_enum, default_value = "section")]
-    crack_model: CrackModelArg,
+    #[arg(long, default_value = "section")]
+    crack_model: CrackModel,
     /// The crack's depth along the cracked width: parabolic (deepest at the face, none at
     /// its end) or uniform (full depth over the cracked width).
-    #[arg(long, value_enum, default_value = "parabolic")]
-    crack_profile: CrackProfileArg,
+    #[arg(long, default_value = "parabolic")]
+    crack_profile: CrackProfile,
     /// Cracked planet tooth (0-based).
     #[arg(long, default_value_t = 0)]
     crack_tooth: usize,
@@ -94,8 +62,8 @@ pub fn run(args: MeshStiffnessArgs) -> Result<(), String> {
         level: args.crack_level,
         depth_ratio: args.crack_depth_ratio,
         angle_deg: args.crack_angle_deg,
-        model: args.crack_model.into(),
-        profile: args.crack_profile.into(),
+        model: args.crack_model,
+        profile: args.crack_profile,
     };
     let doc =
         motorgear::gear::mesh_stiffness_report::report(&params, args.pair, &crack, args.points)

@@ -84,15 +84,37 @@ pub enum CrackModel {
     Fracture,
 }
 
-impl CrackModel {
-    /// Largest depth_ratio the model takes (inclusive for `fracture`).
-    pub fn max_depth_ratio(self) -> f64 {
-        match self {
-            CrackModel::Section => 1.0,
-            CrackModel::Fracture => 2.0 * MAX_DEPTH_FRACTION,
+impl std::str::FromStr for CrackModel {
+    type Err = String;
+
+    /// The names of the scenario document (`section`, `fracture`), for the CLI's flags.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "section" => Ok(CrackModel::Section),
+            "fracture" => Ok(CrackModel::Fracture),
+            _ => Err(format!(
+                "unknown crack model `{s}`; models: section, fracture"
+            )),
         }
     }
+}
 
+impl std::str::FromStr for CrackProfile {
+    type Err = String;
+
+    /// The names of the scenario document (`parabolic`, `uniform`), for the CLI's flags.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "parabolic" => Ok(CrackProfile::Parabolic),
+            "uniform" => Ok(CrackProfile::Uniform),
+            _ => Err(format!(
+                "unknown crack profile `{s}`; profiles: parabolic, uniform"
+            )),
+        }
+    }
+}
+
+impl CrackModel {
     /// Whether the crack weakens the planet's ring mesh (the other flank's load).
     pub fn acts_in_ring_mesh(self) -> bool {
         self == CrackModel::Section
@@ -121,10 +143,9 @@ pub enum DepthProfile {
         /// W_c / L, the crack level.
         cracked_fraction: f64,
     },
-    /// Uniform depth over the whole width (Wu 2008 through-width crack).
-    Uniform,
-    /// Depth q₀ for z < W_c = fraction · L, none beyond.
-    UniformPart {
+    /// Depth q₀ for z < W_c = fraction · L, none beyond (fraction 1: Wu 2008's
+    /// through-width crack).
+    Uniform {
         /// W_c / L, the crack level.
         cracked_fraction: f64,
     },
@@ -141,8 +162,7 @@ impl DepthProfile {
                     (1.0 - z_over_width / cracked_fraction).max(0.0).sqrt()
                 }
             }
-            DepthProfile::Uniform => 1.0,
-            DepthProfile::UniformPart { cracked_fraction } => {
+            DepthProfile::Uniform { cracked_fraction } => {
                 if z_over_width < cracked_fraction {
                     1.0
                 } else {
@@ -205,16 +225,21 @@ impl ToothCrack {
                 format!("must lie in [0, 1], got {}", self.level),
             ));
         }
-        let max = self.model.max_depth_ratio();
-        let below_max = match self.model {
-            CrackModel::Section => self.depth_ratio < max,
-            CrackModel::Fracture => self.depth_ratio <= max,
+        let d = self.depth_ratio;
+        // depth_ratio 2 would put the tip on the far flank: a/W = depth_ratio / 2.
+        let (below_max, range, why) = match self.model {
+            CrackModel::Section => (
+                d < 1.0,
+                "[0, 1)",
+                "the section model ends at the centre-line",
+            ),
+            CrackModel::Fracture => (
+                d <= 2.0 * MAX_DEPTH_FRACTION,
+                "[0, 1.8]",
+                "the fracture model leaves 10 % of the root",
+            ),
         };
-        if !(self.depth_ratio.is_finite() && self.depth_ratio >= 0.0 && below_max) {
-            let (range, why) = match self.model {
-                CrackModel::Section => ("[0, 1)", "the section model ends at the centre-line"),
-                CrackModel::Fracture => ("[0, 1.8]", "the fracture model leaves 10 % of the root"),
-            };
+        if !(d.is_finite() && d >= 0.0 && below_max) {
             return Err(FieldError::new(
                 "depth_ratio",
                 format!("must lie in {range} ({why}), got {}", self.depth_ratio),
@@ -271,7 +296,7 @@ impl ToothCrack {
             angle_rad: self.angle_deg.to_radians(),
             profile: match self.profile {
                 CrackProfile::Parabolic => DepthProfile::Parabolic { cracked_fraction },
-                CrackProfile::Uniform => DepthProfile::UniformPart { cracked_fraction },
+                CrackProfile::Uniform => DepthProfile::Uniform { cracked_fraction },
             },
             model: self.model,
         }
@@ -563,7 +588,9 @@ mod tests {
             let shape = CrackShape {
                 depth_m: ratio * t.root_half_thickness_m() / 45f64.to_radians().sin(),
                 angle_rad: 45f64.to_radians(),
-                profile: DepthProfile::Uniform,
+                profile: DepthProfile::Uniform {
+                    cracked_fraction: 1.0,
+                },
                 model: CrackModel::Section,
             };
             let sliced = SlicedCrack::new(&t, &shape, 40);

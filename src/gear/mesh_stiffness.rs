@@ -1344,7 +1344,9 @@ mod tests {
             let shape = CrackShape {
                 depth_m: ratio * qmax,
                 angle_rad: 45f64.to_radians(),
-                profile: DepthProfile::Uniform,
+                profile: DepthProfile::Uniform {
+                    cracked_fraction: 1.0,
+                },
                 model: CrackModel::Section,
             };
             let m = spur_mesh(pair.clone(), Some((&crack, shape)));
@@ -1947,7 +1949,9 @@ mod tests {
             let shape = CrackShape {
                 depth_m: ratio * qmax,
                 angle_rad: 45f64.to_radians(),
-                profile: DepthProfile::Uniform,
+                profile: DepthProfile::Uniform {
+                    cracked_fraction: 1.0,
+                },
                 model: CrackModel::Section,
             };
             if let Some(r) = spur_mesh(pair.clone(), Some((&crack, shape)))

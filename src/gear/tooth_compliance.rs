@@ -577,13 +577,22 @@ impl ExternalTooth {
         let tau_c = self.contact_tau(contact_pressure_angle_rad)?;
         let (s1, c1) = (tau_c - self.half_angle_base_rad).sin_cos();
         let contact = self.section(tau_c);
-        let y_root = if self.has_root_segment() {
+        Some((
+            c1 * (contact.y - self.cantilever_root_y()) - contact.h * s1,
+            s1,
+        ))
+    }
+
+    /// y (along the centre-line, from the gear centre) where the cantilever starts: the root
+    /// circle's chord √(r_f² − h_b²) when the root is below the base circle (the start of the
+    /// root-to-base segment of half-thickness h_b), else the involute's start.
+    fn cantilever_root_y(&self) -> f64 {
+        if self.has_root_segment() {
             let hb = self.base_radius_m * self.half_angle_base_rad.sin();
             (self.root_radius_m.powi(2) - hb * hb).max(0.0).sqrt()
         } else {
             self.section(self.tau_start()).y
-        };
-        Some((c1 * (contact.y - y_root) - contact.h * s1, s1))
+        }
     }
 
     /// Resolves a cracked section on this tooth: its reaches over the whole involute, up to
@@ -608,10 +617,9 @@ impl ExternalTooth {
         let tau_root = self.crack_reach(h_root, tau0, tau);
         let tau_crack = self.crack_reach(h_q, tau0, tau);
         let root = self.has_root_segment().then(|| {
-            let rb = self.base_radius_m;
-            let hb = rb * self.half_angle_base_rad.sin();
+            let hb = self.base_radius_m * self.half_angle_base_rad.sin();
             let yb = self.section(0.0).y;
-            let yf = (self.root_radius_m.powi(2) - hb * hb).max(0.0).sqrt();
+            let yf = self.cantilever_root_y();
             let tc = hb + cracked_side(hb, h_root, h_q);
             let th = 2.0 * hb;
             [
@@ -680,11 +688,9 @@ impl ExternalTooth {
         raw += integrate(tau_b, tau_q, panels, sums);
         raw += integrate(tau_q, tau_c, panels, sums);
         if self.has_root_segment() {
-            let rb = self.base_radius_m;
-            let rf = self.root_radius_m;
-            let hb = rb * self.half_angle_base_rad.sin();
+            let hb = self.base_radius_m * self.half_angle_base_rad.sin();
             let yb = self.section(0.0).y;
-            let yf = (rf * rf - hb * hb).max(0.0).sqrt();
+            let yf = self.cantilever_root_y();
             let t = total_thickness(hb);
             raw += BeamSums {
                 bending: integral_of_square_linear(arm(yf), arm(yb), yf, yb) / t.powi(3),
